@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+project(plantar VERSION 0.1.0 LANGUAGES C CXX)
+
+# One tree, two kinds of build: the host build (Linux: host/, sim/, host tests, benchmarks; it
+# also drives the MCU builds as external projects) and an MCU build (arm-none-eabi toolchain,
+# PLANTAR_MCU=m4f|m3: firmware images and the MCU test ELFs).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+set(PLANTAR_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+set(PLANTAR_CMAKE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+list(APPEND CMAKE_MODULE_PATH ${PLANTAR_CMAKE_DIR})
+include(PlantarWarnings)
+include(PlantarBoards)
+include(PlantarTesting)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+if(PLANTAR_MCU)
+  include(PlantarMcu)
+else()
+  include(PlantarHost)
+endif()
+
+add_subdirectory(common)
+add_subdirectory(hw)
+add_subdirectory(tests)

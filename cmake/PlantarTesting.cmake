@@ -1,0 +1,137 @@
+# Test registration shared by the host build and the MCU builds.
+#
+# The same tests/ CMakeLists are read by both builds:
+#  - in the host build, plantar_add_dual_test makes a GoogleTest executable (label unit) and
+#    registers one QEMU run per MCU (label arm) of the ELF that the MCU build makes;
+#  - in an MCU build (PLANTAR_MCU set), it makes that ELF. Host-only functions do nothing there.
+# Every MCU ELF also gets a test that its symbols hold no heap (label arm).
+include_guard(GLOBAL)
+
+set(PLANTAR_QEMU_TIMEOUT_S 120 CACHE STRING "Timeout of one QEMU test run, seconds")
+
+# ---- host ---------------------------------------------------------------------------------
+function(plantar_add_host_test)
+  cmake_parse_arguments(T "FIRMWARE_WARNINGS" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(PLANTAR_MCU)
+    return()
+  endif()
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  add_executable(test_${T_NAME} ${T_SOURCES})
+  target_link_libraries(test_${T_NAME} PRIVATE plantar::test_support GTest::gtest_main ${T_LIBS})
+  if(T_FIRMWARE_WARNINGS)
+    plantar_firmware_warnings(test_${T_NAME})
+  else()
+    plantar_host_warnings(test_${T_NAME})
+  endif()
+  list(GET T_LABELS 0 first_label)
+  add_test(NAME ${first_label}.${T_NAME} COMMAND test_${T_NAME})
+  set_tests_properties(${first_label}.${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+  if(T_TIMEOUT)
+    set_tests_properties(${first_label}.${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT})
+  endif()
+endfunction()
+
+function(plantar_add_benchmark)
+  cmake_parse_arguments(B "" "NAME" "SOURCES;LIBS" ${ARGN})
+  if(PLANTAR_MCU)
+    return()
+  endif()
+  add_executable(bench_${B_NAME} ${B_SOURCES})
+  target_link_libraries(bench_${B_NAME} PRIVATE benchmark::benchmark_main ${B_LIBS})
+  plantar_host_warnings(bench_${B_NAME})
+  set_property(GLOBAL APPEND PROPERTY PLANTAR_BENCHMARKS bench_${B_NAME})
+endfunction()
+
+# ---- MCU ELF construction (MCU build) -------------------------------------------------------
+function(_plantar_mcu_executable name)
+  add_executable(${name} ${ARGN})
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf"
+                                           RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  target_link_libraries(${name} PRIVATE plantar::mcu_runtime)
+  plantar_firmware_warnings(${name})
+  add_custom_command(TARGET ${name} POST_BUILD
+                     COMMAND ${CMAKE_SIZE} $<TARGET_FILE:${name}>
+                     VERBATIM)
+endfunction()
+
+# ---- host side of MCU tests: one QEMU run per MCU -----------------------------------------
+# elf_name: the ELF's base name; machine_var: qemu_machine (tests) or count_machine (SysTick
+# instruction counting); extra arguments: test properties (e.g. WILL_FAIL TRUE).
+function(_plantar_register_qemu_runs elf_name test_name labels machine_var)
+  if(PLANTAR_MCU OR NOT PLANTAR_MCU_TESTS)
+    return()
+  endif()
+  foreach(kind ${PLANTAR_MCU_KINDS})
+    plantar_board_info(${kind})
+    set(elf ${PLANTAR_MCU_BINARY_ROOT}/${kind}/bin/${elf_name}.elf)
+    set(name arm.${kind}.${test_name})
+    add_test(NAME ${name}
+             COMMAND ${PLANTAR_QEMU_RUNNER} ${PLANTAR_BOARD_${machine_var}} ${elf})
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${PLANTAR_QEMU_TIMEOUT_S}
+                                            ${ARGN})
+    if(NOT "bench" IN_LIST labels)
+      add_test(NAME arm.${kind}.noheap.${elf_name}
+               COMMAND ${CMAKE_COMMAND} -DNM=${PLANTAR_ARM_NM} -DSIZE=${PLANTAR_ARM_SIZE}
+                       -DELF=${elf} -P ${PLANTAR_CMAKE_DIR}/check_no_heap.cmake)
+      set_tests_properties(arm.${kind}.noheap.${elf_name} PROPERTIES LABELS arm)
+    endif()
+  endforeach()
+endfunction()
+
+# A test source written with tests/support/plantar_test.hpp: GoogleTest on the host, and the
+# same file on every MCU under QEMU.
+function(plantar_add_dual_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;MCU_LIBS" ${ARGN})
+  if(PLANTAR_MCU)
+    _plantar_mcu_executable(${T_NAME} ${T_SOURCES} ${PLANTAR_SOURCE_DIR}/tests/support/mcu_test_main.cpp)
+    target_link_libraries(${T_NAME} PRIVATE plantar::test_support ${T_LIBS} ${T_MCU_LIBS})
+    return()
+  endif()
+  plantar_add_host_test(NAME ${T_NAME} SOURCES ${T_SOURCES} LIBS ${T_LIBS} LABELS unit
+                        FIRMWARE_WARNINGS)
+  _plantar_register_qemu_runs(${T_NAME} ${T_NAME} arm qemu_machine)
+endfunction()
+
+# A program for the MCU only, with its own main(); its return value is the test result.
+#   WILL_FAIL: the test passes when the program fails (proves failures propagate).
+#   ON_COUNT_MACHINE: run on the board's instruction-counting machine (see PlantarBoards.cmake).
+function(plantar_add_arm_test)
+  cmake_parse_arguments(T "WILL_FAIL;ON_COUNT_MACHINE" "NAME" "SOURCES;LIBS" ${ARGN})
+  if(PLANTAR_MCU)
+    _plantar_mcu_executable(${T_NAME} ${T_SOURCES})
+    target_link_libraries(${T_NAME} PRIVATE ${T_LIBS})
+    return()
+  endif()
+  set(machine qemu_machine)
+  if(T_ON_COUNT_MACHINE)
+    set(machine count_machine)
+  endif()
+  set(props)
+  if(T_WILL_FAIL)
+    set(props WILL_FAIL TRUE)
+  endif()
+  _plantar_register_qemu_runs(${T_NAME} ${T_NAME} arm ${machine} ${props})
+endfunction()
+
+# An MCU benchmark: prints "BENCH {json}" records that `./plantar bench` collects. Run on each
+# board's counting machine with -icount shift=0 (label bench, not part of `./plantar test`).
+function(plantar_add_arm_bench)
+  cmake_parse_arguments(B "" "NAME" "SOURCES;LIBS" ${ARGN})
+  if(PLANTAR_MCU)
+    _plantar_mcu_executable(${B_NAME} ${B_SOURCES})
+    target_link_libraries(${B_NAME} PRIVATE ${B_LIBS})
+    return()
+  endif()
+  if(NOT PLANTAR_MCU_TESTS)
+    return()
+  endif()
+  foreach(kind ${PLANTAR_MCU_KINDS})
+    plantar_board_info(${kind})
+    set(name armbench.${kind}.${B_NAME})
+    add_test(NAME ${name} COMMAND ${PLANTAR_QEMU_RUNNER} ${PLANTAR_BOARD_count_machine}
+                                  ${PLANTAR_MCU_BINARY_ROOT}/${kind}/bin/${B_NAME}.elf)
+    set_tests_properties(${name} PROPERTIES LABELS bench TIMEOUT 600)
+  endforeach()
+endfunction()

@@ -1,0 +1,28 @@
+// Instruction counting on QEMU Cortex-M boards from SysTick.
+//
+// Run QEMU with `-icount shift=0`: every instruction advances virtual time by exactly 1 ns, and
+// SysTick counts at the processor clock, so instructions = ticks * (1e9 / f_clock_Hz). SysTick
+// is 24 bits wide; its wrap interrupt extends it to 64 bits. The count is exact only on average
+// (one tick is ~6 instructions at 168 MHz): measure many calls and divide.
+#pragma once
+
+#include <cstdint>
+
+namespace plantar::hw::mcu {
+
+class InstructionCounter {
+ public:
+  // Starts SysTick from its reload value with the wrap interrupt enabled.
+  static void start();
+  // SysTick ticks since start().
+  static std::uint64_t ticks();
+  // Instructions since start(), from ticks and the board's clock (PLANTAR_MCU_CLOCK_HZ).
+  static std::uint64_t instructions();
+  static constexpr std::uint64_t clock_hz() { return PLANTAR_MCU_CLOCK_HZ; }
+};
+
+// Prints `{"name": ..., "instructions": N, "target": ...}` on one line prefixed by "BENCH ",
+// the record `./plantar bench` collects into out/bench/.
+void report_instructions(const char* name, std::uint64_t instructions_per_call);
+
+}  // namespace plantar::hw::mcu

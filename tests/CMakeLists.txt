@@ -1,0 +1,10 @@
+add_library(plantar_test_support INTERFACE)
+add_library(plantar::test_support ALIAS plantar_test_support)
+target_include_directories(plantar_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(plantar_test_support INTERFACE plantar::common)
+
+add_subdirectory(common)
+add_subdirectory(arm)
+if(NOT PLANTAR_MCU)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# Google Benchmark suites: plantar_add_benchmark(NAME SOURCES)
