@@ -27,3 +27,7 @@ endif()
 add_subdirectory(common)
 add_subdirectory(hw)
 add_subdirectory(tests)
+
+if(NOT PLANTAR_MCU)
+  plantar_write_manifests()
+endif()

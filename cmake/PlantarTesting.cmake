@@ -44,6 +44,41 @@ function(plantar_add_benchmark)
   set_property(GLOBAL APPEND PROPERTY PLANTAR_BENCHMARKS bench_${B_NAME})
 endfunction()
 
+# An experiment program (recomputes a paper's result): `./plantar experiment NAME` runs it with
+# --out out/NAME; CTest runs it too (label experiment) into the build tree.
+function(plantar_add_experiment)
+  cmake_parse_arguments(E "" "NAME;TIMEOUT" "SOURCES;LIBS;ARGS" ${ARGN})
+  if(PLANTAR_MCU)
+    return()
+  endif()
+  add_executable(experiment_${E_NAME} ${E_SOURCES})
+  target_link_libraries(experiment_${E_NAME} PRIVATE ${E_LIBS})
+  plantar_host_warnings(experiment_${E_NAME})
+  set_property(GLOBAL APPEND PROPERTY PLANTAR_EXPERIMENTS ${E_NAME})
+  add_test(NAME experiment.${E_NAME}
+           COMMAND experiment_${E_NAME} --out ${CMAKE_BINARY_DIR}/out/${E_NAME} ${E_ARGS})
+  set_tests_properties(experiment.${E_NAME} PROPERTIES LABELS experiment)
+  if(E_TIMEOUT)
+    set_tests_properties(experiment.${E_NAME} PROPERTIES TIMEOUT ${E_TIMEOUT})
+  endif()
+endfunction()
+
+# Lists the benchmark and experiment executables for the plantar script (host build only).
+function(plantar_write_manifests)
+  get_property(benches GLOBAL PROPERTY PLANTAR_BENCHMARKS)
+  set(bench_lines "")
+  foreach(b ${benches})
+    string(APPEND bench_lines "$<TARGET_FILE:${b}>\n")
+  endforeach()
+  file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/benchmarks.txt CONTENT "${bench_lines}")
+  get_property(experiments GLOBAL PROPERTY PLANTAR_EXPERIMENTS)
+  set(experiment_lines "")
+  foreach(e ${experiments})
+    string(APPEND experiment_lines "${e} $<TARGET_FILE:experiment_${e}>\n")
+  endforeach()
+  file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/experiments.txt CONTENT "${experiment_lines}")
+endfunction()
+
 # ---- MCU ELF construction (MCU build) -------------------------------------------------------
 function(_plantar_mcu_executable name)
   add_executable(${name} ${ARGN})
