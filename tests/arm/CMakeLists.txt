@@ -5,3 +5,18 @@ plantar_add_arm_test(NAME instruction_counter_calibration SOURCES test_instructi
 plantar_add_arm_test(NAME deliberate_failure WILL_FAIL
                      SOURCES deliberate_failure.cpp ${PLANTAR_SOURCE_DIR}/tests/support/mcu_test_main.cpp
                      LIBS plantar::test_support)
+
+# Must fail: an ELF that does call malloc (newlib's nosys _sbrk supplies a heap) proves that the
+# no-heap check does catch one.
+if(PLANTAR_MCU)
+  _plantar_mcu_executable(heap_user heap_user.cpp)
+  target_link_options(heap_user PRIVATE --specs=nosys.specs -Wl,--defsym=end=__bss_end)
+elseif(PLANTAR_MCU_TESTS)
+  foreach(kind ${PLANTAR_MCU_KINDS})
+    add_test(NAME arm.${kind}.noheap_check_catches_malloc
+             COMMAND ${CMAKE_COMMAND} -DNM=${PLANTAR_ARM_NM} -DSIZE=${PLANTAR_ARM_SIZE}
+                     -DELF=${PLANTAR_MCU_BINARY_ROOT}/${kind}/bin/heap_user.elf
+                     -P ${PLANTAR_CMAKE_DIR}/check_no_heap.cmake)
+    set_tests_properties(arm.${kind}.noheap_check_catches_malloc PROPERTIES LABELS arm WILL_FAIL TRUE)
+  endforeach()
+endif()
