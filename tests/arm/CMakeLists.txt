@@ -20,3 +20,6 @@ elseif(PLANTAR_MCU_TESTS)
     set_tests_properties(arm.${kind}.noheap_check_catches_malloc PROPERTIES LABELS arm WILL_FAIL TRUE)
   endforeach()
 endif()
+
+# QEMU instruction counts (label bench): ./plantar bench collects their BENCH records.
+plantar_add_arm_bench(NAME bench_quaternion SOURCES bench_quaternion.cpp LIBS plantar::common)

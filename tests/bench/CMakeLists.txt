@@ -1,1 +1,2 @@
 # Google Benchmark suites: plantar_add_benchmark(NAME SOURCES)
+plantar_add_benchmark(NAME quaternion SOURCES bench_quaternion.cpp LIBS plantar::common)
