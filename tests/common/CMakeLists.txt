@@ -1,3 +1,5 @@
 # Tests of common/. plantar_add_dual_test: host GoogleTest (label unit) + QEMU on both MCUs (label arm).
 # plantar_add_host_test: host only.
 plantar_add_dual_test(NAME quaternion SOURCES test_quaternion.cpp)
+plantar_add_dual_test(NAME kelvin_voigt SOURCES test_kelvin_voigt.cpp)
+plantar_add_dual_test(NAME rls SOURCES test_rls.cpp)
