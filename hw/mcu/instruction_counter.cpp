@@ -11,7 +11,9 @@ struct SysTickRegs {
   std::uint32_t cvr;  // current value (counts down)
 };
 
-volatile SysTickRegs& systick() { return *reinterpret_cast<volatile SysTickRegs*>(0xE000E010u); }
+volatile SysTickRegs& systick() {
+  return *reinterpret_cast<volatile SysTickRegs*>(0xE000E010u);
+}
 
 constexpr std::uint32_t kReload = 0x00FFFFFFu;
 constexpr std::uint32_t kEnable = 1u << 0;

@@ -18,7 +18,9 @@ std::uint32_t semihost_call(std::uint32_t op, const void* arg) {
 
 }  // namespace
 
-void semihost_write(const char* text) { semihost_call(kSysWrite0, text); }
+void semihost_write(const char* text) {
+  semihost_call(kSysWrite0, text);
+}
 
 void semihost_exit(int code) {
   const std::uint32_t block[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(code)};
@@ -30,7 +32,9 @@ void semihost_exit(int code) {
 }  // namespace plantar::hw::mcu
 
 // newlib's exit() ends here: route it to the emulator so exit(code) sets QEMU's exit code.
-extern "C" [[noreturn]] void _exit(int code) { plantar::hw::mcu::semihost_exit(code); }
+extern "C" [[noreturn]] void _exit(int code) {
+  plantar::hw::mcu::semihost_exit(code);
+}
 
 // assert() without newlib's stdio (which would pull in malloc).
 extern "C" [[noreturn]] void __assert_func(const char* file, int line, const char* /*func*/,

@@ -64,7 +64,9 @@ extern "C" void plantar_default_handler() {
 }
 
 // A fault in a test image ends the emulation with a distinct code instead of hanging.
-extern "C" void plantar_hardfault_handler() { std::exit(135); }
+extern "C" void plantar_hardfault_handler() {
+  std::exit(135);
+}
 
 extern "C" __attribute__((weak, alias("plantar_default_handler"))) void plantar_systick_handler();
 
@@ -77,7 +79,10 @@ __attribute__((section(".isr_vector"), used)) const Vector kVectorTable[16] = {
     plantar_hardfault_handler,  // MemManage
     plantar_hardfault_handler,  // BusFault
     plantar_hardfault_handler,  // UsageFault
-    nullptr, nullptr, nullptr, nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
     plantar_default_handler,  // SVCall
     plantar_default_handler,  // DebugMonitor
     nullptr,

@@ -2,4 +2,6 @@
 // ELF exit non-zero, QEMU would report success and this CTest entry would turn red.
 #include "plantar_test.hpp"
 
-PT_TEST(DeliberateFailure, OneIsNotTwo) { PT_EXPECT_EQ(1, 2); }
+PT_TEST(DeliberateFailure, OneIsNotTwo) {
+  PT_EXPECT_EQ(1, 2);
+}

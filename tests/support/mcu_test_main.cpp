@@ -19,8 +19,8 @@ void write_int(long long value) {
   char* p = buf + sizeof(buf);
   *--p = '\0';
   const bool negative = value < 0;
-  unsigned long long magnitude =
-      negative ? 0ull - static_cast<unsigned long long>(value) : static_cast<unsigned long long>(value);
+  unsigned long long magnitude = negative ? 0ull - static_cast<unsigned long long>(value)
+                                          : static_cast<unsigned long long>(value);
   do {
     *--p = static_cast<char>('0' + static_cast<int>(magnitude % 10u));
     magnitude /= 10u;

@@ -73,38 +73,38 @@ inline bool near(const A& a, const B& b, double tol) {
 
 }  // namespace plantar::test
 
-#define PT_TEST(suite, name)                                                          \
-  static void pt_fn_##suite##_##name();                                               \
-  static ::plantar::test::Case pt_case_##suite##_##name{#suite, #name,                \
-                                                        &pt_fn_##suite##_##name, nullptr}; \
-  static const ::plantar::test::Registrar pt_reg_##suite##_##name{pt_case_##suite##_##name}; \
+#define PT_TEST(suite, name)                                                                    \
+  static void pt_fn_##suite##_##name();                                                         \
+  static ::plantar::test::Case pt_case_##suite##_##name{#suite, #name, &pt_fn_##suite##_##name, \
+                                                        nullptr};                               \
+  static const ::plantar::test::Registrar pt_reg_##suite##_##name{pt_case_##suite##_##name};    \
   static void pt_fn_##suite##_##name()
 
-#define PT_CHECK_BOOL_(c, expected, on_fail)                                       \
-  do {                                                                             \
-    if (static_cast<bool>(c) != (expected)) {                                      \
-      ::plantar::test::fail_bool(__FILE__, __LINE__, #c, expected);                \
-      on_fail;                                                                     \
-    }                                                                              \
+#define PT_CHECK_BOOL_(c, expected, on_fail)                        \
+  do {                                                              \
+    if (static_cast<bool>(c) != (expected)) {                       \
+      ::plantar::test::fail_bool(__FILE__, __LINE__, #c, expected); \
+      on_fail;                                                      \
+    }                                                               \
   } while (0)
-#define PT_CHECK_CMP_(a, op, b)                                                                \
-  do {                                                                                         \
-    const auto& pt_a_ = (a);                                                                   \
-    const auto& pt_b_ = (b);                                                                   \
-    if (!(pt_a_ op pt_b_)) {                                                                   \
-      ::plantar::test::fail_cmp(__FILE__, __LINE__, #a " " #op " " #b,                         \
-                                static_cast<double>(pt_a_), static_cast<double>(pt_b_));       \
-    }                                                                                          \
+#define PT_CHECK_CMP_(a, op, b)                                                                    \
+  do {                                                                                             \
+    const auto& pt_a_ = (a);                                                                       \
+    const auto& pt_b_ = (b);                                                                       \
+    if (!(pt_a_ op pt_b_)) {                                                                       \
+      ::plantar::test::fail_cmp(__FILE__, __LINE__, #a " " #op " " #b, static_cast<double>(pt_a_), \
+                                static_cast<double>(pt_b_));                                       \
+    }                                                                                              \
   } while (0)
-#define PT_CHECK_NEAR_(a, b, tol, on_fail)                                                   \
-  do {                                                                                       \
-    const auto& pt_a_ = (a);                                                                 \
-    const auto& pt_b_ = (b);                                                                 \
-    if (!::plantar::test::near(pt_a_, pt_b_, static_cast<double>(tol))) {                    \
+#define PT_CHECK_NEAR_(a, b, tol, on_fail)                                                    \
+  do {                                                                                        \
+    const auto& pt_a_ = (a);                                                                  \
+    const auto& pt_b_ = (b);                                                                  \
+    if (!::plantar::test::near(pt_a_, pt_b_, static_cast<double>(tol))) {                     \
       ::plantar::test::fail_near(__FILE__, __LINE__, #a " ~ " #b, static_cast<double>(pt_a_), \
-                                 static_cast<double>(pt_b_), static_cast<double>(tol));      \
-      on_fail;                                                                               \
-    }                                                                                        \
+                                 static_cast<double>(pt_b_), static_cast<double>(tol));       \
+      on_fail;                                                                                \
+    }                                                                                         \
   } while (0)
 
 #define PT_EXPECT_TRUE(c) PT_CHECK_BOOL_(c, true, (void)0)
@@ -116,7 +116,7 @@ inline bool near(const A& a, const B& b, double tol) {
 #define PT_EXPECT_GE(a, b) PT_CHECK_CMP_(a, >=, b)
 #define PT_EXPECT_GT(a, b) PT_CHECK_CMP_(a, >, b)
 #define PT_EXPECT_NEAR(a, b, tol) PT_CHECK_NEAR_(a, b, tol, (void)0)
-#define PT_ASSERT_TRUE(c) PT_CHECK_BOOL_(c, true, return)
-#define PT_ASSERT_NEAR(a, b, tol) PT_CHECK_NEAR_(a, b, tol, return)
+#define PT_ASSERT_TRUE(c) PT_CHECK_BOOL_(c, true, return )
+#define PT_ASSERT_NEAR(a, b, tol) PT_CHECK_NEAR_(a, b, tol, return )
 
 #endif  // PLANTAR_MCU

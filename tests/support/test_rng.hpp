@@ -1,0 +1,36 @@
+// Deterministic pseudo-random numbers for dual-target tests (no std::random on the MCU).
+// xorshift32 (Marsaglia 2003): period 2^32 - 1, enough for test inputs, identical on every target.
+#pragma once
+
+#include <cstdint>
+
+namespace plantar::test {
+
+class XorShift32 {
+ public:
+  explicit constexpr XorShift32(std::uint32_t seed = 2463534242u) : state_(seed != 0 ? seed : 1u) {}
+
+  constexpr std::uint32_t next() {
+    state_ ^= state_ << 13;
+    state_ ^= state_ >> 17;
+    state_ ^= state_ << 5;
+    return state_;
+  }
+
+  // Uniform in [0, 1) with 24 random bits (exact in float and double).
+  template <typename T>
+  constexpr T unit() {
+    return static_cast<T>(next() >> 8) * (T(1) / T(16777216));
+  }
+
+  // Uniform in [lo, hi).
+  template <typename T>
+  constexpr T uniform(T lo, T hi) {
+    return lo + (hi - lo) * unit<T>();
+  }
+
+ private:
+  std::uint32_t state_;
+};
+
+}  // namespace plantar::test
