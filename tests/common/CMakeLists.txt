@@ -3,3 +3,5 @@
 plantar_add_dual_test(NAME quaternion SOURCES test_quaternion.cpp)
 plantar_add_dual_test(NAME kelvin_voigt SOURCES test_kelvin_voigt.cpp)
 plantar_add_dual_test(NAME rls SOURCES test_rls.cpp)
+plantar_add_dual_test(NAME rotations SOURCES test_rotations.cpp)
+plantar_add_dual_test(NAME madgwick SOURCES test_madgwick.cpp)
