@@ -3,5 +3,7 @@
 plantar_add_dual_test(NAME quaternion SOURCES test_quaternion.cpp)
 plantar_add_dual_test(NAME kelvin_voigt SOURCES test_kelvin_voigt.cpp)
 plantar_add_dual_test(NAME rls SOURCES test_rls.cpp)
+plantar_add_dual_test(NAME bezier SOURCES test_bezier.cpp)
+plantar_add_dual_test(NAME polynomial SOURCES test_polynomial.cpp)
 plantar_add_dual_test(NAME rotations SOURCES test_rotations.cpp)
 plantar_add_dual_test(NAME madgwick SOURCES test_madgwick.cpp)

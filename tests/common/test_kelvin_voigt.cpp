@@ -164,7 +164,8 @@ PT_TEST(KelvinVoigt, ForceSignConvention) {
   PT_EXPECT_EQ(plantar::kelvin_voigt_contact_force_N(p, KvState<float>(-0.01F, 1.0F)), 0.0F);
   // The continuous model decelerates a penetrating body: z_ddot < 0 for z > 0, u = 0.
   const auto a = plantar::kelvin_voigt_continuous_A(p);
-  PT_EXPECT_LT((a * KvState<float>(0.01F, 0.0F))(1), 0.0F);
+  const KvState<float> s_dot = a * KvState<float>(0.01F, 0.0F);
+  PT_EXPECT_LT(s_dot(1), 0.0F);
 }
 
 PT_TEST(KelvinVoigt, BadInputIsFlagged) {
