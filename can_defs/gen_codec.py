@@ -106,8 +106,11 @@ def analyse_signal(msg, sig):
     if sig["start"] + n > msg["length"] * 8:
         raise GenError(f"{where}: signal exceeds the {msg['length']}-byte payload")
     bits_lo, bits_hi = ((-2**(n - 1), 2**(n - 1) - 1) if sig["signed"] else (0, 2**n - 1))
-    raw_min = max(bits_lo, ceil((minimum - offset) / factor))
-    raw_max = min(bits_hi, floor((maximum - offset) / factor))
+    # DBC limits are decimal text (e.g. 32767 * factor printed with 16 digits): allow a
+    # millionth of a raw step so a limit that is meant to sit on a raw value does.
+    slack = Fraction(1, 10**6)
+    raw_min = max(bits_lo, ceil((minimum - offset) / factor - slack))
+    raw_max = min(bits_hi, floor((maximum - offset) / factor + slack))
     if raw_min > raw_max:
         raise GenError(f"{where}: [min|max] holds no raw value")
     integral = factor == 1 and offset.denominator == 1
@@ -377,6 +380,11 @@ def gen_accessors(msg, out):
                 rhs = "value != 0.0"
             else:
                 rhs = f"static_cast<{field_type(sig)}>(value)"
+            if sig["kind"] in ("int", "enum"):  # the cast is only defined inside the type's range
+                lo, hi = float(sig["type_lo"] - 1), float(sig["type_hi"] + 1)
+                out.append(f'    case {i}: if (!(value > {lo!r} && value < {hi!r})) return false; '
+                           f'm.{sig["name"]} = {rhs}; return true;')
+                continue
             out.append(f'    case {i}: m.{sig["name"]} = {rhs}; return true;')
     out.append("    default: return false;")
     out.append("  }")
@@ -401,6 +409,9 @@ def gen_dispatch(messages, out):
     out.append("    default: return {Error::kUnknownId};")
     out.append("  }")
     out.append("}\n")
+    out.append("// Every message type, for code that iterates over the protocol (tests, tools).")
+    out.append("template <template <typename...> class List>")
+    out.append("using ForAllMessages = List<" + ", ".join(m["name"] for m in messages) + ">;\n")
     out.append(f"inline constexpr std::array<MessageInfo, {len(messages)}> kMessages{{{{")
     for msg in messages:
         out.append(f'    {msg["name"]}::kInfo,')

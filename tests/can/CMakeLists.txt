@@ -1,0 +1,14 @@
+# CAN unit tests (host). The vcan integration tests are in tests/vcan/, fuzzers in tests/fuzz/.
+plantar_add_host_test(NAME can_codec SOURCES test_codec.cpp LIBS plantar::can_defs LABELS unit
+                      FIRMWARE_WARNINGS)
+plantar_add_host_test(NAME can_e2e SOURCES test_e2e.cpp LIBS plantar::can_defs LABELS unit
+                      FIRMWARE_WARNINGS)
+plantar_add_host_test(NAME can_bus_load SOURCES test_bus_load.cpp LIBS plantar::can_defs LABELS unit)
+plantar_add_host_test(NAME can_candump_log SOURCES test_candump_log.cpp LIBS plantar::can LABELS unit)
+plantar_add_host_test(NAME can_transport_logic SOURCES test_transport_logic.cpp LIBS plantar::can
+                      LABELS unit)
+foreach(t can_codec can_bus_load)
+  if(TARGET test_${t})
+    target_compile_definitions(test_${t} PRIVATE PLANTAR_CAN_DBC_PATH="${PLANTAR_CAN_DBC}")
+  endif()
+endforeach()
