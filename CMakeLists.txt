@@ -26,6 +26,9 @@ endif()
 
 add_subdirectory(common)
 add_subdirectory(hw)
+if(NOT PLANTAR_MCU)
+  add_subdirectory(sim)
+endif()
 add_subdirectory(tests)
 
 if(NOT PLANTAR_MCU)

@@ -1,0 +1,113 @@
+#include <toml++/toml.h>
+#include <cmath>
+#include <string_view>
+
+#include "plantar/sim/pmsm_joint_params.hpp"
+
+namespace plantar::sim {
+namespace {
+
+class TableReader {
+ public:
+  TableReader(const toml::table& root, std::string file) : root_(root), file_(std::move(file)) {}
+
+  double positive(std::string_view key) const {
+    const double v = number(key);
+    if (!(v > 0.0)) {
+      fail(key, "must be > 0");
+    }
+    return v;
+  }
+
+  double non_negative(std::string_view key) const {
+    const double v = number(key);
+    if (!(v >= 0.0)) {
+      fail(key, "must be >= 0");
+    }
+    return v;
+  }
+
+  double any_finite(std::string_view key) const { return number(key); }
+
+  int positive_integer(std::string_view key) const {
+    const auto node = root_.at_path(key);
+    const auto value = node.value<std::int64_t>();
+    if (!node) {
+      fail(key, "is missing");
+    }
+    if (!value || *value <= 0 || *value > 1'000'000) {
+      fail(key, "must be a positive integer");
+    }
+    return static_cast<int>(*value);
+  }
+
+ private:
+  double number(std::string_view key) const {
+    const auto node = root_.at_path(key);
+    if (!node) {
+      fail(key, "is missing");
+    }
+    const auto value = node.value<double>();  // integers convert too
+    if (!value || !std::isfinite(*value)) {
+      fail(key, "must be a finite number");
+    }
+    return *value;
+  }
+
+  [[noreturn]] void fail(std::string_view key, std::string_view what) const {
+    throw ConfigError(file_ + ": key '" + std::string(key) + "' " + std::string(what));
+  }
+
+  const toml::table& root_;
+  std::string file_;
+};
+
+}  // namespace
+
+PmsmJointParams load_pmsm_joint_params(const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(path + ": " + std::string(e.description()) + " at line " +
+                      std::to_string(e.source().begin.line));
+  }
+  const TableReader r(root, path);
+  PmsmJointParams p;
+  p.motor.pole_pairs = r.positive_integer("motor.pole_pairs");
+  p.motor.phase_resistance_ohm = r.positive("motor.phase_resistance_ohm");
+  p.motor.inductance_d_H = r.positive("motor.inductance_d_H");
+  p.motor.inductance_q_H = r.positive("motor.inductance_q_H");
+  p.motor.flux_linkage_Wb = r.positive("motor.flux_linkage_Wb");
+  p.motor.rotor_inertia_kgm2 = r.positive("motor.rotor_inertia_kgm2");
+  p.gear_ratio = r.positive("gear.ratio");
+  p.load.inertia_kgm2 = r.non_negative("load.inertia_kgm2");
+  p.load.gravity_torque_Nm = r.any_finite("load.gravity_torque_Nm");
+  p.load.viscous_Nms_per_rad = r.non_negative("load.viscous_Nms_per_rad");
+  p.load.coulomb_Nm = r.non_negative("load.coulomb_Nm");
+  p.load.coulomb_smoothing_rad_s = r.positive("load.coulomb_smoothing_rad_s");
+  p.inverter.bus_voltage_V = r.positive("inverter.bus_voltage_V");
+  p.inverter.pwm_frequency_Hz = r.positive("inverter.pwm_frequency_Hz");
+  p.inverter.dead_time_s = r.non_negative("inverter.dead_time_s");
+  p.thermal.thermal_resistance_K_per_W = r.positive("thermal.thermal_resistance_K_per_W");
+  p.thermal.thermal_time_constant_s = r.positive("thermal.thermal_time_constant_s");
+  p.thermal.ambient_C = r.any_finite("thermal.ambient_C");
+  p.thermal.fault_C = r.any_finite("thermal.fault_C");
+  p.sensors.current_adc_bits = r.positive_integer("sensors.current_adc_bits");
+  p.sensors.current_adc_range_A = r.positive("sensors.current_adc_range_A");
+  p.sensors.current_noise_sigma_A = r.non_negative("sensors.current_noise_sigma_A");
+  p.sensors.motor_encoder_bits = r.positive_integer("sensors.motor_encoder_bits");
+  p.sensors.output_encoder_bits = r.positive_integer("sensors.output_encoder_bits");
+  p.phase_current_limit_A = r.positive("limits.phase_current_A");
+  p.solver.relative_tolerance = r.positive("solver.relative_tolerance");
+  p.solver.absolute_tolerance_current_A = r.positive("solver.absolute_tolerance_current_A");
+  p.solver.absolute_tolerance_angle_rad = r.positive("solver.absolute_tolerance_angle_rad");
+  p.solver.absolute_tolerance_speed_rad_s = r.positive("solver.absolute_tolerance_speed_rad_s");
+  return p;
+}
+
+std::string default_joint_config_path() {
+  return PLANTAR_CONFIG_DIR "/joint_m107.toml";
+}
+
+}  // namespace plantar::sim

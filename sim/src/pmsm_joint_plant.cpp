@@ -1,0 +1,285 @@
+#include "plantar/sim/pmsm_joint_plant.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace plantar::sim {
+namespace {
+
+// State vector layout: the physical state, then the energy ledgers (quadratures).
+enum Index : sunindextype {
+  kId,
+  kIq,
+  kThetaM,
+  kOmegaM,
+  kWinding,
+  kElectricalIn,
+  kCopperLoss,
+  kFrictionLoss,
+  kExternalWork,
+  kStateSize
+};
+
+constexpr double kSqrt3 = 1.7320508075688772;
+
+struct DqVoltage {
+  double d_V;
+  double q_V;
+};
+
+// Averaged inverter: each leg's mean voltage is duty * V_bus; the star point floats, so the
+// phase voltages are the legs' deviations from their mean. Dead time lowers a leg's effective
+// duty when its current flows out of the leg (and raises it otherwise).
+DqVoltage dq_voltage(const PhaseDuties& duties, double bus_V, double dead_time_fraction,
+                     const std::array<double, 3>& phase_current_A, double theta_e_rad) {
+  std::array<double, 3> d = {duties.a, duties.b, duties.c};
+  for (int k = 0; k < 3; ++k) {
+    if (phase_current_A[k] > 0) {
+      d[k] -= dead_time_fraction;
+    } else if (phase_current_A[k] < 0) {
+      d[k] += dead_time_fraction;
+    }
+  }
+  const double mean = (d[0] + d[1] + d[2]) / 3.0;
+  const double va = (d[0] - mean) * bus_V;
+  const double vb = (d[1] - mean) * bus_V;
+  const double vc = (d[2] - mean) * bus_V;
+  const double alpha = (2.0 * va - vb - vc) / 3.0;
+  const double beta = (vb - vc) / kSqrt3;
+  const double c = std::cos(theta_e_rad);
+  const double s = std::sin(theta_e_rad);
+  return {alpha * c + beta * s, -alpha * s + beta * c};
+}
+
+std::array<double, 3> phase_currents(double i_d, double i_q, double theta_e_rad) {
+  const double c = std::cos(theta_e_rad);
+  const double s = std::sin(theta_e_rad);
+  const double alpha = i_d * c - i_q * s;
+  const double beta = i_d * s + i_q * c;
+  return {alpha, -0.5 * alpha + 0.5 * kSqrt3 * beta, -0.5 * alpha - 0.5 * kSqrt3 * beta};
+}
+
+void check(int flag, const char* what) {
+  if (flag < 0) {
+    throw std::runtime_error(std::string("CVODE ") + what + " failed with flag " +
+                             std::to_string(flag));
+  }
+}
+
+}  // namespace
+
+struct PmsmJointPlant::Solver {
+  SUNContext context = nullptr;
+  N_Vector y = nullptr;
+  N_Vector abstol = nullptr;
+  SUNMatrix jacobian = nullptr;
+  SUNLinearSolver linear_solver = nullptr;
+  void* cvode = nullptr;
+  DqVoltage last_dq{0, 0};
+
+  ~Solver() {
+    CVodeFree(&cvode);
+    SUNLinSolFree(linear_solver);
+    SUNMatDestroy(jacobian);
+    N_VDestroy(abstol);
+    N_VDestroy(y);
+    SUNContext_Free(&context);
+  }
+
+  static int rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
+    const auto& plant = *static_cast<const PmsmJointPlant*>(user);
+    const double* s = N_VGetArrayPointer(y);
+    double* ds = N_VGetArrayPointer(ydot);
+    plant.derivatives(s, ds);
+    return 0;
+  }
+};
+
+PmsmJointPlant::PmsmJointPlant(const PmsmJointParams& params, const PmsmJointState& initial)
+    : params_(params), solver_(std::make_unique<Solver>()), bus_V_(params.inverter.bus_voltage_V) {
+  Solver& sv = *solver_;
+  check(SUNContext_Create(nullptr, &sv.context), "SUNContext_Create");
+  sv.y = N_VNew_Serial(kStateSize, sv.context);
+  sv.abstol = N_VNew_Serial(kStateSize, sv.context);
+  if (sv.y == nullptr || sv.abstol == nullptr) {
+    throw std::runtime_error("CVODE: cannot allocate vectors");
+  }
+  double* y = N_VGetArrayPointer(sv.y);
+  std::fill(y, y + kStateSize, 0.0);
+  y[kId] = initial.i_d_A;
+  y[kIq] = initial.i_q_A;
+  y[kThetaM] = initial.theta_motor_rad;
+  y[kOmegaM] = initial.omega_motor_rad_s;
+  y[kWinding] = initial.winding_C;
+
+  const SolverParams& tol = params.solver;
+  double* atol = N_VGetArrayPointer(sv.abstol);
+  atol[kId] = atol[kIq] = tol.absolute_tolerance_current_A;
+  atol[kThetaM] = tol.absolute_tolerance_angle_rad;
+  atol[kOmegaM] = tol.absolute_tolerance_speed_rad_s;
+  atol[kWinding] = 1e-6;
+  for (sunindextype k = kElectricalIn; k < kStateSize; ++k) {
+    atol[k] = 1e-9;  // J
+  }
+
+  sv.cvode = CVodeCreate(CV_BDF, sv.context);
+  if (sv.cvode == nullptr) {
+    throw std::runtime_error("CVODE: CVodeCreate failed");
+  }
+  check(CVodeInit(sv.cvode, &Solver::rhs, 0.0, sv.y), "CVodeInit");
+  check(CVodeSVtolerances(sv.cvode, tol.relative_tolerance, sv.abstol), "CVodeSVtolerances");
+  check(CVodeSetUserData(sv.cvode, this), "CVodeSetUserData");
+  sv.jacobian = SUNDenseMatrix(kStateSize, kStateSize, sv.context);
+  sv.linear_solver = SUNLinSol_Dense(sv.y, sv.jacobian, sv.context);
+  check(CVodeSetLinearSolver(sv.cvode, sv.linear_solver, sv.jacobian), "CVodeSetLinearSolver");
+  check(CVodeSetMaxNumSteps(sv.cvode, 100000), "CVodeSetMaxNumSteps");
+}
+
+PmsmJointPlant::~PmsmJointPlant() = default;
+
+void PmsmJointPlant::set_duties(const PhaseDuties& duties) {
+  const PhaseDuties clamped{std::clamp(duties.a, 0.0, 1.0), std::clamp(duties.b, 0.0, 1.0),
+                            std::clamp(duties.c, 0.0, 1.0)};
+  inputs_changed_ =
+      inputs_changed_ || clamped.a != duties_.a || clamped.b != duties_.b || clamped.c != duties_.c;
+  duties_ = clamped;
+}
+
+void PmsmJointPlant::set_bus_voltage(double bus_V) {
+  inputs_changed_ = inputs_changed_ || bus_V != bus_V_;
+  bus_V_ = bus_V;
+}
+
+void PmsmJointPlant::set_external_torque(double torque_Nm) {
+  inputs_changed_ = inputs_changed_ || torque_Nm != external_torque_Nm_;
+  external_torque_Nm_ = torque_Nm;
+}
+
+void PmsmJointPlant::set_rotor_locked(bool locked) {
+  inputs_changed_ = inputs_changed_ || locked != rotor_locked_;
+  rotor_locked_ = locked;
+  if (locked) {
+    N_VGetArrayPointer(solver_->y)[kOmegaM] = 0.0;  // a blocked rotor stops at once
+  }
+}
+
+void PmsmJointPlant::advance(double dt_s) {
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
+    throw std::invalid_argument("PmsmJointPlant::advance: dt_s must be positive and finite");
+  }
+  Solver& sv = *solver_;
+  if (inputs_changed_) {
+    // The right-hand side jumps with the inputs: restart the multistep history here.
+    check(CVodeReInit(sv.cvode, time_s_, sv.y), "CVodeReInit");
+    inputs_changed_ = false;
+  }
+  const double t_end = time_s_ + dt_s;
+  check(CVodeSetStopTime(sv.cvode, t_end), "CVodeSetStopTime");
+  double t_reached = time_s_;
+  check(CVode(sv.cvode, t_end, sv.y, &t_reached, CV_NORMAL), "CVode");
+  time_s_ = t_end;
+  const double* y = N_VGetArrayPointer(sv.y);
+  energy_ = {y[kElectricalIn], y[kCopperLoss], y[kFrictionLoss], y[kExternalWork]};
+}
+
+void PmsmJointPlant::derivatives(const double* s, double* ds) const {
+  const MotorParams& m = params_.motor;
+  const LoadParams& load = params_.load;
+  const double N = params_.gear_ratio;
+  const double theta_e = m.pole_pairs * s[kThetaM];
+  const double omega_e = m.pole_pairs * s[kOmegaM];
+  const double dead_fraction = params_.inverter.dead_time_s * params_.inverter.pwm_frequency_Hz;
+  const DqVoltage v =
+      dq_voltage(duties_, bus_V_, dead_fraction, phase_currents(s[kId], s[kIq], theta_e), theta_e);
+  solver_->last_dq = v;
+
+  const double i_d = s[kId];
+  const double i_q = s[kIq];
+  const double R = m.phase_resistance_ohm;
+  ds[kId] = (v.d_V - R * i_d + omega_e * m.inductance_q_H * i_q) / m.inductance_d_H;
+  ds[kIq] =
+      (v.q_V - R * i_q - omega_e * (m.inductance_d_H * i_d + m.flux_linkage_Wb)) / m.inductance_q_H;
+
+  const double torque_e = electromagnetic_torque(i_d, i_q);
+  const double q_dot = s[kOmegaM] / N;
+  const double q = s[kThetaM] / N;
+  const double friction = load.viscous_Nms_per_rad * q_dot +
+                          load.coulomb_Nm * std::tanh(q_dot / load.coulomb_smoothing_rad_s);
+  const double gravity = load.gravity_torque_Nm * std::sin(q);
+  const double q_ddot =
+      (N * torque_e - friction - gravity + external_torque_Nm_) / params_.output_inertia_kgm2();
+  ds[kThetaM] = rotor_locked_ ? 0.0 : s[kOmegaM];
+  ds[kOmegaM] = rotor_locked_ ? 0.0 : N * q_ddot;
+
+  const double copper_W = 1.5 * R * (i_d * i_d + i_q * i_q);
+  const ThermalParams& th = params_.thermal;
+  ds[kWinding] = (copper_W - (s[kWinding] - th.ambient_C) / th.thermal_resistance_K_per_W) /
+                 th.heat_capacity_J_per_K();
+  ds[kElectricalIn] = 1.5 * (v.d_V * i_d + v.q_V * i_q);
+  ds[kCopperLoss] = copper_W;
+  const double q_dot_moving = rotor_locked_ ? 0.0 : q_dot;
+  ds[kFrictionLoss] = friction * q_dot_moving;
+  ds[kExternalWork] = external_torque_Nm_ * q_dot_moving;
+}
+
+double PmsmJointPlant::electromagnetic_torque(double i_d_A, double i_q_A) const {
+  const MotorParams& m = params_.motor;
+  return 1.5 * m.pole_pairs *
+         (m.flux_linkage_Wb * i_q_A + (m.inductance_d_H - m.inductance_q_H) * i_d_A * i_q_A);
+}
+
+PmsmJointState PmsmJointPlant::state() const {
+  const double* y = N_VGetArrayPointer(solver_->y);
+  return {y[kId], y[kIq], y[kThetaM], y[kOmegaM], y[kWinding]};
+}
+
+double PmsmJointPlant::output_angle_rad() const {
+  return state().theta_motor_rad / params_.gear_ratio;
+}
+
+double PmsmJointPlant::output_velocity_rad_s() const {
+  return state().omega_motor_rad_s / params_.gear_ratio;
+}
+
+double PmsmJointPlant::electrical_angle_rad() const {
+  return params_.motor.pole_pairs * state().theta_motor_rad;
+}
+
+double PmsmJointPlant::electromagnetic_torque_Nm() const {
+  const PmsmJointState s = state();
+  return electromagnetic_torque(s.i_d_A, s.i_q_A);
+}
+
+std::array<double, 3> PmsmJointPlant::phase_currents_A() const {
+  const PmsmJointState s = state();
+  return phase_currents(s.i_d_A, s.i_q_A, electrical_angle_rad());
+}
+
+std::array<double, 2> PmsmJointPlant::dq_voltage_V() const {
+  return {solver_->last_dq.d_V, solver_->last_dq.q_V};
+}
+
+double PmsmJointPlant::magnetic_energy_J() const {
+  const PmsmJointState s = state();
+  const MotorParams& m = params_.motor;
+  return 0.75 * (m.inductance_d_H * s.i_d_A * s.i_d_A + m.inductance_q_H * s.i_q_A * s.i_q_A);
+}
+
+double PmsmJointPlant::kinetic_energy_J() const {
+  const double q_dot = output_velocity_rad_s();
+  return 0.5 * params_.output_inertia_kgm2() * q_dot * q_dot;
+}
+
+double PmsmJointPlant::potential_energy_J() const {
+  return params_.load.gravity_torque_Nm * (1.0 - std::cos(output_angle_rad()));
+}
+
+}  // namespace plantar::sim

@@ -1,0 +1,2 @@
+plantar_add_host_test(NAME sim_pmsm_joint_plant SOURCES test_pmsm_joint_plant.cpp
+                      LIBS plantar::sim LABELS unit)
