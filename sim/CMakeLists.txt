@@ -6,7 +6,7 @@ add_library(plantar_sim STATIC src/pmsm_joint_params.cpp src/pmsm_joint_plant.cp
 add_library(plantar::sim ALIAS plantar_sim)
 target_include_directories(plantar_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(plantar_sim PUBLIC plantar::common
-                      PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+                      PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
                               SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
                               tomlplusplus::tomlplusplus)
 target_compile_definitions(plantar_sim PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")

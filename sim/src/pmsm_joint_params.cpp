@@ -29,6 +29,18 @@ class TableReader {
 
   double any_finite(std::string_view key) const { return number(key); }
 
+  std::string text(std::string_view key) const {
+    const auto node = root_.at_path(key);
+    if (!node) {
+      fail(key, "is missing");
+    }
+    const auto value = node.value<std::string>();
+    if (!value) {
+      fail(key, "must be a string");
+    }
+    return *value;
+  }
+
   int positive_integer(std::string_view key) const {
     const auto node = root_.at_path(key);
     const auto value = node.value<std::int64_t>();
@@ -99,6 +111,16 @@ PmsmJointParams load_pmsm_joint_params(const std::string& path) {
   p.sensors.motor_encoder_bits = r.positive_integer("sensors.motor_encoder_bits");
   p.sensors.output_encoder_bits = r.positive_integer("sensors.output_encoder_bits");
   p.phase_current_limit_A = r.positive("limits.phase_current_A");
+  const std::string method = r.text("solver.method");
+  if (method == "cvode-bdf") {
+    p.solver.method = IntegrationMethod::kCvodeBdf;
+  } else if (method == "arkode-erk") {
+    p.solver.method = IntegrationMethod::kArkodeErk;
+  } else {
+    throw ConfigError(path +
+                      ": key 'solver.method' must be \"cvode-bdf\" or \"arkode-erk\", not \"" +
+                      method + "\"");
+  }
   p.solver.relative_tolerance = r.positive("solver.relative_tolerance");
   p.solver.absolute_tolerance_current_A = r.positive("solver.absolute_tolerance_current_A");
   p.solver.absolute_tolerance_angle_rad = r.positive("solver.absolute_tolerance_angle_rad");

@@ -1,5 +1,6 @@
 #include "plantar/sim/pmsm_joint_plant.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -82,16 +83,59 @@ struct PmsmJointPlant::Solver {
   N_Vector abstol = nullptr;
   SUNMatrix jacobian = nullptr;
   SUNLinearSolver linear_solver = nullptr;
-  void* cvode = nullptr;
+  void* cvode = nullptr;  // method cvode-bdf
+  void* erk = nullptr;    // method arkode-erk
   DqVoltage last_dq{0, 0};
 
   ~Solver() {
     CVodeFree(&cvode);
+    ERKStepFree(&erk);
     SUNLinSolFree(linear_solver);
     SUNMatDestroy(jacobian);
     N_VDestroy(abstol);
     N_VDestroy(y);
     SUNContext_Free(&context);
+  }
+
+  void create_cvode(PmsmJointPlant* plant, const SolverParams& tol) {
+    cvode = CVodeCreate(CV_BDF, context);
+    if (cvode == nullptr) {
+      throw std::runtime_error("CVODE: CVodeCreate failed");
+    }
+    check(CVodeInit(cvode, &Solver::rhs, 0.0, y), "CVodeInit");
+    check(CVodeSVtolerances(cvode, tol.relative_tolerance, abstol), "CVodeSVtolerances");
+    check(CVodeSetUserData(cvode, plant), "CVodeSetUserData");
+    jacobian = SUNDenseMatrix(kStateSize, kStateSize, context);
+    linear_solver = SUNLinSol_Dense(y, jacobian, context);
+    check(CVodeSetLinearSolver(cvode, linear_solver, jacobian), "CVodeSetLinearSolver");
+    check(CVodeSetMaxNumSteps(cvode, 100000), "CVodeSetMaxNumSteps");
+  }
+
+  void create_erk(PmsmJointPlant* plant, const SolverParams& tol) {
+    erk = ERKStepCreate(&Solver::rhs, 0.0, y, context);
+    if (erk == nullptr) {
+      throw std::runtime_error("ARKODE: ERKStepCreate failed");
+    }
+    check(ERKStepSVtolerances(erk, tol.relative_tolerance, abstol), "ERKStepSVtolerances");
+    check(ERKStepSetUserData(erk, plant), "ERKStepSetUserData");
+    check(ERKStepSetOrder(erk, 5), "ERKStepSetOrder");
+    check(ERKStepSetMaxNumSteps(erk, 100000), "ERKStepSetMaxNumSteps");
+  }
+
+  // Integrates from t0 to t_end; `restart` after an input jump (multistep history only).
+  void integrate(double t0, double t_end, bool restart) {
+    double t_reached = t0;
+    if (cvode != nullptr) {
+      if (restart) {
+        check(CVodeReInit(cvode, t0, y), "CVodeReInit");
+      }
+      check(CVodeSetStopTime(cvode, t_end), "CVodeSetStopTime");
+      check(CVode(cvode, t_end, y, &t_reached, CV_NORMAL), "CVode");
+    } else {
+      // One-step method: an input jump at t0 needs no restart.
+      check(ERKStepSetStopTime(erk, t_end), "ERKStepSetStopTime");
+      check(ERKStepEvolve(erk, t_end, y, &t_reached, ARK_NORMAL), "ERKStepEvolve");
+    }
   }
 
   static int rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
@@ -130,17 +174,11 @@ PmsmJointPlant::PmsmJointPlant(const PmsmJointParams& params, const PmsmJointSta
     atol[k] = 1e-9;  // J
   }
 
-  sv.cvode = CVodeCreate(CV_BDF, sv.context);
-  if (sv.cvode == nullptr) {
-    throw std::runtime_error("CVODE: CVodeCreate failed");
+  if (tol.method == IntegrationMethod::kCvodeBdf) {
+    sv.create_cvode(this, tol);
+  } else {
+    sv.create_erk(this, tol);
   }
-  check(CVodeInit(sv.cvode, &Solver::rhs, 0.0, sv.y), "CVodeInit");
-  check(CVodeSVtolerances(sv.cvode, tol.relative_tolerance, sv.abstol), "CVodeSVtolerances");
-  check(CVodeSetUserData(sv.cvode, this), "CVodeSetUserData");
-  sv.jacobian = SUNDenseMatrix(kStateSize, kStateSize, sv.context);
-  sv.linear_solver = SUNLinSol_Dense(sv.y, sv.jacobian, sv.context);
-  check(CVodeSetLinearSolver(sv.cvode, sv.linear_solver, sv.jacobian), "CVodeSetLinearSolver");
-  check(CVodeSetMaxNumSteps(sv.cvode, 100000), "CVodeSetMaxNumSteps");
 }
 
 PmsmJointPlant::~PmsmJointPlant() = default;
@@ -176,15 +214,10 @@ void PmsmJointPlant::advance(double dt_s) {
     throw std::invalid_argument("PmsmJointPlant::advance: dt_s must be positive and finite");
   }
   Solver& sv = *solver_;
-  if (inputs_changed_) {
-    // The right-hand side jumps with the inputs: restart the multistep history here.
-    check(CVodeReInit(sv.cvode, time_s_, sv.y), "CVodeReInit");
-    inputs_changed_ = false;
-  }
   const double t_end = time_s_ + dt_s;
-  check(CVodeSetStopTime(sv.cvode, t_end), "CVodeSetStopTime");
-  double t_reached = time_s_;
-  check(CVode(sv.cvode, t_end, sv.y, &t_reached, CV_NORMAL), "CVode");
+  // The right-hand side jumps with the inputs: a multistep method restarts its history here.
+  sv.integrate(time_s_, t_end, inputs_changed_);
+  inputs_changed_ = false;
   time_s_ = t_end;
   const double* y = N_VGetArrayPointer(sv.y);
   energy_ = {y[kElectricalIn], y[kCopperLoss], y[kFrictionLoss], y[kExternalWork]};

@@ -11,6 +11,7 @@
 
 namespace {
 
+using plantar::sim::IntegrationMethod;
 using plantar::sim::PhaseDuties;
 using plantar::sim::PmsmJointParams;
 using plantar::sim::PmsmJointPlant;
@@ -19,6 +20,16 @@ using plantar::sim::PmsmJointState;
 PmsmJointParams default_params() {
   return plantar::sim::load_pmsm_joint_params(plantar::sim::default_joint_config_path());
 }
+
+// Every plant check runs with both integrators.
+class PlantTest : public ::testing::TestWithParam<IntegrationMethod> {
+ protected:
+  static PmsmJointParams params() {
+    PmsmJointParams p = default_params();
+    p.solver.method = GetParam();
+    return p;
+  }
+};
 
 // Duties for a stationary-frame voltage by plain sinusoidal modulation: leg x at 0.5 + v_x/V_bus.
 // Written here independently of common/'s SVPWM.
@@ -68,13 +79,19 @@ TEST(PmsmJointParams, MissingOrBadKeyNamesFileAndKey) {
   std::ofstream(negative_path) << negative;
   EXPECT_THROW(plantar::sim::load_pmsm_joint_params(negative_path), plantar::sim::ConfigError);
 
+  const std::string method_path = (dir / "plantar_bad_method.toml").string();
+  std::string bad_method = text;
+  bad_method.replace(bad_method.find("method = \"arkode-erk\""), 20, "method = \"euler\"");
+  std::ofstream(method_path) << bad_method;
+  EXPECT_THROW(plantar::sim::load_pmsm_joint_params(method_path), plantar::sim::ConfigError);
+
   EXPECT_THROW(plantar::sim::load_pmsm_joint_params((dir / "plantar_no_such.toml").string()),
                plantar::sim::ConfigError);
 }
 
 // A d-axis voltage step at standstill: i_d(t) = V/R (1 - exp(-t R / L_d)), and no torque.
-TEST(PmsmJointPlant, VoltageStepFollowsTheRlResponse) {
-  const PmsmJointParams p = default_params();
+TEST_P(PlantTest, VoltageStepFollowsTheRlResponse) {
+  const PmsmJointParams p = params();
   PmsmJointPlant plant(p, PmsmJointState{});
   const double step_V = 1.2;
   plant.set_duties(duties_for_alpha_beta(step_V, 0.0, p.inverter.bus_voltage_V));
@@ -92,8 +109,8 @@ TEST(PmsmJointPlant, VoltageStepFollowsTheRlResponse) {
 
 // Spinning at a held speed with the windings shorted (all duties equal), the dq currents settle
 // to i_d = -w² L psi / (R² + w² L²), i_q = -w R psi / (R² + w² L²) (w = electrical speed).
-TEST(PmsmJointPlant, ShortCircuitCurrentsMatchSteadyStatePhasor) {
-  PmsmJointParams p = default_params();
+TEST_P(PlantTest, ShortCircuitCurrentsMatchSteadyStatePhasor) {
+  PmsmJointParams p = params();
   p.load = {};  // no friction, gravity or link: only the (huge) inertia below holds the speed
   p.load.coulomb_smoothing_rad_s = 1.0;
   p.load.inertia_kgm2 = 1e9;
@@ -114,8 +131,8 @@ TEST(PmsmJointPlant, ShortCircuitCurrentsMatchSteadyStatePhasor) {
 
 // Voltage-mode drive through acceleration, gravity, friction and an external torque:
 // E_in + E_ext = E_copper + ΔW_magnetic + ΔE_kinetic + ΔE_potential + E_friction within 1 %.
-TEST(PmsmJointPlant, EnergyBalanceHolds) {
-  const PmsmJointParams p = default_params();
+TEST_P(PlantTest, EnergyBalanceHolds) {
+  const PmsmJointParams p = params();
   PmsmJointPlant plant(p, PmsmJointState{});
   plant.set_external_torque(-3.0);
   const double period_s = 1.0 / p.inverter.pwm_frequency_Hz;
@@ -139,10 +156,42 @@ TEST(PmsmJointPlant, EnergyBalanceHolds) {
                  std::to_string(std::abs(supplied - accounted) / e.electrical_in_J));
 }
 
-TEST(PmsmJointPlant, RejectsBadStep) {
-  PmsmJointPlant plant(default_params(), PmsmJointState{});
+TEST_P(PlantTest, RejectsBadStep) {
+  PmsmJointPlant plant(params(), PmsmJointState{});
   EXPECT_THROW(plant.advance(0.0), std::invalid_argument);
   EXPECT_THROW(plant.advance(std::nan("")), std::invalid_argument);
 }
+
+// The two integrators are independent methods: on the same driven trajectory they must agree.
+TEST(PmsmJointPlant, IntegratorsAgreeOnADrivenTrajectory) {
+  PmsmJointParams bdf = default_params();
+  bdf.solver.method = IntegrationMethod::kCvodeBdf;
+  bdf.solver.relative_tolerance = 1e-8;
+  bdf.solver.absolute_tolerance_current_A = 1e-8;
+  PmsmJointParams erk = default_params();
+  erk.solver.method = IntegrationMethod::kArkodeErk;
+  PmsmJointPlant a(bdf, PmsmJointState{});
+  PmsmJointPlant b(erk, PmsmJointState{});
+  const double bus_V = bdf.inverter.bus_voltage_V;
+  for (int k = 0; k < 4000; ++k) {  // 0.2 s; both see the duties computed from plant a
+    const PhaseDuties d = duties_for_dq(0.3, 3.0, a.electrical_angle_rad(), bus_V);
+    a.set_duties(d);
+    b.set_duties(d);
+    a.advance(5e-5);
+    b.advance(5e-5);
+  }
+  ASSERT_GT(std::abs(a.output_angle_rad()), 0.01);
+  EXPECT_NEAR(a.output_angle_rad(), b.output_angle_rad(), 1e-4 * std::abs(a.output_angle_rad()));
+  EXPECT_NEAR(a.output_velocity_rad_s(), b.output_velocity_rad_s(), 1e-3);
+  EXPECT_NEAR(a.state().i_q_A, b.state().i_q_A, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothIntegrators, PlantTest,
+                         ::testing::Values(IntegrationMethod::kCvodeBdf,
+                                           IntegrationMethod::kArkodeErk),
+                         [](const auto& info) {
+                           return info.param == IntegrationMethod::kCvodeBdf ? "CvodeBdf"
+                                                                             : "ArkodeErk";
+                         });
 
 }  // namespace

@@ -50,7 +50,14 @@ struct SensorParams {
   int output_encoder_bits = 0;
 };
 
+// cvode-bdf: CVODE, variable-order BDF with Newton and a dense direct solver, restarted at
+// every input change (the reference). arkode-erk: ARKODE's adaptive explicit Runge-Kutta of
+// order 5, a one-step method that needs no restart at the PWM period's input jumps (fast; the
+// stiffest mode, the smooth Coulomb law, is well inside its stability region at 50 us steps).
+enum class IntegrationMethod { kCvodeBdf, kArkodeErk };
+
 struct SolverParams {
+  IntegrationMethod method = IntegrationMethod::kCvodeBdf;
   double relative_tolerance = 0;
   double absolute_tolerance_current_A = 0;
   double absolute_tolerance_angle_rad = 0;
