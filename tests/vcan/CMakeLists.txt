@@ -11,3 +11,19 @@ find_package(Threads REQUIRED)
 
 plantar_vcan_program(vcan_interop)
 plantar_add_vcan_test(NAME can_utils_interop COMMAND $<TARGET_FILE:vcan_interop> TIMEOUT 60)
+
+plantar_vcan_program(vcan_e2e)
+plantar_add_vcan_test(NAME e2e_injected_faults COMMAND $<TARGET_FILE:vcan_e2e> TIMEOUT 60)
+
+plantar_vcan_program(vcan_link)
+plantar_add_vcan_test(NAME link_down_up COMMAND $<TARGET_FILE:vcan_link> TIMEOUT 60)
+
+plantar_vcan_program(vcan_throughput)
+plantar_add_vcan_test(NAME throughput_10k_fps
+  COMMAND $<TARGET_FILE:vcan_throughput> ${CMAKE_BINARY_DIR}/can_vcan_throughput.log
+          ${CMAKE_BINARY_DIR}/can_vcan_throughput.json 10
+  TIMEOUT 90)
+
+plantar_vcan_program(vcan_latency)
+plantar_add_vcan_test(NAME latency_1khz
+  COMMAND $<TARGET_FILE:vcan_latency> ${CMAKE_BINARY_DIR}/can_vcan_latency.json 3000 TIMEOUT 60)

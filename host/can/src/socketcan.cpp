@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstring>
 
@@ -202,6 +203,35 @@ SendResult SocketCanBus::send(const Frame& frame) {
   return SendResult::kInvalid;
 }
 
+std::size_t SocketCanBus::send_batch(const Frame* frames, std::size_t count) {
+  constexpr std::size_t kMaxBatch = 64;
+  std::size_t done = 0;
+  while (done < count && fd_ >= 0 && tx_count_ == 0) {
+    const std::size_t n = std::min(kMaxBatch, count - done);
+    std::array<canfd_frame, kMaxBatch> linux_frames;
+    std::array<iovec, kMaxBatch> io{};
+    std::array<mmsghdr, kMaxBatch> messages{};
+    std::size_t valid = 0;  // batch the frames up to the first one that cannot be sent
+    for (; valid < n; ++valid) {
+      std::size_t bytes = 0;
+      if (!to_linux(frames[done + valid], linux_frames[valid], bytes)) break;
+      io[valid] = {&linux_frames[valid], bytes};
+      messages[valid].msg_hdr.msg_iov = &io[valid];
+      messages[valid].msg_hdr.msg_iovlen = 1;
+    }
+    if (valid == 0) break;
+    const int sent = ::sendmmsg(fd_, messages.data(), static_cast<unsigned>(valid), MSG_DONTWAIT);
+    if (sent <= 0) break;  // the frame-by-frame path below classifies the error
+    stats_.tx_frames += static_cast<std::uint64_t>(sent);
+    done += static_cast<std::size_t>(sent);
+    backoff_.on_success();
+    if (static_cast<std::size_t>(sent) < valid) break;
+  }
+  const std::size_t accepted = done;
+  for (; done < count; ++done) send(frames[done]);
+  return accepted;
+}
+
 bool SocketCanBus::flush() {
   while (tx_count_ > 0) {
     if (!backoff_.ready(TxBackoff::Clock::now())) return false;
@@ -229,42 +259,58 @@ bool SocketCanBus::flush() {
 }
 
 std::size_t SocketCanBus::receive_all() {
+  // recvmmsg: up to kBatch frames per syscall, each with its own timestamp / drop counter.
+  constexpr std::size_t kBatch = 32;
+  constexpr std::size_t kControlBytes = CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
+  std::array<canfd_frame, kBatch> linux_frames;
+  std::array<iovec, kBatch> io{};
+  std::array<mmsghdr, kBatch> messages{};
+  alignas(cmsghdr) std::array<std::array<char, kControlBytes>, kBatch> control{};
   std::size_t received = 0;
   while (fd_ >= 0) {
-    canfd_frame linux_frame{};
-    iovec io{&linux_frame, sizeof(linux_frame)};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
-    msghdr message{};
-    message.msg_iov = &io;
-    message.msg_iovlen = 1;
-    message.msg_control = control;
-    message.msg_controllen = sizeof(control);
-    const ssize_t bytes = ::recvmsg(fd_, &message, MSG_DONTWAIT);
-    if (bytes < 0) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) handle_socket_error(errno);
+    for (std::size_t i = 0; i < kBatch; ++i) {
+      io[i] = {&linux_frames[i], sizeof(canfd_frame)};
+      messages[i] = mmsghdr{};
+      messages[i].msg_hdr.msg_iov = &io[i];
+      messages[i].msg_hdr.msg_iovlen = 1;
+      messages[i].msg_hdr.msg_control = control[i].data();
+      messages[i].msg_hdr.msg_controllen = kControlBytes;
+    }
+    const int count = ::recvmmsg(fd_, messages.data(), kBatch, MSG_DONTWAIT, nullptr);
+    if (count < 0) {
       if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) handle_socket_error(errno);
       break;
     }
-    if (bytes != CAN_MTU && bytes != CANFD_MTU) continue;  // not a CAN frame: ignore
-    std::int64_t timestamp_ns = 0;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
-      if (c->cmsg_level != SOL_SOCKET) continue;
-      if (c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec ts{};
-        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        timestamp_ns = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-      } else if (c->cmsg_type == SO_RXQ_OVFL) {
-        std::uint32_t drops = 0;
-        std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
-        stats_.rx_kernel_drops += static_cast<std::uint32_t>(drops - last_drop_count_);
-        last_drop_count_ = drops;
-      }
+    for (int i = 0; i < count; ++i) {
+      const auto index = static_cast<std::size_t>(i);
+      const std::size_t bytes = messages[index].msg_len;
+      if (bytes != CAN_MTU && bytes != CANFD_MTU) continue;  // not a CAN frame: ignore
+      handle_received(from_linux(linux_frames[index], bytes == CANFD_MTU, read_control(messages[index].msg_hdr)));
+      ++received;
     }
-    if (link_ != LinkState::kUp) set_link(LinkState::kUp);
-    handle_received(from_linux(linux_frame, bytes == CANFD_MTU, timestamp_ns));
-    ++received;
+    if (count > 0 && link_ != LinkState::kUp) set_link(LinkState::kUp);
+    if (static_cast<std::size_t>(count) < kBatch) break;
   }
   return received;
+}
+
+std::int64_t SocketCanBus::read_control(::msghdr& message) {
+  std::int64_t timestamp_ns = 0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
+    if (c->cmsg_level != SOL_SOCKET) continue;
+    if (c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts{};
+      std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
+      timestamp_ns = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+    } else if (c->cmsg_type == SO_RXQ_OVFL) {
+      std::uint32_t drops = 0;  // cumulative count of the socket: add the increase
+      std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
+      stats_.rx_kernel_drops += static_cast<std::uint32_t>(drops - last_drop_count_);
+      last_drop_count_ = drops;
+    }
+  }
+  return timestamp_ns;
 }
 
 void SocketCanBus::handle_received(const TimedFrame& frame) {

@@ -4,6 +4,8 @@
 // of the interface going down and up (the socket stays bound; the link state is reported).
 #pragma once
 
+#include <sys/socket.h>
+
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -96,6 +98,9 @@ class SocketCanBus {
   std::error_code set_filters(const std::vector<RxFilter>& filters);
 
   SendResult send(const Frame& frame);
+  // Sends frames with one sendmmsg() call (syscalls are the cost at high rates); returns how
+  // many the kernel took. The rest is handled frame by frame like send() (queue / drop).
+  std::size_t send_batch(const Frame* frames, std::size_t count);
   // Retries queued frames once the back-off has passed; true when the queue is empty.
   bool flush();
   bool has_pending_tx() const noexcept { return tx_count_ > 0; }
@@ -116,6 +121,7 @@ class SocketCanBus {
   std::error_code open_socket();
   bool write_now(const Frame& frame, int& error);
   void handle_received(const TimedFrame& frame);
+  std::int64_t read_control(::msghdr& message);
   void set_link(LinkState state);
   void handle_socket_error(int error);
   bool enqueue(const Frame& frame);
