@@ -12,3 +12,11 @@ foreach(t can_codec can_bus_load)
     target_compile_definitions(test_${t} PRIVATE PLANTAR_CAN_DBC_PATH="${PLANTAR_CAN_DBC}")
   endif()
 endforeach()
+
+# A short libFuzzer run of every CAN target (tests/fuzz/run_fuzz.sh; `./plantar fuzz` runs it
+# longer). Skipped (exit 77) where clang's libFuzzer is missing.
+if(NOT PLANTAR_MCU)
+  add_test(NAME fuzz.can_short
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/run_fuzz.sh --time 10 --build-dir ${CMAKE_BINARY_DIR}/fuzz)
+  set_tests_properties(fuzz.can_short PROPERTIES LABELS fuzz TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
