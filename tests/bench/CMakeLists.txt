@@ -2,3 +2,4 @@
 plantar_add_benchmark(NAME quaternion SOURCES bench_quaternion.cpp LIBS plantar::common)
 plantar_add_benchmark(NAME sim_plant SOURCES bench_sim_plant.cpp LIBS plantar::sim)
 plantar_add_benchmark(NAME can SOURCES bench_can.cpp LIBS plantar::can_defs)
+plantar_add_benchmark(NAME common_control SOURCES bench_common_control.cpp LIBS plantar::common)

@@ -18,5 +18,6 @@ endforeach()
 if(NOT PLANTAR_MCU)
   add_test(NAME fuzz.can_short
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/run_fuzz.sh --time 10 --build-dir ${CMAKE_BINARY_DIR}/fuzz)
-  set_tests_properties(fuzz.can_short PROPERTIES LABELS fuzz TIMEOUT 300 SKIP_RETURN_CODE 77)
+  set_tests_properties(fuzz.can_short PROPERTIES LABELS fuzz TIMEOUT 300 SKIP_RETURN_CODE 77
+                                          RESOURCE_LOCK plantar_vcan)  # keeps vcan timing honest
 endif()

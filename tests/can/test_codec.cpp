@@ -309,12 +309,12 @@ TEST(CanCodecBadInput, ArbitraryBytesNeverDecodeWithoutACheck) {
   // Every id x a few lengths of garbage: each outcome is a Status, counted, never a crash.
   DecodeCounters counters;
   for (std::uint32_t id = 0; id <= 0x7FF; ++id) {
-    for (std::uint8_t length : {0, 3, 8, 32, 64}) {
+    for (const std::uint8_t length : std::array<std::uint8_t, 5>{0, 3, 8, 32, 64}) {
       Frame frame;
       frame.id = id;
       frame.length = length;
       frame.fd = length > 8;
-      for (std::size_t i = 0; i < length; ++i) frame.data[i] = static_cast<std::uint8_t>(id * 31 + i * 17);
+      for (std::size_t i = 0; i < length; ++i) frame.data[i] = static_cast<std::uint8_t>(id * 31U + i * 17U);
       counters.count(decode_any(frame, [](const auto&, std::uint8_t) {}));
     }
   }

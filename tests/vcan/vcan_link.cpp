@@ -22,19 +22,15 @@ int main() {
   VCAN_CHECK(!loop.add(tx));
   VCAN_CHECK(!loop.add(rx));
 
-  const std::int64_t start = monotonic_ns();
-  bool downed = false, upped = false;
+  // Phases by iteration count, not by time: the result must not depend on how fast the
+  // kernel (UML on a loaded machine) runs. Each iteration sends one frame and polls 1 ms.
+  constexpr int kPhase = 300;
   std::uint64_t iterations = 0, link_down_results = 0;
   std::uint8_t counter = 0;
-  while (monotonic_ns() - start < 1'200'000'000) {
-    const std::int64_t t_ms = (monotonic_ns() - start) / 1'000'000;
-    if (!downed && t_ms >= 300) {
-      VCAN_CHECK_EQ(run({"ip", "link", "set", "vcan0", "down"}), 0);
-      downed = true;
-    }
-    if (!upped && t_ms >= 700) {
+  for (int i = 0; i < 3 * kPhase; ++i) {
+    if (i == kPhase) VCAN_CHECK_EQ(run({"ip", "link", "set", "vcan0", "down"}), 0);
+    if (i == 2 * kPhase) {
       VCAN_CHECK_EQ(run({"ip", "link", "set", "vcan0", "up"}), 0);
-      upped = true;
       up_again_ns = monotonic_ns();
     }
     MotorFeedback fb;
@@ -46,15 +42,16 @@ int main() {
     loop.run_once(std::chrono::milliseconds(1));
     ++iterations;
   }
+  for (int i = 0; i < 50; ++i) loop.run_once(std::chrono::milliseconds(1));  // drain, link check
   std::printf("iterations %llu, received before/after up %llu/%llu, sends refused while down %llu\n",
               static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(received_before),
               static_cast<unsigned long long>(received_after), static_cast<unsigned long long>(link_down_results));
   VCAN_CHECK(tx_events.size() >= 2 && tx_events.front() == LinkState::kDown && tx_events.back() == LinkState::kUp);
   VCAN_CHECK(rx_events.size() >= 2 && rx_events.front() == LinkState::kDown && rx_events.back() == LinkState::kUp);
-  VCAN_CHECK(link_down_results > 50);      // the ~400 ms of sends while down were refused, not queued
-  VCAN_CHECK(received_before > 100);
-  VCAN_CHECK(received_after > 100);        // traffic resumed on the same sockets
-  VCAN_CHECK(iterations > 400);            // the loop never stalled (1 ms waits; UML sleeps ~1.5 ms)
+  VCAN_CHECK(link_down_results >= kPhase - 2);  // sends while down are refused, not queued
+  VCAN_CHECK(received_before >= kPhase - 2);
+  VCAN_CHECK(received_after >= kPhase - 2);     // traffic resumed on the same sockets
+  VCAN_CHECK_EQ(iterations, 3U * kPhase);       // the loop kept running throughout
   VCAN_CHECK_EQ(tx.stats().tx_dropped_link_down, link_down_results);
   VCAN_CHECK(tx.link_state() == LinkState::kUp && rx.link_state() == LinkState::kUp);
   return finish("vcan_link");
