@@ -30,19 +30,29 @@ template <typename T, int N, int K>
 RandomProblem<T, N, K> random_problem(plantar::test::XorShift32& rng, T rho) {
   RandomProblem<T, N, K> p;
   Eigen::Matrix<T, N, N> g;
-  for (int i = 0; i < N; ++i)
-    for (int j = 0; j < N; ++j) g(i, j) = rng.uniform(T(-1), T(1));
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) {
+      g(i, j) = rng.uniform(T(-1), T(1));
+    }
+  }
   p.in.mass_nominal = g * g.transpose() + T(0.5) * Eigen::Matrix<T, N, N>::Identity();
-  for (int i = 0; i < N; ++i) p.in.bias_nominal(i) = rng.uniform(T(-20), T(20));
+  for (int i = 0; i < N; ++i) {
+    p.in.bias_nominal(i) = rng.uniform(T(-20), T(20));
+  }
   for (int i = 0; i < K; ++i) {
-    for (int j = 0; j < N; ++j) p.in.constraint_matrix(i, j) = rng.uniform(T(-1), T(1));
+    for (int j = 0; j < N; ++j) {
+      p.in.constraint_matrix(i, j) = rng.uniform(T(-1), T(1));
+    }
     p.in.constraint_rhs(i) = rng.uniform(T(-5), T(5));
     p.in.constraint_error(i) = rng.uniform(T(-0.5), T(0.5));
   }
   p.in.constraint_matrix.row(0)(0) += T(2);  // keep A well away from rank deficiency
   Eigen::Matrix<T, K, K> h;
-  for (int i = 0; i < K; ++i)
-    for (int j = 0; j < K; ++j) h(i, j) = rng.uniform(T(-1), T(1));
+  for (int i = 0; i < K; ++i) {
+    for (int j = 0; j < K; ++j) {
+      h(i, j) = rng.uniform(T(-1), T(1));
+    }
+  }
   p.weight = h * h.transpose() + Eigen::Matrix<T, K, K>::Identity();
   p.in.rho = rho;
   return p;
@@ -68,7 +78,9 @@ void check_uk_matrix_algebra() {
     const Eigen::Matrix<T, K, K> s = a * m_inv * a.transpose();
     const Eigen::Matrix<T, N, 1> p1 =
         a.transpose() * s.inverse() * (p.in.constraint_rhs + a * m_inv * p.in.bias_nominal);
-    for (int j = 0; j < N; ++j) PT_EXPECT_NEAR(out.p1(j), p1(j), 1e-9 * (1 + std::abs(p1(j))));
+    for (int j = 0; j < N; ++j) {
+      PT_EXPECT_NEAR(out.p1(j), p1(j), 1e-9 * (1 + std::abs(p1(j))));
+    }
 
     const Eigen::Matrix<T, K, 1> acc = a * m_inv * (out.p1 - p.in.bias_nominal);
     const Eigen::Matrix<T, K, K> p_inv = p.weight.inverse();
@@ -84,13 +96,21 @@ void check_uk_matrix_algebra() {
       PT_EXPECT_NEAR(d2(j), expect2(j), 1e-9);
       PT_EXPECT_NEAR(d3(j), expect3(j), 1e-9);
     }
-    for (int j = 0; j < N; ++j) PT_EXPECT_NEAR(out.tau(j), out.p1(j) + out.p2(j) + out.p3(j), 1e-9);
+    for (int j = 0; j < N; ++j) {
+      PT_EXPECT_NEAR(out.tau(j), out.p1(j) + out.p2(j) + out.p3(j), 1e-9);
+    }
   }
 }
 
-PT_TEST(JointControl, UkMatrixAlgebra3x2) { check_uk_matrix_algebra<3, 2>(); }
-PT_TEST(JointControl, UkMatrixAlgebra4x1) { check_uk_matrix_algebra<4, 1>(); }
-PT_TEST(JointControl, UkMatrixAlgebra2x2) { check_uk_matrix_algebra<2, 2>(); }
+PT_TEST(JointControl, UkMatrixAlgebra3x2) {
+  check_uk_matrix_algebra<3, 2>();
+}
+PT_TEST(JointControl, UkMatrixAlgebra4x1) {
+  check_uk_matrix_algebra<4, 1>();
+}
+PT_TEST(JointControl, UkMatrixAlgebra2x2) {
+  check_uk_matrix_algebra<2, 2>();
+}
 
 // The 1x1 matrix form with A = 1, b = q̈_d - k ė, β = ė + k e equals the single-joint law.
 template <typename T>
@@ -139,8 +159,12 @@ void check_single_joint_is_matrix_form() {
   }
 }
 
-PT_TEST(JointControl, SingleJointIsMatrixFormFloat) { check_single_joint_is_matrix_form<float>(); }
-PT_TEST(JointControl, SingleJointIsMatrixFormDouble) { check_single_joint_is_matrix_form<double>(); }
+PT_TEST(JointControl, SingleJointIsMatrixFormFloat) {
+  check_single_joint_is_matrix_form<float>();
+}
+PT_TEST(JointControl, SingleJointIsMatrixFormDouble) {
+  check_single_joint_is_matrix_form<double>();
+}
 
 PT_TEST(JointControl, UkRejectsBadInput) {
   using T = double;
@@ -210,7 +234,8 @@ struct SineReference {
 
 // One RK4 step of J q̈ = τ(t, x) - h(x) with τ given by `torque(t, state)`.
 template <typename T, typename Torque>
-JointState<T> rk4_step(const JointPlant<T>& plant, JointState<T> x, T t, T h, const Torque& torque) {
+JointState<T> rk4_step(const JointPlant<T>& plant, JointState<T> x, T t, T h,
+                       const Torque& torque) {
   const auto f = [&](T tt, const JointState<T>& s) {
     return JointState<T>{s.dq, (torque(tt, s) - plant.bias(s.q, s.dq)) / plant.inertia};
   };
@@ -267,8 +292,12 @@ void check_p1_exact_on_nominal() {
   PT_EXPECT_LT(worst_e, is_float ? T(2e-4) : T(1e-9));
 }
 
-PT_TEST(JointControl, UkP1ExactOnNominalPlantFloat) { check_p1_exact_on_nominal<float>(); }
-PT_TEST(JointControl, UkP1ExactOnNominalPlantDouble) { check_p1_exact_on_nominal<double>(); }
+PT_TEST(JointControl, UkP1ExactOnNominalPlantFloat) {
+  check_p1_exact_on_nominal<float>();
+}
+PT_TEST(JointControl, UkP1ExactOnNominalPlantDouble) {
+  check_p1_exact_on_nominal<double>();
+}
 
 struct RobustRun {
   double bound;
@@ -310,9 +339,15 @@ RobustRun run_robust(T delta, bool use_p3, T duration_s) {
     }
     const T t1 = t + dt;
     const double beta = static_cast<double>(x.dq - ref.vel(t1) + k * (x.q - ref.pos(t1)));
-    if (run.enter_time_s < 0 && std::fabs(beta) <= run.bound) run.enter_time_s = static_cast<double>(t1);
-    if (run.enter_time_s >= 0) run.worst_after = std::fmax(run.worst_after, std::fabs(beta));
-    if (2 * i >= steps) run.worst_late = std::fmax(run.worst_late, std::fabs(beta));
+    if (run.enter_time_s < 0 && std::fabs(beta) <= run.bound) {
+      run.enter_time_s = static_cast<double>(t1);
+    }
+    if (run.enter_time_s >= 0) {
+      run.worst_after = std::fmax(run.worst_after, std::fabs(beta));
+    }
+    if (2 * i >= steps) {
+      run.worst_late = std::fmax(run.worst_late, std::fabs(beta));
+    }
   }
   return run;
 }
@@ -330,8 +365,12 @@ void check_robust_bound() {
   }
 }
 
-PT_TEST(JointControl, UkUltimateBoundWithInertiaErrorFloat) { check_robust_bound<float>(); }
-PT_TEST(JointControl, UkUltimateBoundWithInertiaErrorDouble) { check_robust_bound<double>(); }
+PT_TEST(JointControl, UkUltimateBoundWithInertiaErrorFloat) {
+  check_robust_bound<float>();
+}
+PT_TEST(JointControl, UkUltimateBoundWithInertiaErrorDouble) {
+  check_robust_bound<double>();
+}
 
 // The bound is not vacuous: without p3 the unmodelled Coulomb friction alone pushes β outside.
 PT_TEST(JointControl, UkWithoutRobustTermLeavesTheBound) {
@@ -356,8 +395,12 @@ void check_pid_derivative() {
   }
 }
 
-PT_TEST(JointControl, PidFilteredDerivativeFloat) { check_pid_derivative<float>(); }
-PT_TEST(JointControl, PidFilteredDerivativeDouble) { check_pid_derivative<double>(); }
+PT_TEST(JointControl, PidFilteredDerivativeFloat) {
+  check_pid_derivative<float>();
+}
+PT_TEST(JointControl, PidFilteredDerivativeDouble) {
+  check_pid_derivative<double>();
+}
 
 // Held in saturation with a constant error e and a constant measurement (D = 0), the integrator
 // settles where the back-calculation balances the integral action:
@@ -374,7 +417,9 @@ PT_TEST(JointControl, PidAntiWindupFixedPoint) {
   PT_EXPECT_NEAR(pid.integrator(), u_max - kp * e + ki * e / kaw, 1e-9);
 
   plantar::Pid<double> no_aw(plantar::PidSettings<double>{kp, ki, 0.1, 0.01, 0.0, -u_max, u_max});
-  for (int k = 0; k < 1000; ++k) no_aw.update(e, 0.0, dt);
+  for (int k = 0; k < 1000; ++k) {
+    no_aw.update(e, 0.0, dt);
+  }
   PT_EXPECT_NEAR(no_aw.integrator(), ki * e * dt * 1000, 1e-9);
 }
 
@@ -387,8 +432,9 @@ PT_TEST(JointControl, PidRejectsBadInput) {
   PT_EXPECT_TRUE(held.rejected);
   PT_EXPECT_EQ(held.output, first.output);
   PT_EXPECT_TRUE(pid.update(1.0f, 0.0f, 0.0f).rejected);  // dt = 0
-  PT_EXPECT_NEAR(pid.integrator(), 0.01f, 1e-7);           // only the first step integrated
-  PT_EXPECT_FALSE(pid.configure(plantar::PidSettings<float>{1.0f, -1.0f, 0.0f, 0.0f, 0.0f, -1.0f, 1.0f}));
+  PT_EXPECT_NEAR(pid.integrator(), 0.01f, 1e-7);          // only the first step integrated
+  PT_EXPECT_FALSE(
+      pid.configure(plantar::PidSettings<float>{1.0f, -1.0f, 0.0f, 0.0f, 0.0f, -1.0f, 1.0f}));
 }
 
 }  // namespace

@@ -68,7 +68,9 @@ Quaternion<T> random_unit_quaternion(plantar::test::XorShift32& rng) {
   for (;;) {
     const Quaternion<T> q{rng.uniform(T(-1), T(1)), rng.uniform(T(-1), T(1)),
                           rng.uniform(T(-1), T(1)), rng.uniform(T(-1), T(1))};
-    if (q.squared_norm() > T(0.01) && q.squared_norm() <= T(1)) return q.normalized();
+    if (q.squared_norm() > T(0.01) && q.squared_norm() <= T(1)) {
+      return q.normalized();
+    }
   }
 }
 
@@ -93,14 +95,18 @@ PT_TEST(Madgwick, FloatStepMatchesDoubleReference) {
     PT_ASSERT_TRUE(filter.update_imu(g, a));
     const Quaternion<double> out = filter.quaternion().cast<double>();
     RefState ref{s.w, s.x, s.y, s.z};
-    reference_update_imu(ref, g.x(), g.y(), g.z(), a.x(), a.y(), a.z(), settings.beta,
-                         settings.sample_rate_Hz);
+    const Vec3<double> gd = g.cast<double>(), ad = a.cast<double>();
+    reference_update_imu(ref, gd.x(), gd.y(), gd.z(), ad.x(), ad.y(), ad.z(),
+                         static_cast<double>(settings.beta),
+                         static_cast<double>(settings.sample_rate_Hz));
     const double err = std::fmax(std::fmax(std::fabs(out.w - ref.q0), std::fabs(out.x - ref.q1)),
                                  std::fmax(std::fabs(out.y - ref.q2), std::fabs(out.z - ref.q3)));
     worst = std::fmax(worst, err);
   }
   PT_EXPECT_LT(worst, 1e-6);
-  if (!plantar::test::kOnMcu) std::printf("worst float-vs-double step error %.3g\n", worst);
+  if (!plantar::test::kOnMcu) {
+    std::printf("worst float-vs-double step error %.3g\n", worst);
+  }
 }
 
 // The double filter run continuously on a random sequence tracks the reference to rounding.
@@ -143,13 +149,19 @@ void check_rest_convergence() {
   T worst_late = 0;
   for (int i = 0; i < 2000; ++i) {
     PT_ASSERT_TRUE(filter.update_imu(Vec3<T>::Zero(), accel));
-    if (i >= 1500) worst_late = std::fmax(worst_late, gravity_error_rad(filter.quaternion(), accel));
+    if (i >= 1500) {
+      worst_late = std::fmax(worst_late, gravity_error_rad(filter.quaternion(), accel));
+    }
   }
   PT_EXPECT_LT(worst_late, T(2) * T(0.1) / fs + T(1e-3));
 }
 
-PT_TEST(Madgwick, RestConvergesToGravityFloat) { check_rest_convergence<float>(); }
-PT_TEST(Madgwick, RestConvergesToGravityDouble) { check_rest_convergence<double>(); }
+PT_TEST(Madgwick, RestConvergesToGravityFloat) {
+  check_rest_convergence<float>();
+}
+PT_TEST(Madgwick, RestConvergesToGravityDouble) {
+  check_rest_convergence<double>();
+}
 
 // Constant body rate ω, no accelerometer (feedback skipped): each step multiplies q by the
 // normalised (1, ω dt/2), a rotation by 2 atan(|ω| dt / 2) about ω/|ω|, so after N steps
@@ -181,8 +193,12 @@ void check_constant_rate() {
                is_float ? T(1e-4) : T(2e-7));
 }
 
-PT_TEST(Madgwick, ConstantRateIntegratesFloat) { check_constant_rate<float>(); }
-PT_TEST(Madgwick, ConstantRateIntegratesDouble) { check_constant_rate<double>(); }
+PT_TEST(Madgwick, ConstantRateIntegratesFloat) {
+  check_constant_rate<float>();
+}
+PT_TEST(Madgwick, ConstantRateIntegratesDouble) {
+  check_constant_rate<double>();
+}
 
 // The norm stays 1 over a long random float sequence (and the status reports it).
 PT_TEST(Madgwick, NormStaysOne) {
@@ -190,8 +206,8 @@ PT_TEST(Madgwick, NormStaysOne) {
   Madgwick<float> filter(MadgwickSettings<float>{0.3f, 500.0f});
   float worst = 0;
   for (int i = 0; i < kRandomSamples; ++i) {
-    PT_ASSERT_TRUE(filter.update_imu(random_vector(rng, -20.0f, 20.0f),
-                                     random_vector(rng, -20.0f, 20.0f)));
+    PT_ASSERT_TRUE(
+        filter.update_imu(random_vector(rng, -20.0f, 20.0f), random_vector(rng, -20.0f, 20.0f)));
     worst = std::fmax(worst, std::fabs(filter.status().quaternion_norm - 1.0f));
   }
   PT_EXPECT_LT(worst, 1e-6f);
@@ -273,15 +289,16 @@ struct MargObjective {
   double ax, ay, az, mx, my, mz, bx, bz;
   double half_squared(const double q[4]) const {
     const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3];
-    const double f[6] = {
-        2 * (q1 * q3 - q0 * q2) - ax,
-        2 * (q0 * q1 + q2 * q3) - ay,
-        2 * (0.5 - q1 * q1 - q2 * q2) - az,
-        2 * bx * (0.5 - q2 * q2 - q3 * q3) + 2 * bz * (q1 * q3 - q0 * q2) - mx,
-        2 * bx * (q1 * q2 - q0 * q3) + 2 * bz * (q0 * q1 + q2 * q3) - my,
-        2 * bx * (q0 * q2 + q1 * q3) + 2 * bz * (0.5 - q1 * q1 - q2 * q2) - mz};
+    const double f[6] = {2 * (q1 * q3 - q0 * q2) - ax,
+                         2 * (q0 * q1 + q2 * q3) - ay,
+                         2 * (0.5 - q1 * q1 - q2 * q2) - az,
+                         2 * bx * (0.5 - q2 * q2 - q3 * q3) + 2 * bz * (q1 * q3 - q0 * q2) - mx,
+                         2 * bx * (q1 * q2 - q0 * q3) + 2 * bz * (q0 * q1 + q2 * q3) - my,
+                         2 * bx * (q0 * q2 + q1 * q3) + 2 * bz * (0.5 - q1 * q1 - q2 * q2) - mz};
     double sum = 0;
-    for (const double v : f) sum += v * v;
+    for (const double v : f) {
+      sum += v * v;
+    }
     return 0.5 * sum;
   }
 };
@@ -300,10 +317,12 @@ void expect_step_is_normalised_gradient(const Quaternion<double>& q, const MargO
     minus[k] -= h;
     grad[k] = (obj.half_squared(plus) - obj.half_squared(minus)) / (2 * h);
   }
-  const double gn = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2] +
-                              grad[3] * grad[3]);
+  const double gn =
+      std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2] + grad[3] * grad[3]);
   double next[4];
-  for (int k = 0; k < 4; ++k) next[k] = qa[k] - beta / fs * grad[k] / gn;
+  for (int k = 0; k < 4; ++k) {
+    next[k] = qa[k] - beta / fs * grad[k] / gn;
+  }
   const double nn =
       std::sqrt(next[0] * next[0] + next[1] * next[1] + next[2] * next[2] + next[3] * next[3]);
   PT_EXPECT_NEAR(filtered.w, next[0] / nn, 1e-8);
@@ -322,12 +341,20 @@ PT_TEST(Madgwick, MargStepIsNormalisedGradientOfReportObjective) {
     filter.reset_to(q);
     const Vec3<double> a = random_vector(rng, -1.0, 1.0);
     const Vec3<double> m = random_vector(rng, -1.0, 1.0);
-    if (a.norm() < 0.1 || m.norm() < 0.1) continue;
+    if (a.norm() < 0.1 || m.norm() < 0.1) {
+      continue;
+    }
     PT_ASSERT_TRUE(filter.update_marg(Vec3<double>::Zero(), a, m));
     const Vec3<double> an = a.normalized(), mn = m.normalized();
     const Vec3<double> hw = q.rotate(mn);  // measured field in the earth frame
-    const MargObjective obj{an.x(), an.y(), an.z(), mn.x(), mn.y(), mn.z(),
-                            std::sqrt(hw.x() * hw.x() + hw.y() * hw.y()), hw.z()};
+    const MargObjective obj{an.x(),
+                            an.y(),
+                            an.z(),
+                            mn.x(),
+                            mn.y(),
+                            mn.z(),
+                            std::sqrt(hw.x() * hw.x() + hw.y() * hw.y()),
+                            hw.z()};
     expect_step_is_normalised_gradient(q, obj, filter.quaternion(), beta, fs);
   }
 }
@@ -345,12 +372,18 @@ void check_marg_convergence() {
   const Vec3<T> accel = truth.conjugate().rotate(Vec3<T>::UnitZ());
   const Vec3<T> mag = T(48) * truth.conjugate().rotate(field_earth);  // µT, scale is irrelevant
   filter.reset_to(Quaternion<T>::identity());
-  for (int i = 0; i < 3000; ++i) PT_ASSERT_TRUE(filter.update_marg(Vec3<T>::Zero(), accel, mag));
+  for (int i = 0; i < 3000; ++i) {
+    PT_ASSERT_TRUE(filter.update_marg(Vec3<T>::Zero(), accel, mag));
+  }
   PT_EXPECT_LT(plantar::angular_distance_rad(filter.quaternion(), truth), T(1e-2));
 }
 
-PT_TEST(Madgwick, MargConvergesToFullOrientationFloat) { check_marg_convergence<float>(); }
-PT_TEST(Madgwick, MargConvergesToFullOrientationDouble) { check_marg_convergence<double>(); }
+PT_TEST(Madgwick, MargConvergesToFullOrientationFloat) {
+  check_marg_convergence<float>();
+}
+PT_TEST(Madgwick, MargConvergesToFullOrientationDouble) {
+  check_marg_convergence<double>();
+}
 
 // A zero magnetometer falls back to the 6-axis update, bit for bit.
 PT_TEST(Madgwick, MargWithoutMagnetometerIsImu) {

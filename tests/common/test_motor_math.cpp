@@ -10,8 +10,8 @@
 
 namespace {
 
-using plantar::AlphaBeta;
 using plantar::Abc;
+using plantar::AlphaBeta;
 using plantar::Dq;
 using plantar::SinCos;
 
@@ -23,7 +23,9 @@ constexpr T tol() {
   return sizeof(T) == sizeof(float) ? T(2e-5) : T(1e-12);
 }
 
-constexpr int samples() { return plantar::test::kOnMcu ? 300 : 20000; }
+constexpr int samples() {
+  return plantar::test::kOnMcu ? 300 : 20000;
+}
 
 // ---- Clarke / Park ----------------------------------------------------------------------------
 
@@ -41,7 +43,8 @@ void check_clarke_park_balanced() {
     const AlphaBeta<T> ab = plantar::clarke(abc);
     PT_EXPECT_NEAR(ab.alpha, x * std::cos(th), T(40) * tol<T>());
     PT_EXPECT_NEAR(ab.beta, x * std::sin(th), T(40) * tol<T>());
-    const AlphaBeta<T> shifted = plantar::clarke(Abc<T>{abc.a + common, abc.b + common, abc.c + common});
+    const AlphaBeta<T> shifted =
+        plantar::clarke(Abc<T>{abc.a + common, abc.b + common, abc.c + common});
     PT_EXPECT_NEAR(shifted.alpha, ab.alpha, T(40) * tol<T>());
     PT_EXPECT_NEAR(shifted.beta, ab.beta, T(40) * tol<T>());
     const AlphaBeta<T> two = plantar::clarke_two_phase(abc.a, abc.b);
@@ -56,8 +59,12 @@ void check_clarke_park_balanced() {
   }
 }
 
-PT_TEST(MotorMath, ClarkeParkBalancedSetFloat) { check_clarke_park_balanced<float>(); }
-PT_TEST(MotorMath, ClarkeParkBalancedSetDouble) { check_clarke_park_balanced<double>(); }
+PT_TEST(MotorMath, ClarkeParkBalancedSetFloat) {
+  check_clarke_park_balanced<float>();
+}
+PT_TEST(MotorMath, ClarkeParkBalancedSetDouble) {
+  check_clarke_park_balanced<double>();
+}
 
 // Round trips: inverse_clarke ∘ clarke is the identity on zero-sum sets, clarke ∘ inverse_clarke
 // on αβ; inverse_park ∘ park is the identity.
@@ -83,8 +90,12 @@ void check_round_trips() {
   }
 }
 
-PT_TEST(MotorMath, RoundTripsFloat) { check_round_trips<float>(); }
-PT_TEST(MotorMath, RoundTripsDouble) { check_round_trips<double>(); }
+PT_TEST(MotorMath, RoundTripsFloat) {
+  check_round_trips<float>();
+}
+PT_TEST(MotorMath, RoundTripsDouble) {
+  check_round_trips<double>();
+}
 
 // ---- SVPWM -----------------------------------------------------------------------------------
 
@@ -119,13 +130,18 @@ void check_svpwm_linear() {
   }
   // At the edge of the linear region along a hexagon side's normal (α axis at 30°... here β):
   // |v| = V_bus/√3 on the β axis uses the full bus between phases b and c.
-  const plantar::SvpwmResult<T> edge = plantar::svpwm(AlphaBeta<T>{T(0), v_bus / std::sqrt(T(3))}, v_bus);
+  const plantar::SvpwmResult<T> edge =
+      plantar::svpwm(AlphaBeta<T>{T(0), v_bus / std::sqrt(T(3))}, v_bus);
   PT_EXPECT_NEAR(edge.duty_b - edge.duty_c, T(1), tol<T>());
   PT_EXPECT_NEAR(edge.duty_a, T(0.5), tol<T>());
 }
 
-PT_TEST(MotorMath, SvpwmLinearRegionFloat) { check_svpwm_linear<float>(); }
-PT_TEST(MotorMath, SvpwmLinearRegionDouble) { check_svpwm_linear<double>(); }
+PT_TEST(MotorMath, SvpwmLinearRegionFloat) {
+  check_svpwm_linear<float>();
+}
+PT_TEST(MotorMath, SvpwmLinearRegionDouble) {
+  check_svpwm_linear<double>();
+}
 
 // Beyond V_bus/√3 the vector is scaled onto the circle, keeping its angle; the reported applied
 // voltage is what the duties produce.
@@ -145,8 +161,12 @@ void check_svpwm_saturation() {
   }
 }
 
-PT_TEST(MotorMath, SvpwmSaturationFloat) { check_svpwm_saturation<float>(); }
-PT_TEST(MotorMath, SvpwmSaturationDouble) { check_svpwm_saturation<double>(); }
+PT_TEST(MotorMath, SvpwmSaturationFloat) {
+  check_svpwm_saturation<float>();
+}
+PT_TEST(MotorMath, SvpwmSaturationDouble) {
+  check_svpwm_saturation<double>();
+}
 
 PT_TEST(MotorMath, SvpwmNonFiniteGivesZeroDutiesAndFlag) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -228,8 +248,12 @@ void check_pi_step_recovery() {
   }
 }
 
-PT_TEST(MotorMath, PiAntiWindupStepRecoveryFloat) { check_pi_step_recovery<float>(); }
-PT_TEST(MotorMath, PiAntiWindupStepRecoveryDouble) { check_pi_step_recovery<double>(); }
+PT_TEST(MotorMath, PiAntiWindupStepRecoveryFloat) {
+  check_pi_step_recovery<float>();
+}
+PT_TEST(MotorMath, PiAntiWindupStepRecoveryDouble) {
+  check_pi_step_recovery<double>();
+}
 
 // Unreachable reference (40 A needs 4.8 V > 3 V) for 20 ms, then 15 A: with anti-windup the
 // current leaves the 25 A saturation level at once and settles onto 15 A from above without
@@ -238,7 +262,9 @@ template <typename T>
 void check_pi_unreachable_recovery() {
   for (const bool aw : {true, false}) {
     CurrentLoop<T> loop(T(3), aw);
-    for (int k = 0; k < 400; ++k) loop.step(T(40));
+    for (int k = 0; k < 400; ++k) {
+      loop.step(T(40));
+    }
     PT_EXPECT_NEAR(loop.current_A, T(25), T(0.1));
     T lowest = T(100);
     int stuck_steps = 0;
@@ -246,8 +272,12 @@ void check_pi_unreachable_recovery() {
     for (int k = 0; k < 4000; ++k) {
       loop.step(T(15));
       lowest = std::fmin(lowest, loop.current_A);
-      if (loop.current_A > T(24.5)) ++stuck_steps;
-      if (settle_step < 0 && std::fabs(loop.current_A - T(15)) < T(0.15)) settle_step = k;
+      if (loop.current_A > T(24.5)) {
+        ++stuck_steps;
+      }
+      if (settle_step < 0 && std::fabs(loop.current_A - T(15)) < T(0.15)) {
+        settle_step = k;
+      }
     }
     if (aw) {
       PT_EXPECT_GT(lowest, T(15) * T(0.999));
@@ -260,16 +290,20 @@ void check_pi_unreachable_recovery() {
   }
 }
 
-PT_TEST(MotorMath, PiAntiWindupUnreachableSetpointFloat) { check_pi_unreachable_recovery<float>(); }
-PT_TEST(MotorMath, PiAntiWindupUnreachableSetpointDouble) { check_pi_unreachable_recovery<double>(); }
+PT_TEST(MotorMath, PiAntiWindupUnreachableSetpointFloat) {
+  check_pi_unreachable_recovery<float>();
+}
+PT_TEST(MotorMath, PiAntiWindupUnreachableSetpointDouble) {
+  check_pi_unreachable_recovery<double>();
+}
 
 // ---- dq decoupling feed-forward -----------------------------------------------------------------
 
 PT_TEST(MotorMath, DecouplingFeedforwardHandValues) {
   const plantar::PmsmDqParams<double> p{0.12, 0.2e-3, 0.25e-3, 0.03};
   const Dq<double> v = plantar::dq_decoupling_feedforward(600.0, Dq<double>{2.0, 10.0}, p);
-  PT_EXPECT_NEAR(v.d, -600.0 * 0.25e-3 * 10.0, 1e-12);            // -ω L_q i_q = -1.5 V
-  PT_EXPECT_NEAR(v.q, 600.0 * (0.2e-3 * 2.0 + 0.03), 1e-12);      // ω (L_d i_d + ψ) = 18.24 V
+  PT_EXPECT_NEAR(v.d, -600.0 * 0.25e-3 * 10.0, 1e-12);        // -ω L_q i_q = -1.5 V
+  PT_EXPECT_NEAR(v.q, 600.0 * (0.2e-3 * 2.0 + 0.03), 1e-12);  // ω (L_d i_d + ψ) = 18.24 V
 }
 
 // PMSM dq currents at ω_e = 600 rad/s (back-EMF 18 V), both loops PI-tuned for the bare R-L
@@ -300,9 +334,11 @@ T peak_id_during_iq_step(bool feedforward) {
     // The plant, integrated by explicit Euler on a 5 µs grid (its time constants are >= 2 ms).
     const T h = dt / T(substeps);
     for (int j = 0; j < substeps; ++j) {
-      const T did = (v.d - p.resistance_Ohm * i.d + omega * p.inductance_q_H * i.q) / p.inductance_d_H;
-      const T diq = (v.q - p.resistance_Ohm * i.q -
-                     omega * (p.inductance_d_H * i.d + p.flux_linkage_Wb)) / p.inductance_q_H;
+      const T did =
+          (v.d - p.resistance_Ohm * i.d + omega * p.inductance_q_H * i.q) / p.inductance_d_H;
+      const T diq =
+          (v.q - p.resistance_Ohm * i.q - omega * (p.inductance_d_H * i.d + p.flux_linkage_Wb)) /
+          p.inductance_q_H;
       i = {i.d + h * did, i.q + h * diq};
     }
     peak = std::fmax(peak, std::fabs(i.d));
@@ -320,8 +356,12 @@ void check_decoupling() {
   PT_EXPECT_LT(with_ff, T(0.1) * without_ff);
 }
 
-PT_TEST(MotorMath, DecouplingCancelsCrossCouplingFloat) { check_decoupling<float>(); }
-PT_TEST(MotorMath, DecouplingCancelsCrossCouplingDouble) { check_decoupling<double>(); }
+PT_TEST(MotorMath, DecouplingCancelsCrossCouplingFloat) {
+  check_decoupling<float>();
+}
+PT_TEST(MotorMath, DecouplingCancelsCrossCouplingDouble) {
+  check_decoupling<double>();
+}
 
 // ---- low-pass filters -------------------------------------------------------------------------
 
@@ -342,8 +382,12 @@ void check_first_order_step() {
   PT_EXPECT_FALSE(f.configure(T(0), T(1000)));
 }
 
-PT_TEST(MotorMath, FirstOrderLowPassStepFloat) { check_first_order_step<float>(); }
-PT_TEST(MotorMath, FirstOrderLowPassStepDouble) { check_first_order_step<double>(); }
+PT_TEST(MotorMath, FirstOrderLowPassStepFloat) {
+  check_first_order_step<float>();
+}
+PT_TEST(MotorMath, FirstOrderLowPassStepDouble) {
+  check_first_order_step<double>();
+}
 
 // Steady-state amplitude of the filter's response to a unit sine at f, by projecting the last
 // whole periods onto sin and cos.
@@ -384,15 +428,21 @@ void check_biquad() {
     }
     PT_EXPECT_NEAR(prototype_gain(fc, fc, fs, q), q, T(1e-6));
     f.reset(T(3));  // steady state at 3: a constant input 3 keeps the output at 3
-    for (int n = 0; n < 50; ++n) f.update(T(3));
+    for (int n = 0; n < 50; ++n) {
+      f.update(T(3));
+    }
     PT_EXPECT_NEAR(f.output(), T(3), T(1e-5));
     PT_EXPECT_FALSE(f.update(std::numeric_limits<T>::infinity()));
     PT_EXPECT_NEAR(f.output(), T(3), T(1e-5));
   }
 }
 
-PT_TEST(MotorMath, BiquadMatchesPrewarpedPrototypeFloat) { check_biquad<float>(); }
-PT_TEST(MotorMath, BiquadMatchesPrewarpedPrototypeDouble) { check_biquad<double>(); }
+PT_TEST(MotorMath, BiquadMatchesPrewarpedPrototypeFloat) {
+  check_biquad<float>();
+}
+PT_TEST(MotorMath, BiquadMatchesPrewarpedPrototypeDouble) {
+  check_biquad<double>();
+}
 
 // ---- angles -----------------------------------------------------------------------------------
 
@@ -425,8 +475,12 @@ void check_wrap() {
   }
 }
 
-PT_TEST(MotorMath, WrapFloat) { check_wrap<float>(); }
-PT_TEST(MotorMath, WrapDouble) { check_wrap<double>(); }
+PT_TEST(MotorMath, WrapFloat) {
+  check_wrap<float>();
+}
+PT_TEST(MotorMath, WrapDouble) {
+  check_wrap<double>();
+}
 
 // 100 turns forward then back in 0.3 rad steps, fed wrapped: the unwrapped angle follows.
 template <typename T>
@@ -437,8 +491,10 @@ void check_unwrap() {
   for (int k = 1; k <= steps; ++k) {
     PT_ASSERT_TRUE(u.update(plantar::wrap_to_pi(T(0.3) * T(k))));
   }
-  PT_EXPECT_NEAR(u.unwrapped_rad(), T(0.3) * T(steps), sizeof(T) == sizeof(float) ? T(1e-3) : T(1e-9));
-  PT_EXPECT_EQ(u.turns(), static_cast<std::int32_t>(std::floor((T(0.3) * T(steps) + kPi<T>) / (T(2) * kPi<T>))));
+  PT_EXPECT_NEAR(u.unwrapped_rad(), T(0.3) * T(steps),
+                 sizeof(T) == sizeof(float) ? T(1e-3) : T(1e-9));
+  PT_EXPECT_EQ(u.turns(), static_cast<std::int32_t>(
+                              std::floor((T(0.3) * T(steps) + kPi<T>) / (T(2) * kPi<T>))));
   for (int k = steps - 1; k >= 0; --k) {
     PT_ASSERT_TRUE(u.update(plantar::wrap_to_pi(T(0.3) * T(k))));
   }
@@ -447,8 +503,12 @@ void check_unwrap() {
   PT_EXPECT_NEAR(u.unwrapped_rad(), T(0), sizeof(T) == sizeof(float) ? T(1e-3) : T(1e-9));
 }
 
-PT_TEST(MotorMath, UnwrapFloat) { check_unwrap<float>(); }
-PT_TEST(MotorMath, UnwrapDouble) { check_unwrap<double>(); }
+PT_TEST(MotorMath, UnwrapFloat) {
+  check_unwrap<float>();
+}
+PT_TEST(MotorMath, UnwrapDouble) {
+  check_unwrap<double>();
+}
 
 // ---- tracking observer ------------------------------------------------------------------------
 
@@ -471,7 +531,8 @@ void check_observer_ramp() {
     nu = nu - ki * dt * e;
     const T angle_err = plantar::angle_difference_rad(omega0 * dt * T(k), obs.angle_rad());
     PT_EXPECT_NEAR(angle_err, eps, sizeof(T) == sizeof(float) ? T(2e-4) : T(1e-9));
-    PT_EXPECT_NEAR(omega0 - obs.velocity_rad_s(), nu, sizeof(T) == sizeof(float) ? T(2e-2) : T(1e-7));
+    PT_EXPECT_NEAR(omega0 - obs.velocity_rad_s(), nu,
+                   sizeof(T) == sizeof(float) ? T(2e-2) : T(1e-7));
   }
   // Critically damped at 200 rad/s: after 0.2 s (40 time constants) the error is gone.
   PT_EXPECT_NEAR(obs.velocity_rad_s(), omega0, sizeof(T) == sizeof(float) ? T(2e-2) : T(1e-6));
@@ -479,7 +540,11 @@ void check_observer_ramp() {
   PT_EXPECT_FALSE(obs.configure(plantar::TrackingObserverSettings<T>{T(1e4), T(1e-3)}));
 }
 
-PT_TEST(MotorMath, TrackingObserverRampFloat) { check_observer_ramp<float>(); }
-PT_TEST(MotorMath, TrackingObserverRampDouble) { check_observer_ramp<double>(); }
+PT_TEST(MotorMath, TrackingObserverRampFloat) {
+  check_observer_ramp<float>();
+}
+PT_TEST(MotorMath, TrackingObserverRampDouble) {
+  check_observer_ramp<double>();
+}
 
 }  // namespace

@@ -24,14 +24,18 @@ constexpr T tol() {
 template <typename T>
 constexpr T kPi = T(3.14159265358979323846);
 
-constexpr int samples() { return plantar::test::kOnMcu ? 200 : 5000; }
+constexpr int samples() {
+  return plantar::test::kOnMcu ? 200 : 5000;
+}
 
 template <typename T>
 Quaternion<T> random_unit_quaternion(plantar::test::XorShift32& rng) {
   for (;;) {
     const Quaternion<T> q{rng.uniform(T(-1), T(1)), rng.uniform(T(-1), T(1)),
                           rng.uniform(T(-1), T(1)), rng.uniform(T(-1), T(1))};
-    if (q.squared_norm() > T(0.01) && q.squared_norm() <= T(1)) return q.normalized();
+    if (q.squared_norm() > T(0.01) && q.squared_norm() <= T(1)) {
+      return q.normalized();
+    }
   }
 }
 
@@ -62,13 +66,17 @@ Mat3<T> rot_z(T a) {
 template <typename T>
 void expect_mat_near(const Mat3<T>& a, const Mat3<T>& b, T tolerance) {
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) PT_EXPECT_NEAR(a(i, j), b(i, j), tolerance);
+    for (int j = 0; j < 3; ++j) {
+      PT_EXPECT_NEAR(a(i, j), b(i, j), tolerance);
+    }
   }
 }
 
 template <typename T>
 void expect_vec_near(const Vec3<T>& a, const Vec3<T>& b, T tolerance) {
-  for (int i = 0; i < 3; ++i) PT_EXPECT_NEAR(a(i), b(i), tolerance);
+  for (int i = 0; i < 3; ++i) {
+    PT_EXPECT_NEAR(a(i), b(i), tolerance);
+  }
 }
 
 // Same rotation: q and -q are equal.
@@ -107,8 +115,12 @@ void check_matrix_hand_values() {
                        Quaternion<T>{T(0), T(0), T(0), T(1)}, tol<T>());
 }
 
-PT_TEST(Rotations, MatrixHandValuesFloat) { check_matrix_hand_values<float>(); }
-PT_TEST(Rotations, MatrixHandValuesDouble) { check_matrix_hand_values<double>(); }
+PT_TEST(Rotations, MatrixHandValuesFloat) {
+  check_matrix_hand_values<float>();
+}
+PT_TEST(Rotations, MatrixHandValuesDouble) {
+  check_matrix_hand_values<double>();
+}
 
 // R v = q ⊗ v ⊗ q* (Quaternion::rotate, the lead's expanded form) and R -> q -> R round trip.
 template <typename T>
@@ -124,8 +136,12 @@ void check_matrix_random() {
   }
 }
 
-PT_TEST(Rotations, MatrixRandomFloat) { check_matrix_random<float>(); }
-PT_TEST(Rotations, MatrixRandomDouble) { check_matrix_random<double>(); }
+PT_TEST(Rotations, MatrixRandomFloat) {
+  check_matrix_random<float>();
+}
+PT_TEST(Rotations, MatrixRandomDouble) {
+  check_matrix_random<double>();
+}
 
 // ---- SO(3) exp / log ------------------------------------------------------------------------
 
@@ -142,7 +158,9 @@ void check_exp_log() {
   plantar::test::XorShift32 rng(777);
   for (int i = 0; i < samples(); ++i) {
     Vec3<T> axis(rng.uniform(T(-1), T(1)), rng.uniform(T(-1), T(1)), rng.uniform(T(-1), T(1)));
-    if (axis.norm() < T(0.1)) continue;
+    if (axis.norm() < T(0.1)) {
+      continue;
+    }
     axis.normalize();
     const T angle = rng.uniform(T(0), T(3.1));
     const Vec3<T> w = angle * axis;
@@ -153,8 +171,12 @@ void check_exp_log() {
   }
 }
 
-PT_TEST(Rotations, ExpLogFloat) { check_exp_log<float>(); }
-PT_TEST(Rotations, ExpLogDouble) { check_exp_log<double>(); }
+PT_TEST(Rotations, ExpLogFloat) {
+  check_exp_log<float>();
+}
+PT_TEST(Rotations, ExpLogDouble) {
+  check_exp_log<double>();
+}
 
 // Near 0: exp(w) = I + skew(w) to first order; log must not divide 0 by 0. Near π: the log of
 // Rx(π - δ) is (π - δ) x, and of Rx(π) is ±π x.
@@ -175,8 +197,12 @@ void check_exp_log_limits() {
   PT_EXPECT_NEAR(at_pi.z(), T(0), T(4) * tol<T>());
 }
 
-PT_TEST(Rotations, ExpLogLimitsFloat) { check_exp_log_limits<float>(); }
-PT_TEST(Rotations, ExpLogLimitsDouble) { check_exp_log_limits<double>(); }
+PT_TEST(Rotations, ExpLogLimitsFloat) {
+  check_exp_log_limits<float>();
+}
+PT_TEST(Rotations, ExpLogLimitsDouble) {
+  check_exp_log_limits<double>();
+}
 
 // ---- roll-pitch-yaw (seed 000 Υ) -----------------------------------------------------------
 
@@ -202,8 +228,12 @@ void check_rpy() {
   }
 }
 
-PT_TEST(Rotations, RollPitchYawFloat) { check_rpy<float>(); }
-PT_TEST(Rotations, RollPitchYawDouble) { check_rpy<double>(); }
+PT_TEST(Rotations, RollPitchYawFloat) {
+  check_rpy<float>();
+}
+PT_TEST(Rotations, RollPitchYawDouble) {
+  check_rpy<double>();
+}
 
 // Hand values: yaw 90° sends x to y; pitch 90° sends x to -z; roll 90° sends y to z. At gimbal
 // lock the decomposition must still rebuild the same matrix.
@@ -220,12 +250,17 @@ void check_rpy_hand_and_gimbal() {
     const Mat3<T> r = rot_z(T(0.3)) * rot_y(pitch) * rot_x(T(0.5));
     const RollPitchYaw<T> e = plantar::rpy_from_rotation(r);
     PT_EXPECT_NEAR(e.pitch_rad, pitch, T(1e-3));
-    expect_mat_near(plantar::rotation_from_rpy(e), r, sizeof(T) == sizeof(float) ? T(1e-3) : T(1e-7));
+    expect_mat_near(plantar::rotation_from_rpy(e), r,
+                    sizeof(T) == sizeof(float) ? T(1e-3) : T(1e-7));
   }
 }
 
-PT_TEST(Rotations, RollPitchYawHandAndGimbalFloat) { check_rpy_hand_and_gimbal<float>(); }
-PT_TEST(Rotations, RollPitchYawHandAndGimbalDouble) { check_rpy_hand_and_gimbal<double>(); }
+PT_TEST(Rotations, RollPitchYawHandAndGimbalFloat) {
+  check_rpy_hand_and_gimbal<float>();
+}
+PT_TEST(Rotations, RollPitchYawHandAndGimbalDouble) {
+  check_rpy_hand_and_gimbal<double>();
+}
 
 // ---- plane / sagittal angle (seed 001 §IV) ---------------------------------------------------
 
@@ -246,7 +281,8 @@ void check_sagittal() {
     const Quaternion<T> yawed = Quaternion<T>::from_axis_angle(unit<T>(2), psi) * pitch_only;
     const plantar::PlaneAngle<T> b = plantar::sagittal_angle(yawed);
     PT_EXPECT_TRUE(b.valid);
-    PT_EXPECT_NEAR(b.angle_rad, std::atan2(-std::sin(phi), std::cos(psi) * std::cos(phi)), tol<T>());
+    PT_EXPECT_NEAR(b.angle_rad, std::atan2(-std::sin(phi), std::cos(psi) * std::cos(phi)),
+                   tol<T>());
     const T cc = std::cos(psi) * std::cos(phi);
     PT_EXPECT_NEAR(b.in_plane_norm, std::sqrt(cc * cc + std::sin(phi) * std::sin(phi)), tol<T>());
   }
@@ -256,8 +292,12 @@ void check_sagittal() {
   PT_EXPECT_EQ(normal.angle_rad, T(0));
 }
 
-PT_TEST(Rotations, SagittalAngleFloat) { check_sagittal<float>(); }
-PT_TEST(Rotations, SagittalAngleDouble) { check_sagittal<double>(); }
+PT_TEST(Rotations, SagittalAngleFloat) {
+  check_sagittal<float>();
+}
+PT_TEST(Rotations, SagittalAngleDouble) {
+  check_sagittal<double>();
+}
 
 // Swing-twist: q = qx(α) ⊗ qy(φ) has twist exactly φ about y (the swing axis x is ⊥ y), and the
 // twist of a rotation by 3 rad about y is folded into (-π, π].
@@ -267,14 +307,19 @@ void check_twist() {
                           Quaternion<T>::from_axis_angle(unit<T>(1), T(0.7));
   PT_EXPECT_NEAR(plantar::twist_angle_rad(q, unit<T>(1)), T(0.7), tol<T>());
   const Quaternion<T> big = Quaternion<T>::from_axis_angle(unit<T>(1), T(-3.5));
-  PT_EXPECT_NEAR(plantar::twist_angle_rad(big, unit<T>(1)), T(2) * kPi<T> - T(3.5), T(4) * tol<T>());
+  PT_EXPECT_NEAR(plantar::twist_angle_rad(big, unit<T>(1)), T(2) * kPi<T> - T(3.5),
+                 T(4) * tol<T>());
   // In the plane spanned by x and z, with normal -y, plane_angle of a pure pitch equals -twist.
   const plantar::PlaneAngle<T> p = plantar::plane_angle(
       Quaternion<T>::from_axis_angle(unit<T>(1), T(0.7)), unit<T>(0), unit<T>(0), unit<T>(2));
   PT_EXPECT_NEAR(p.angle_rad, -T(0.7), tol<T>());
 }
 
-PT_TEST(Rotations, TwistFloat) { check_twist<float>(); }
-PT_TEST(Rotations, TwistDouble) { check_twist<double>(); }
+PT_TEST(Rotations, TwistFloat) {
+  check_twist<float>();
+}
+PT_TEST(Rotations, TwistDouble) {
+  check_twist<double>();
+}
 
 }  // namespace

@@ -18,9 +18,13 @@ inline constexpr T kTwoPi = T(6.283185307179586476925);
 template <typename T>
 T wrap_to_pi(T angle_rad) {
   constexpr T pi = angle_constants::kPi<T>;
-  if (angle_rad > -pi && angle_rad <= pi) return angle_rad;
+  if (angle_rad > -pi && angle_rad <= pi) {
+    return angle_rad;
+  }
   T r = std::remainder(angle_rad, angle_constants::kTwoPi<T>);
-  if (r <= -pi) r += angle_constants::kTwoPi<T>;
+  if (r <= -pi) {
+    r += angle_constants::kTwoPi<T>;
+  }
   return r;
 }
 
@@ -28,7 +32,9 @@ T wrap_to_pi(T angle_rad) {
 template <typename T>
 T wrap_to_two_pi(T angle_rad) {
   T r = wrap_to_pi(angle_rad);
-  if (r < T(0)) r += angle_constants::kTwoPi<T>;
+  if (r < T(0)) {
+    r += angle_constants::kTwoPi<T>;
+  }
   // r + 2π can round up to exactly 2π for tiny negative r.
   return r >= angle_constants::kTwoPi<T> ? T(0) : r;
 }
@@ -51,11 +57,17 @@ class AngleUnwrapper {
 
   // Returns false (state kept) for a non-finite reading.
   bool update(T wrapped_rad) {
-    if (!std::isfinite(wrapped_rad)) return false;
+    if (!std::isfinite(wrapped_rad)) {
+      return false;
+    }
     const T now = wrap_to_pi(wrapped_rad);
     const T step = now - last_rad_;
-    if (step > angle_constants::kPi<T>) --turns_;
-    if (step < -angle_constants::kPi<T>) ++turns_;
+    if (step > angle_constants::kPi<T>) {
+      --turns_;
+    }
+    if (step < -angle_constants::kPi<T>) {
+      ++turns_;
+    }
     last_rad_ = now;
     return true;
   }
@@ -91,7 +103,9 @@ class AngleTrackingObserver {
     const bool ok = std::isfinite(s.bandwidth_rad_s) && std::isfinite(s.sample_period_s) &&
                     s.bandwidth_rad_s > T(0) && s.sample_period_s > T(0) &&
                     s.bandwidth_rad_s * s.sample_period_s <= T(0.5);
-    if (!ok) return false;
+    if (!ok) {
+      return false;
+    }
     dt_s_ = s.sample_period_s;
     kp_ = T(2) * s.bandwidth_rad_s;
     ki_ = s.bandwidth_rad_s * s.bandwidth_rad_s;
@@ -105,7 +119,9 @@ class AngleTrackingObserver {
 
   // Returns false (state kept) for a non-finite measurement.
   bool update(T measured_angle_rad) {
-    if (!std::isfinite(measured_angle_rad)) return false;
+    if (!std::isfinite(measured_angle_rad)) {
+      return false;
+    }
     const T predicted = angle_rad_ + dt_s_ * velocity_rad_s_;
     const T error = wrap_to_pi(measured_angle_rad - predicted);
     angle_rad_ = wrap_to_pi(predicted + dt_s_ * kp_ * error);

@@ -81,9 +81,9 @@ struct SvpwmResult {
   T duty_a{0};  // high-side on-time fractions in [0, 1]
   T duty_b{0};
   T duty_c{0};
-  AlphaBeta<T> applied_V{};  // the αβ voltage the duties produce (differs when saturated)
-  bool saturated{false};     // command exceeded V_bus/√3 and was scaled back onto that circle
-  bool invalid_input{false}; // non-finite voltage or non-positive/non-finite V_bus: duties 0
+  AlphaBeta<T> applied_V{};   // the αβ voltage the duties produce (differs when saturated)
+  bool saturated{false};      // command exceeded V_bus/√3 and was scaled back onto that circle
+  bool invalid_input{false};  // non-finite voltage or non-positive/non-finite V_bus: duties 0
 };
 
 // Min-max zero-sequence injection: the phase references of inverse Clarke are shifted by

@@ -56,12 +56,12 @@ T uk_gamma(const UkGains<T>& g, T mu_norm) {
 
 template <typename T, int N, int K>
 struct UkInput {
-  Eigen::Matrix<T, N, N> mass_nominal;        // M̄(q)
-  Eigen::Matrix<T, N, 1> bias_nominal;        // C̄ q̇ + Ḡ + F̄
-  Eigen::Matrix<T, K, N> constraint_matrix;   // A(q, t)
-  Eigen::Matrix<T, K, 1> constraint_rhs;      // b = ċ - Ȧ q̇
-  Eigen::Matrix<T, K, 1> constraint_error;    // β = A q̇ - c
-  T rho{0};                                   // uncertainty bound ρ >= 0
+  Eigen::Matrix<T, N, N> mass_nominal;       // M̄(q)
+  Eigen::Matrix<T, N, 1> bias_nominal;       // C̄ q̇ + Ḡ + F̄
+  Eigen::Matrix<T, K, N> constraint_matrix;  // A(q, t)
+  Eigen::Matrix<T, K, 1> constraint_rhs;     // b = ċ - Ȧ q̇
+  Eigen::Matrix<T, K, 1> constraint_error;   // β = A q̇ - c
+  T rho{0};                                  // uncertainty bound ρ >= 0
 };
 
 template <typename T, int N, int K>
@@ -70,7 +70,7 @@ struct UkOutput {
   Eigen::Matrix<T, N, 1> p1 = Eigen::Matrix<T, N, 1>::Zero();
   Eigen::Matrix<T, N, 1> p2 = Eigen::Matrix<T, N, 1>::Zero();
   Eigen::Matrix<T, N, 1> p3 = Eigen::Matrix<T, N, 1>::Zero();
-  T mu_norm{0};        // ‖μ‖ = ρ‖β‖
+  T mu_norm{0};  // ‖μ‖ = ρ‖β‖
   bool in_boundary_layer{false};
   bool valid{false};
 };
@@ -95,10 +95,14 @@ template <typename T, int N>
 SpdRoots<T, N> spd_roots(const Eigen::Matrix<T, N, N>& m) {
   SpdRoots<T, N> r;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<T, N, N>> eig(m);
-  if (eig.info() != Eigen::Success) return r;
+  if (eig.info() != Eigen::Success) {
+    return r;
+  }
   const auto& lambda = eig.eigenvalues();
   const T floor = T(N) * std::numeric_limits<T>::epsilon() * std::abs(lambda(N - 1));
-  if (!(lambda(0) > floor)) return r;  // not positive definite (or NaN)
+  if (!(lambda(0) > floor)) {
+    return r;  // not positive definite (or NaN)
+  }
   const auto& v = eig.eigenvectors();
   const Eigen::Matrix<T, N, 1> s = lambda.cwiseSqrt();
   r.sqrt_m = v * s.asDiagonal() * v.transpose();
@@ -118,7 +122,9 @@ Eigen::Matrix<T, N, K> pseudo_inverse(const Eigen::Matrix<T, K, N>& x) {
   const T cutoff = T(std::max(K, N)) * std::numeric_limits<T>::epsilon() * std::abs(lambda(K - 1));
   Eigen::Matrix<T, K, 1> inv = Eigen::Matrix<T, K, 1>::Zero();
   for (int i = 0; i < K; ++i) {
-    if (lambda(i) > cutoff) inv(i) = T(1) / lambda(i);
+    if (lambda(i) > cutoff) {
+      inv(i) = T(1) / lambda(i);
+    }
   }
   const auto& v = eig.eigenvectors();
   return x.transpose() * (v * inv.asDiagonal() * v.transpose());
@@ -128,9 +134,9 @@ Eigen::Matrix<T, N, K> pseudo_inverse(const Eigen::Matrix<T, K, N>& x) {
 
 // P is the K×K weight of V = βᵀPβ (symmetric positive definite).
 template <typename T, int N, int K>
-UkOutput<T, N, K> uk_control(const UkInput<T, N, K>& in, const UkGains<T>& gains,
-                             const Eigen::Matrix<T, K, K>& weight_P =
-                                 Eigen::Matrix<T, K, K>::Identity()) {
+UkOutput<T, N, K> uk_control(
+    const UkInput<T, N, K>& in, const UkGains<T>& gains,
+    const Eigen::Matrix<T, K, K>& weight_P = Eigen::Matrix<T, K, K>::Identity()) {
   using uk_detail::all_finite;
   UkOutput<T, N, K> out;
   if (!is_valid(gains) || !std::isfinite(in.rho) || in.rho < T(0) || !all_finite(in.mass_nominal) ||
@@ -145,16 +151,20 @@ UkOutput<T, N, K> uk_control(const UkInput<T, N, K>& in, const UkGains<T>& gains
   const auto& a_lambda = a_at_eig.eigenvalues();
   const bool full_row_rank =
       a_lambda(0) > T(K) * std::numeric_limits<T>::epsilon() * std::abs(a_lambda(K - 1));
-  if (!roots.ok || !p_roots.ok || !full_row_rank) return out;
+  if (!roots.ok || !p_roots.ok || !full_row_rank) {
+    return out;
+  }
 
   const Eigen::Matrix<T, K, N>& a = in.constraint_matrix;
   const Eigen::Matrix<T, N, K> x_pinv = uk_detail::pseudo_inverse<T, K, N>(a * roots.inv_sqrt_m);
   out.p1 = roots.sqrt_m * x_pinv * (in.constraint_rhs + a * roots.inv_m * in.bias_nominal);
 
   const auto& av = a_at_eig.eigenvectors();
-  const Eigen::Matrix<T, K, K> a_at_inv = av * a_lambda.cwiseInverse().asDiagonal() * av.transpose();
+  const Eigen::Matrix<T, K, K> a_at_inv =
+      av * a_lambda.cwiseInverse().asDiagonal() * av.transpose();
   // Maps a constraint-space correction to generalised forces: M̄ Aᵀ (A Aᵀ)⁻¹ P⁻¹.
-  const Eigen::Matrix<T, N, K> gain_map = in.mass_nominal * a.transpose() * a_at_inv * p_roots.inv_m;
+  const Eigen::Matrix<T, N, K> gain_map =
+      in.mass_nominal * a.transpose() * a_at_inv * p_roots.inv_m;
   out.p2 = -gains.kappa_per_s * (gain_map * in.constraint_error);
 
   const Eigen::Matrix<T, K, 1> mu = in.constraint_error * in.rho;
@@ -163,7 +173,9 @@ UkOutput<T, N, K> uk_control(const UkInput<T, N, K>& in, const UkGains<T>& gains
   out.p3 = -(uk_gamma(gains, out.mu_norm) * in.rho) * (gain_map * mu);
 
   out.tau = out.p1 + out.p2 + out.p3;
-  if (!all_finite(out.tau)) return UkOutput<T, N, K>{};
+  if (!all_finite(out.tau)) {
+    return UkOutput<T, N, K>{};
+  }
   out.valid = true;
   return out;
 }
@@ -182,8 +194,8 @@ struct UkJointInput {
   T desired_velocity_rad_s{0};
   T desired_acceleration_rad_s2{0};
   T inertia_nominal_kgm2{1};  // J̄
-  T bias_nominal_Nm{0};       // c̄ q̇ + ḡ(q) + f̄(q̇), evaluated by the caller's nominal model
-  T rho_rad_s2{0};            // ρ: bound of the lumped uncertainty as an acceleration
+  T bias_nominal_Nm{0};  // c̄ q̇ + ḡ(q) + f̄(q̇), evaluated by the caller's nominal model
+  T rho_rad_s2{0};       // ρ: bound of the lumped uncertainty as an acceleration
 };
 
 template <typename T>
@@ -205,7 +217,9 @@ class UkJointController {
 
   // k > 0 is the rate of the servo constraint ė = -k e.
   bool configure(T k_per_s, const UkGains<T>& gains) {
-    if (!std::isfinite(k_per_s) || !(k_per_s > T(0)) || !is_valid(gains)) return false;
+    if (!std::isfinite(k_per_s) || !(k_per_s > T(0)) || !is_valid(gains)) {
+      return false;
+    }
     k_per_s_ = k_per_s;
     gains_ = gains;
     return true;
@@ -213,13 +227,22 @@ class UkJointController {
 
   UkJointOutput<T> update(const UkJointInput<T>& in) const {
     UkJointOutput<T> out;
-    const T values[] = {in.position_rad,          in.velocity_rad_s,        in.desired_position_rad,
-                        in.desired_velocity_rad_s, in.desired_acceleration_rad_s2,
-                        in.inertia_nominal_kgm2,   in.bias_nominal_Nm,      in.rho_rad_s2};
+    const T values[] = {in.position_rad,
+                        in.velocity_rad_s,
+                        in.desired_position_rad,
+                        in.desired_velocity_rad_s,
+                        in.desired_acceleration_rad_s2,
+                        in.inertia_nominal_kgm2,
+                        in.bias_nominal_Nm,
+                        in.rho_rad_s2};
     for (const T v : values) {
-      if (!std::isfinite(v)) return out;
+      if (!std::isfinite(v)) {
+        return out;
+      }
     }
-    if (!(in.inertia_nominal_kgm2 > T(0)) || in.rho_rad_s2 < T(0)) return out;
+    if (!(in.inertia_nominal_kgm2 > T(0)) || in.rho_rad_s2 < T(0)) {
+      return out;
+    }
 
     const T j = in.inertia_nominal_kgm2;
     const T e = in.position_rad - in.desired_position_rad;
@@ -233,7 +256,9 @@ class UkJointController {
     out.p3_Nm = -uk_gamma(gains_, mu_norm) * j * in.rho_rad_s2 * in.rho_rad_s2 * out.beta_rad_s;
     out.tau_Nm = out.p1_Nm + out.p2_Nm + out.p3_Nm;
     out.valid = std::isfinite(out.tau_Nm);
-    if (!out.valid) return UkJointOutput<T>{};
+    if (!out.valid) {
+      return UkJointOutput<T>{};
+    }
     return out;
   }
 
@@ -280,10 +305,12 @@ class Pid {
   explicit Pid(const PidSettings<T>& s) { configure(s); }
 
   bool configure(const PidSettings<T>& s) {
-    const T v[] = {s.kp, s.ki_per_s, s.kd_s, s.derivative_filter_s, s.anti_windup_per_s,
+    const T v[] = {s.kp,         s.ki_per_s,  s.kd_s, s.derivative_filter_s, s.anti_windup_per_s,
                    s.output_min, s.output_max};
     for (const T x : v) {
-      if (!std::isfinite(x)) return false;
+      if (!std::isfinite(x)) {
+        return false;
+      }
     }
     if (s.kp < T(0) || s.ki_per_s < T(0) || s.kd_s < T(0) || s.derivative_filter_s < T(0) ||
         s.anti_windup_per_s < T(0) || !(s.output_min <= s.output_max)) {
@@ -316,9 +343,11 @@ class Pid {
     const T unsaturated = proportional + integrator_ + derivative;
     const T output = std::clamp(unsaturated, settings_.output_min, settings_.output_max);
     const T next_integrator =
-        integrator_ + dt_s * (settings_.ki_per_s * error +
-                              settings_.anti_windup_per_s * (output - unsaturated));
-    if (!std::isfinite(unsaturated) || !std::isfinite(next_integrator)) return held();
+        integrator_ +
+        dt_s * (settings_.ki_per_s * error + settings_.anti_windup_per_s * (output - unsaturated));
+    if (!std::isfinite(unsaturated) || !std::isfinite(next_integrator)) {
+      return held();
+    }
     last_ = {output, proportional, integrator_, derivative, unsaturated != output, false};
     integrator_ = next_integrator;
     derivative_ = derivative;

@@ -25,7 +25,9 @@ class FirstOrderLowPass {
  public:
   // Cut-off must be in (0, f_s/2); returns false and keeps the old setting otherwise.
   bool configure(T cutoff_Hz, T sample_rate_Hz) {
-    if (!lowpass_detail::valid_rates(cutoff_Hz, sample_rate_Hz)) return false;
+    if (!lowpass_detail::valid_rates(cutoff_Hz, sample_rate_Hz)) {
+      return false;
+    }
     alpha_ = T(1) - std::exp(-lowpass_detail::kTwoPi<T> * cutoff_Hz / sample_rate_Hz);
     return true;
   }
@@ -33,7 +35,9 @@ class FirstOrderLowPass {
   void reset(T value = T(0)) { y_ = std::isfinite(value) ? value : T(0); }
 
   bool update(T x) {
-    if (!std::isfinite(x)) return false;
+    if (!std::isfinite(x)) {
+      return false;
+    }
     y_ += alpha_ * (x - y_);
     return true;
   }
@@ -76,7 +80,9 @@ class BiquadLowPass {
   }
 
   bool update(T x) {
-    if (!std::isfinite(x)) return false;
+    if (!std::isfinite(x)) {
+      return false;
+    }
     const T y = b0_ * x + z1_;
     z1_ = b1_ * x - a1_ * y + z2_;
     z2_ = b2_ * x - a2_ * y;

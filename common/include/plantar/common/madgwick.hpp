@@ -29,8 +29,8 @@ namespace plantar {
 
 template <typename T>
 struct MadgwickSettings {
-  T beta{T(0.1)};             // gradient step gain [rad/s]; 0 = pure gyro integration
-  T sample_rate_Hz{T(100)};   // update rate; each update integrates over 1/sample_rate_Hz
+  T beta{T(0.1)};            // gradient step gain [rad/s]; 0 = pure gyro integration
+  T sample_rate_Hz{T(100)};  // update rate; each update integrates over 1/sample_rate_Hz
 };
 
 enum class MadgwickRejection : std::uint8_t {
@@ -56,7 +56,9 @@ class Madgwick {
 
   Madgwick() { configure(MadgwickSettings<T>{}); }
   explicit Madgwick(const MadgwickSettings<T>& settings) {
-    if (!configure(settings)) configure(MadgwickSettings<T>{});
+    if (!configure(settings)) {
+      configure(MadgwickSettings<T>{});
+    }
   }
 
   // Rejects (returns false, keeps the old settings) a negative/non-finite beta or a non-positive
@@ -64,7 +66,9 @@ class Madgwick {
   bool configure(const MadgwickSettings<T>& s) {
     const bool ok = std::isfinite(s.beta) && s.beta >= T(0) && std::isfinite(s.sample_rate_Hz) &&
                     s.sample_rate_Hz > T(0);
-    if (!ok) return false;
+    if (!ok) {
+      return false;
+    }
     settings_ = s;
     sample_period_s_ = T(1) / s.sample_rate_Hz;
     return true;
@@ -90,11 +94,14 @@ class Madgwick {
   // identity. Returns false (state untouched) when the sample is zero or non-finite.
   bool initialise_from_accel(const Vec3& accel) {
     const T n2 = accel.squaredNorm();
-    if (!std::isfinite(n2) || !(n2 > T(0))) return false;
+    if (!std::isfinite(n2) || !(n2 > T(0))) {
+      return false;
+    }
     // Sensor-to-earth rotation with R^T e_z = a/|a|: roll = atan2(ay, az),
     // pitch = atan2(-ax, sqrt(ay²+az²)), composed as qy(pitch) ⊗ qx(roll).
     const T roll = std::atan2(accel.y(), accel.z());
-    const T pitch = std::atan2(-accel.x(), std::sqrt(accel.y() * accel.y() + accel.z() * accel.z()));
+    const T pitch =
+        std::atan2(-accel.x(), std::sqrt(accel.y() * accel.y() + accel.z() * accel.z()));
     const Quaternion<T> qx{std::cos(roll / T(2)), std::sin(roll / T(2)), T(0), T(0)};
     const Quaternion<T> qy{std::cos(pitch / T(2)), T(0), std::sin(pitch / T(2)), T(0)};
     reset_to(qy * qx);
@@ -103,10 +110,14 @@ class Madgwick {
 
   // 6-axis update. Returns true when the sample was used.
   bool update_imu(const Vec3& gyro_rad_s, const Vec3& accel) {
-    if (!all_finite(gyro_rad_s) || !all_finite(accel)) return reject(MadgwickRejection::kNonFiniteInput);
+    if (!all_finite(gyro_rad_s) || !all_finite(accel)) {
+      return reject(MadgwickRejection::kNonFiniteInput);
+    }
     Quaternion<T> q_dot = gyro_rate(gyro_rad_s);
     const T a2 = accel.squaredNorm();
-    if (!std::isfinite(a2)) return reject(MadgwickRejection::kNonFiniteResult);
+    if (!std::isfinite(a2)) {
+      return reject(MadgwickRejection::kNonFiniteResult);
+    }
     if (a2 > T(0)) {
       const Vec3 a = accel * (T(1) / std::sqrt(a2));
       subtract_step(q_dot, gradient_imu(a));
@@ -121,11 +132,17 @@ class Madgwick {
       return reject(MadgwickRejection::kNonFiniteInput);
     }
     const T m2 = mag.squaredNorm();
-    if (!std::isfinite(m2)) return reject(MadgwickRejection::kNonFiniteResult);
-    if (!(m2 > T(0))) return update_imu(gyro_rad_s, accel);
+    if (!std::isfinite(m2)) {
+      return reject(MadgwickRejection::kNonFiniteResult);
+    }
+    if (!(m2 > T(0))) {
+      return update_imu(gyro_rad_s, accel);
+    }
     Quaternion<T> q_dot = gyro_rate(gyro_rad_s);
     const T a2 = accel.squaredNorm();
-    if (!std::isfinite(a2)) return reject(MadgwickRejection::kNonFiniteResult);
+    if (!std::isfinite(a2)) {
+      return reject(MadgwickRejection::kNonFiniteResult);
+    }
     if (a2 > T(0)) {
       const Vec3 a = accel * (T(1) / std::sqrt(a2));
       const Vec3 m = mag * (T(1) / std::sqrt(m2));
@@ -184,12 +201,12 @@ class Madgwick {
     const T q2q2 = q2 * q2, q2q3 = q2 * q3, q3q3 = q3 * q3;
     const T two_q0 = T(2) * q0, two_q1 = T(2) * q1, two_q2 = T(2) * q2, two_q3 = T(2) * q3;
     // h = q ⊗ (0, m) ⊗ q* (the measured field in the earth frame).
-    const T hx = mx * (q0q0 + q1q1 - q2q2 - q3q3) + T(2) * my * (q1q2 - q0q3) +
-                 T(2) * mz * (q1q3 + q0q2);
-    const T hy = T(2) * mx * (q1q2 + q0q3) + my * (q0q0 - q1q1 + q2q2 - q3q3) +
-                 T(2) * mz * (q2q3 - q0q1);
-    const T hz = T(2) * mx * (q1q3 - q0q2) + T(2) * my * (q2q3 + q0q1) +
-                 mz * (q0q0 - q1q1 - q2q2 + q3q3);
+    const T hx =
+        mx * (q0q0 + q1q1 - q2q2 - q3q3) + T(2) * my * (q1q2 - q0q3) + T(2) * mz * (q1q3 + q0q2);
+    const T hy =
+        T(2) * mx * (q1q2 + q0q3) + my * (q0q0 - q1q1 + q2q2 - q3q3) + T(2) * mz * (q2q3 - q0q1);
+    const T hz =
+        T(2) * mx * (q1q3 - q0q2) + T(2) * my * (q2q3 + q0q1) + mz * (q0q0 - q1q1 - q2q2 + q3q3);
     const T two_bx = T(2) * std::sqrt(hx * hx + hy * hy);
     const T two_bz = T(2) * hz;
     const T four_bx = T(2) * two_bx, four_bz = T(2) * two_bz;
@@ -213,7 +230,9 @@ class Madgwick {
   // s /= |s|; qDot -= β s. A zero gradient means no correction is needed.
   void subtract_step(Quaternion<T>& q_dot, const Quaternion<T>& s) const {
     const T s2 = s.squared_norm();
-    if (!(s2 > T(0)) || !std::isfinite(s2)) return;
+    if (!(s2 > T(0)) || !std::isfinite(s2)) {
+      return;
+    }
     const T k = settings_.beta / std::sqrt(s2);
     q_dot.w -= k * s.w;
     q_dot.x -= k * s.x;
@@ -226,7 +245,9 @@ class Madgwick {
     const Quaternion<T> q{q_.w + q_dot.w * sample_period_s_, q_.x + q_dot.x * sample_period_s_,
                           q_.y + q_dot.y * sample_period_s_, q_.z + q_dot.z * sample_period_s_};
     const T n2 = q.squared_norm();
-    if (!std::isfinite(n2) || !(n2 > T(0))) return reject(MadgwickRejection::kNonFiniteResult);
+    if (!std::isfinite(n2) || !(n2 > T(0))) {
+      return reject(MadgwickRejection::kNonFiniteResult);
+    }
     const T inv_norm = T(1) / std::sqrt(n2);
     q_ = {q.w * inv_norm, q.x * inv_norm, q.y * inv_norm, q.z * inv_norm};
     initialised_ = true;
@@ -236,7 +257,9 @@ class Madgwick {
 
   bool reject(MadgwickRejection why) {
     last_rejection_ = why;
-    if (rejected_samples_ != UINT32_MAX) ++rejected_samples_;
+    if (rejected_samples_ != UINT32_MAX) {
+      ++rejected_samples_;
+    }
     return false;
   }
 

@@ -12,9 +12,9 @@ namespace plantar {
 
 template <typename T>
 struct PiSettings {
-  T kp{0};                   // proportional gain [output/error]
-  T ki_per_s{0};             // integral gain [output/(error·s)]
-  T anti_windup_per_s{0};    // back-calculation gain k_aw [1/s]
+  T kp{0};                 // proportional gain [output/error]
+  T ki_per_s{0};           // integral gain [output/(error·s)]
+  T anti_windup_per_s{0};  // back-calculation gain k_aw [1/s]
   T output_min{-T(1)};
   T output_max{T(1)};
 };
@@ -70,8 +70,8 @@ class PiController {
     const T unsaturated = settings_.kp * error + integrator_;
     const T output = std::clamp(unsaturated, settings_.output_min, settings_.output_max);
     const T next_integrator =
-        integrator_ + dt_s * (settings_.ki_per_s * error +
-                              settings_.anti_windup_per_s * (output - unsaturated));
+        integrator_ +
+        dt_s * (settings_.ki_per_s * error + settings_.anti_windup_per_s * (output - unsaturated));
     if (!std::isfinite(unsaturated) || !std::isfinite(next_integrator)) {
       // A finite but huge error overflowed: hold rather than poison the integrator.
       PiOutput<T> held = last_;

@@ -186,9 +186,9 @@ RollPitchYaw<T> rpy_from_quaternion(const Quaternion<T>& q) {
 
 template <typename T>
 struct PlaneAngle {
-  T angle_rad{0};       // atan2 of the projected axis in the plane basis, in (-π, π]
-  T in_plane_norm{0};   // length of the projected unit axis: 1 in the plane, 0 along the normal
-  bool valid{false};    // false when the axis is (nearly) normal to the plane: angle undefined
+  T angle_rad{0};      // atan2 of the projected axis in the plane basis, in (-π, π]
+  T in_plane_norm{0};  // length of the projected unit axis: 1 in the plane, 0 along the normal
+  bool valid{false};   // false when the axis is (nearly) normal to the plane: angle undefined
 };
 
 // The body axis `body_axis` (unit, body frame) is rotated into the world and projected onto the
@@ -198,8 +198,7 @@ struct PlaneAngle {
 template <typename T>
 PlaneAngle<T> plane_angle(const Quaternion<T>& orientation, const Eigen::Matrix<T, 3, 1>& body_axis,
                           const Eigen::Matrix<T, 3, 1>& plane_x,
-                          const Eigen::Matrix<T, 3, 1>& plane_y,
-                          T min_in_plane_norm = T(1e-3)) {
+                          const Eigen::Matrix<T, 3, 1>& plane_y, T min_in_plane_norm = T(1e-3)) {
   const Eigen::Matrix<T, 3, 1> axis_world = orientation.rotate(body_axis);
   const T u = axis_world.dot(plane_x);
   const T v = axis_world.dot(plane_y);
@@ -223,16 +222,21 @@ PlaneAngle<T> sagittal_angle(const Quaternion<T>& orientation, T min_in_plane_no
 
 // Twist angle of q about a unit axis, from the swing-twist decomposition q = swing ⊗ twist where
 // twist = normalize(w, (v·n) n) is the rotation about n: the rotation about the plane normal with
-// the out-of-plane swing removed, in (-π, π]. Agrees with plane_angle for rotations about the normal only; differs
-// (and is the better-conditioned choice) when the body is also swung out of the plane.
+// the out-of-plane swing removed, in (-π, π]. Agrees with plane_angle for rotations about the
+// normal only; differs (and is the better-conditioned choice) when the body is also swung out of
+// the plane.
 template <typename T>
 T twist_angle_rad(const Quaternion<T>& q, const Eigen::Matrix<T, 3, 1>& unit_axis) {
   const T along = q.vec().dot(unit_axis);
   const T angle = T(2) * std::atan2(along, q.w);
   // 2·atan2 spans (-2π, 2π]; fold into (-π, π].
   const T pi = T(3.14159265358979323846);
-  if (angle > pi) return angle - T(2) * pi;
-  if (angle <= -pi) return angle + T(2) * pi;
+  if (angle > pi) {
+    return angle - T(2) * pi;
+  }
+  if (angle <= -pi) {
+    return angle + T(2) * pi;
+  }
   return angle;
 }
 
