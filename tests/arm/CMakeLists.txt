@@ -23,3 +23,4 @@ endif()
 
 # QEMU instruction counts (label bench): ./plantar bench collects their BENCH records.
 plantar_add_arm_bench(NAME bench_quaternion SOURCES bench_quaternion.cpp LIBS plantar::common)
+plantar_add_arm_bench(NAME bench_common_control SOURCES bench_common_control.cpp LIBS plantar::common)

@@ -128,8 +128,8 @@ void check_svpwm_linear() {
     PT_EXPECT_LE(d_hi, T(1));
     PT_EXPECT_NEAR(d_hi + d_lo, T(1), tol<T>());
   }
-  // At the edge of the linear region along a hexagon side's normal (α axis at 30°... here β):
-  // |v| = V_bus/√3 on the β axis uses the full bus between phases b and c.
+  // On the β axis (normal to a hexagon side) |v| = V_bus/√3 is the edge of the linear region:
+  // inverse Clarke gives b - c = V_bus, the full bus between phases b and c, and a centred.
   const plantar::SvpwmResult<T> edge =
       plantar::svpwm(AlphaBeta<T>{T(0), v_bus / std::sqrt(T(3))}, v_bus);
   PT_EXPECT_NEAR(edge.duty_b - edge.duty_c, T(1), tol<T>());

@@ -41,8 +41,9 @@ class PiController {
         !(s.output_min <= s.output_max)) {
       return false;
     }
+    // The integrator is left alone: limits may change every cycle (V_bus) and back-calculation
+    // pulls it back at rate k_aw, as it does for any saturation.
     settings_ = s;
-    integrator_ = std::clamp(integrator_, s.output_min, s.output_max);
     return true;
   }
 
