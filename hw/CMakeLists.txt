@@ -1,5 +1,16 @@
-# Hardware abstraction. The MCU runtime (startup, vector table, semihosting, instruction counter)
-# is built in the MCU builds only.
+# Hardware abstraction: interfaces (include/plantar/hw/) and their ports. The MCU runtime
+# (startup, vector table, semihosting, instruction counter) is built in the MCU builds; the sim
+# port, backed by sim/, in the host build.
+add_library(plantar_hw INTERFACE)
+add_library(plantar::hw ALIAS plantar_hw)
+target_include_directories(plantar_hw INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 if(PLANTAR_MCU)
   add_subdirectory(mcu)
+endif()
+if(NOT PLANTAR_MCU)
+  add_library(plantar_hw_sim STATIC sim/src/sim_motor_board.cpp)
+  add_library(plantar::hw_sim ALIAS plantar_hw_sim)
+  target_include_directories(plantar_hw_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)
+  target_link_libraries(plantar_hw_sim PUBLIC plantar::hw plantar::sim)
+  plantar_host_warnings(plantar_hw_sim)
 endif()

@@ -110,6 +110,14 @@ PmsmJointParams load_pmsm_joint_params(const std::string& path) {
   p.sensors.current_noise_sigma_A = r.non_negative("sensors.current_noise_sigma_A");
   p.sensors.motor_encoder_bits = r.positive_integer("sensors.motor_encoder_bits");
   p.sensors.output_encoder_bits = r.positive_integer("sensors.output_encoder_bits");
+  p.sensors.bus_adc_bits = r.positive_integer("sensors.bus_adc_bits");
+  p.sensors.bus_adc_full_scale_V = r.positive("sensors.bus_adc_full_scale_V");
+  p.sensors.temperature_adc_bits = r.positive_integer("sensors.temperature_adc_bits");
+  p.sensors.temperature_adc_min_C = r.any_finite("sensors.temperature_adc_min_C");
+  p.sensors.temperature_adc_max_C = r.any_finite("sensors.temperature_adc_max_C");
+  if (!(p.sensors.temperature_adc_max_C > p.sensors.temperature_adc_min_C)) {
+    throw ConfigError(path + ": sensors.temperature_adc_max_C must exceed temperature_adc_min_C");
+  }
   p.phase_current_limit_A = r.positive("limits.phase_current_A");
   const std::string method = r.text("solver.method");
   if (method == "cvode-bdf") {

@@ -209,6 +209,16 @@ void PmsmJointPlant::set_rotor_locked(bool locked) {
   }
 }
 
+void PmsmJointPlant::set_bridge_enabled(bool enabled) {
+  inputs_changed_ = inputs_changed_ || enabled != bridge_enabled_;
+  bridge_enabled_ = enabled;
+  if (!enabled) {
+    double* y = N_VGetArrayPointer(solver_->y);
+    y[kId] = 0.0;
+    y[kIq] = 0.0;
+  }
+}
+
 void PmsmJointPlant::advance(double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
     throw std::invalid_argument("PmsmJointPlant::advance: dt_s must be positive and finite");
@@ -256,7 +266,7 @@ void PmsmJointPlant::derivatives(const double* s, double* ds) const {
   const ThermalParams& th = params_.thermal;
   ds[kWinding] = (copper_W - (s[kWinding] - th.ambient_C) / th.thermal_resistance_K_per_W) /
                  th.heat_capacity_J_per_K();
-  ds[kElectricalIn] = 1.5 * (v.d_V * i_d + v.q_V * i_q);
+  ds[kElectricalIn] = bridge_enabled_ ? 1.5 * (v.d_V * i_d + v.q_V * i_q) : 0.0;
   ds[kCopperLoss] = copper_W;
   const double q_dot_moving = rotor_locked_ ? 0.0 : q_dot;
   ds[kFrictionLoss] = friction * q_dot_moving;

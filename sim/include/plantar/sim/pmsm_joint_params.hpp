@@ -48,6 +48,11 @@ struct SensorParams {
   double current_noise_sigma_A = 0;
   int motor_encoder_bits = 0;
   int output_encoder_bits = 0;
+  int bus_adc_bits = 0;
+  double bus_adc_full_scale_V = 0;
+  int temperature_adc_bits = 0;
+  double temperature_adc_min_C = 0;
+  double temperature_adc_max_C = 0;
 };
 
 // cvode-bdf: CVODE, variable-order BDF with Newton and a dense direct solver, restarted at

@@ -51,6 +51,10 @@ class PmsmJointPlant {
   void set_bus_voltage(double bus_V);
   void set_external_torque(double torque_Nm);  // on the output shaft
   void set_rotor_locked(bool locked);          // blocked-rotor experiments
+  // All six switches open (coast): the winding currents fall to zero at once. Valid while the
+  // line-to-line back-EMF stays below the bus (no diode regeneration), i.e. for output speeds
+  // below V_bus / (sqrt(3) psi_f p N), ~1.8 rad/s for the reference joint.
+  void set_bridge_enabled(bool enabled);
 
   // Integrates to time_s() + dt_s. Throws std::runtime_error if CVODE fails.
   void advance(double dt_s);
@@ -87,6 +91,7 @@ class PmsmJointPlant {
   double bus_V_;
   double external_torque_Nm_ = 0;
   bool rotor_locked_ = false;
+  bool bridge_enabled_ = true;
   bool inputs_changed_ = true;
   double time_s_ = 0;
   EnergyLedger energy_;

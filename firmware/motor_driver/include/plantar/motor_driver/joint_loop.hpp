@@ -1,0 +1,77 @@
+// The 2 kHz joint loop: a reference smoother on the commanded position/velocity, then the U-K
+// robust controller (DESIGN.md §5, single joint) or the PID baseline, selectable at run time,
+// producing the output torque and the q-axis current that makes it.
+#pragma once
+
+#include "plantar/common/joint_control.hpp"
+#include "plantar/motor_driver/config.hpp"
+
+namespace plantar::motor_driver {
+
+struct JointReference {
+  float position_rad;
+  float velocity_rad_s;
+  float torque_ff_Nm;
+};
+
+// Turns the commanded (position, velocity) into a reference the joint can follow: within the
+// velocity and acceleration limits it tracks the command exactly (the command's acceleration,
+// estimated from successive velocity commands, is fed forward), and a step becomes a
+// time-optimal-like move: the velocity demand is sign(e) min(w |e|, sqrt(2 a_max |e|)), so
+// it brakes at a_max without overshoot and ends on a linear approach of rate w.
+class ReferenceGenerator {
+ public:
+  ReferenceGenerator(float bandwidth_Hz, float velocity_max_rad_s, float acceleration_max_rad_s2,
+                     float dt_s);
+  void reset(float position_rad);
+  // A new command, elapsed_s after the previous one (for the acceleration estimate).
+  void set_target(const JointReference& target, float elapsed_s);
+  void step();
+  float position_rad() const { return position_rad_; }
+  float velocity_rad_s() const { return velocity_rad_s_; }
+  float acceleration_rad_s2() const { return acceleration_rad_s2_; }
+
+ private:
+  float w_;
+  float v_max_;
+  float a_max_;
+  float dt_;
+  JointReference target_{0.0f, 0.0f, 0.0f};
+  float target_acceleration_rad_s2_{0};
+  float position_rad_{0};
+  float velocity_rad_s_{0};
+  float acceleration_rad_s2_{0};
+};
+
+struct JointLoopOutput {
+  float torque_Nm;
+  float iq_ref_A;
+  float tracking_error_rad;
+  bool torque_limited;
+  bool valid;
+};
+
+class JointLoop {
+ public:
+  explicit JointLoop(const MotorDriverConfig& config);
+
+  void reset(float position_rad);
+  void set_target(const JointReference& target, float elapsed_s);
+  // current_limit_A: the present limit (after derating); the torque is clamped to it.
+  JointLoopOutput step(float position_rad, float velocity_rad_s, float current_limit_A);
+  void select(JointController controller);
+  JointController controller() const { return controller_; }
+  const ReferenceGenerator& reference() const { return reference_; }
+
+ private:
+  float nominal_bias_Nm(float position_rad, float velocity_rad_s) const;
+
+  const MotorDriverConfig* config_;
+  JointController controller_;
+  ReferenceGenerator reference_;
+  float torque_ff_Nm_{0};
+  UkJointController<float> uk_;
+  Pid<float> pid_;
+};
+
+}  // namespace plantar::motor_driver

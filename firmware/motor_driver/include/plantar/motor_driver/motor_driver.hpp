@@ -1,0 +1,84 @@
+// The motor-driver application: one call per PWM period from the board's ISR
+// (on_pwm_period), the joint loop every joint_rate_divider periods, the drive state machine,
+// latched faults, the command timeout, and commands/controls from the CAN node.
+//
+// Time is counted in PWM periods; the driver has no clock of its own, so the same code runs
+// unchanged on the MCU, against the simulated plant and in QEMU replays.
+#pragma once
+
+#include <cstdint>
+
+#include "plantar/hw/motor_io.hpp"
+#include "plantar/motor_driver/config.hpp"
+#include "plantar/motor_driver/current_loop.hpp"
+#include "plantar/motor_driver/fault_monitor.hpp"
+#include "plantar/motor_driver/joint_loop.hpp"
+#include "plantar/motor_driver/measurements.hpp"
+#include "plantar/motor_driver/state_machine.hpp"
+
+namespace plantar::motor_driver {
+
+enum class CommandResult : std::uint8_t {
+  kAccepted = 0,
+  kClamped = 1,             // accepted, outside limits: clamped (and flagged)
+  kRejectedNotEnabled = 2,  // the drive is not in operation enabled
+  kRejectedNotFinite = 3,
+};
+
+struct DriverStatus {
+  DriveState state;
+  FaultBits latched_faults;
+  Fault first_fault;
+  float position_rad;
+  float velocity_rad_s;
+  float torque_Nm;  // commanded output torque
+  float iq_A;       // measured q-axis current
+  float bus_V;
+  float winding_C;
+  std::uint64_t periods;  // PWM periods since start
+};
+
+class MotorDriver {
+ public:
+  explicit MotorDriver(const MotorDriverConfig& config);
+
+  // The ISR body: measurements in, duties out.
+  hw::PwmCommand on_pwm_period(const hw::MotorSensorSample& sample);
+
+  CommandResult command(const JointReference& reference);
+  ControlResult control(NodeControl control);
+  void select_controller(JointController controller) { joint_loop_.select(controller); }
+  // The board reports that the previous period's ISR overran its deadline.
+  void report_deadline_overrun();
+
+  DriverStatus status() const;
+  const Measurements& measurements() const { return measurements_; }
+  const CurrentLoopOutput& last_current_loop() const { return last_current_; }
+  const JointLoopOutput& last_joint_loop() const { return last_joint_; }
+  MeasurementProcessor& measurement_processor() { return measurement_; }
+  const MotorDriverConfig& config() const { return *config_; }
+
+ private:
+  void latch(FaultBits faults, Fault first);
+  float damped_stop_iq_A() const;
+  void run_joint_loop(float current_limit_A);
+  hw::PwmCommand coast() const;
+
+  const MotorDriverConfig* config_;
+  MeasurementProcessor measurement_;
+  CurrentLoop current_loop_;
+  JointLoop joint_loop_;
+  FaultMonitor fault_monitor_;
+  DriveStateMachine state_;
+  Measurements measurements_{};
+  CurrentLoopOutput last_current_{};
+  JointLoopOutput last_joint_{};
+  FaultBits latched_{0};
+  FaultBits active_{0};
+  Fault first_fault_{Fault::kNone};
+  std::uint64_t periods_{0};
+  std::uint64_t last_command_period_{0};
+  bool overrun_reported_{false};
+};
+
+}  // namespace plantar::motor_driver

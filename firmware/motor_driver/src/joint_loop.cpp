@@ -1,0 +1,117 @@
+#include "plantar/motor_driver/joint_loop.hpp"
+
+#include <cmath>
+
+namespace plantar::motor_driver {
+namespace {
+
+constexpr float kTwoPi = 6.28318530717958648f;
+
+float clamp(float value, float magnitude) {
+  return std::fmax(-magnitude, std::fmin(magnitude, value));
+}
+
+}  // namespace
+
+ReferenceGenerator::ReferenceGenerator(float bandwidth_Hz, float velocity_max_rad_s,
+                                       float acceleration_max_rad_s2, float dt_s)
+    : w_(kTwoPi * bandwidth_Hz),
+      v_max_(velocity_max_rad_s),
+      a_max_(acceleration_max_rad_s2),
+      dt_(dt_s) {}
+
+void ReferenceGenerator::reset(float position_rad) {
+  target_ = {position_rad, 0.0f, 0.0f};
+  target_acceleration_rad_s2_ = 0.0f;
+  position_rad_ = position_rad;
+  velocity_rad_s_ = 0.0f;
+  acceleration_rad_s2_ = 0.0f;
+}
+
+void ReferenceGenerator::set_target(const JointReference& target, float elapsed_s) {
+  target_acceleration_rad_s2_ =
+      elapsed_s > 0.0f ? (target.velocity_rad_s - target_.velocity_rad_s) / elapsed_s : 0.0f;
+  target_acceleration_rad_s2_ = clamp(target_acceleration_rad_s2_, a_max_);
+  target_ = target;
+}
+
+void ReferenceGenerator::step() {
+  const float e = target_.position_rad - position_rad_;
+  const float approach = std::fmin(w_ * std::fabs(e), std::sqrt(2.0f * a_max_ * std::fabs(e)));
+  const float v_demand = clamp(target_.velocity_rad_s + std::copysign(approach, e), v_max_);
+  // The velocity loop is four times faster than the position approach (well damped cascade).
+  acceleration_rad_s2_ =
+      clamp(target_acceleration_rad_s2_ + 4.0f * w_ * (v_demand - velocity_rad_s_), a_max_);
+  velocity_rad_s_ = clamp(velocity_rad_s_ + dt_ * acceleration_rad_s2_, v_max_);
+  position_rad_ += dt_ * velocity_rad_s_;
+}
+
+JointLoop::JointLoop(const MotorDriverConfig& config)
+    : config_(&config),
+      controller_(config.controller),
+      reference_(config.reference_bandwidth_Hz, config.velocity_max_rad_s,
+                 config.acceleration_max_rad_s2, config.joint_period_s()),
+      uk_(config.uk_constraint_rate_per_s,
+          UkGains<float>{config.uk_kappa_per_s, config.uk_epsilon, config.uk_rho_E}) {
+  const float torque_max = config.phase_current_limit_A * config.output_torque_per_A();
+  pid_.configure({config.pid_kp_Nm_per_rad, config.pid_ki_Nm_per_rad_s, config.pid_kd_Nms_per_rad,
+                  config.pid_derivative_filter_s,
+                  config.pid_ki_Nm_per_rad_s / config.pid_kp_Nm_per_rad, -torque_max, torque_max});
+}
+
+void JointLoop::reset(float position_rad) {
+  reference_.reset(position_rad);
+  torque_ff_Nm_ = 0.0f;
+  pid_.reset();
+}
+
+void JointLoop::set_target(const JointReference& target, float elapsed_s) {
+  reference_.set_target(target, elapsed_s);
+  torque_ff_Nm_ = target.torque_ff_Nm;
+}
+
+void JointLoop::select(JointController controller) {
+  if (controller != controller_) {
+    controller_ = controller;
+    pid_.reset();
+  }
+}
+
+float JointLoop::nominal_bias_Nm(float position_rad, float velocity_rad_s) const {
+  const MotorDriverConfig& c = *config_;
+  return c.nominal_viscous_Nms_per_rad * velocity_rad_s +
+         c.nominal_coulomb_Nm * std::tanh(velocity_rad_s / c.nominal_coulomb_smoothing_rad_s) +
+         c.nominal_gravity_torque_Nm * std::sin(position_rad);
+}
+
+JointLoopOutput JointLoop::step(float position_rad, float velocity_rad_s, float current_limit_A) {
+  reference_.step();
+  JointLoopOutput out{0.0f, 0.0f, position_rad - reference_.position_rad(), false, false};
+  float torque = 0.0f;
+  if (controller_ == JointController::kUk) {
+    const UkJointOutput<float> uk = uk_.update(
+        {position_rad, velocity_rad_s, reference_.position_rad(), reference_.velocity_rad_s(),
+         reference_.acceleration_rad_s2(), config_->nominal_inertia_kgm2,
+         nominal_bias_Nm(position_rad, velocity_rad_s), config_->uk_rho_rad_s2});
+    if (!uk.valid) {
+      return out;
+    }
+    torque = uk.tau_Nm;
+  } else {
+    const PidOutput<float> pid =
+        pid_.update(reference_.position_rad(), position_rad, config_->joint_period_s());
+    if (pid.rejected) {
+      return out;
+    }
+    torque = pid.output;
+  }
+  torque += torque_ff_Nm_;
+  const float torque_max = current_limit_A * config_->output_torque_per_A();
+  out.torque_limited = std::fabs(torque) > torque_max;
+  out.torque_Nm = std::fmax(-torque_max, std::fmin(torque_max, torque));
+  out.iq_ref_A = out.torque_Nm / config_->output_torque_per_A();
+  out.valid = std::isfinite(out.iq_ref_A);
+  return out;
+}
+
+}  // namespace plantar::motor_driver

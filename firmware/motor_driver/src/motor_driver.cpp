@@ -1,0 +1,171 @@
+#include "plantar/motor_driver/motor_driver.hpp"
+
+#include <cmath>
+
+namespace plantar::motor_driver {
+namespace {
+
+float clamp_flagged(float value, float lo, float hi, bool& clamped) {
+  if (value < lo) {
+    clamped = true;
+    return lo;
+  }
+  if (value > hi) {
+    clamped = true;
+    return hi;
+  }
+  return value;
+}
+
+}  // namespace
+
+MotorDriver::MotorDriver(const MotorDriverConfig& config)
+    : config_(&config),
+      measurement_(config),
+      current_loop_(config),
+      joint_loop_(config),
+      fault_monitor_(config) {}
+
+void MotorDriver::report_deadline_overrun() {
+  overrun_reported_ = true;
+}
+
+void MotorDriver::latch(FaultBits faults, Fault first) {
+  if (latched_ == 0u) {
+    first_fault_ = first;
+  }
+  latched_ = static_cast<FaultBits>(latched_ | faults);
+  state_.enter_fault();
+}
+
+ControlResult MotorDriver::control(NodeControl control) {
+  const bool was_powered = state_.power_stage_enabled();
+  const ControlResult result = state_.apply(control, active_ != 0u);
+  if (result != ControlResult::kAccepted) {
+    return result;
+  }
+  if (control == NodeControl::kFaultReset) {
+    latched_ = 0;
+    first_fault_ = Fault::kNone;
+    fault_monitor_.reset();
+  }
+  if (state_.state() == DriveState::kOperationEnabled && !was_powered) {
+    // Start by holding the present position: enabling never makes the joint jump.
+    joint_loop_.reset(measurements_.output_angle_rad);
+    current_loop_.reset();
+    last_command_period_ = periods_;
+  }
+  return result;
+}
+
+CommandResult MotorDriver::command(const JointReference& reference) {
+  if (state_.state() != DriveState::kOperationEnabled) {
+    return CommandResult::kRejectedNotEnabled;
+  }
+  if (!std::isfinite(reference.position_rad) || !std::isfinite(reference.velocity_rad_s) ||
+      !std::isfinite(reference.torque_ff_Nm)) {
+    return CommandResult::kRejectedNotFinite;
+  }
+  const MotorDriverConfig& c = *config_;
+  const float torque_max = c.phase_current_limit_A * c.output_torque_per_A();
+  bool clamped = false;
+  const JointReference limited{
+      clamp_flagged(reference.position_rad, c.position_min_rad, c.position_max_rad, clamped),
+      clamp_flagged(reference.velocity_rad_s, -c.velocity_max_rad_s, c.velocity_max_rad_s, clamped),
+      clamp_flagged(reference.torque_ff_Nm, -torque_max, torque_max, clamped)};
+  const float elapsed_s =
+      static_cast<float>(periods_ - last_command_period_) * config_->pwm_period_s();
+  joint_loop_.set_target(limited, elapsed_s);
+  last_command_period_ = periods_;
+  return clamped ? CommandResult::kClamped : CommandResult::kAccepted;
+}
+
+float MotorDriver::damped_stop_iq_A() const {
+  const float torque = -config_->damped_stop_Nms_per_rad * measurements_.output_velocity_rad_s;
+  const float limit = config_->phase_current_limit_A;
+  return std::fmax(-limit, std::fmin(limit, torque / config_->output_torque_per_A()));
+}
+
+void MotorDriver::run_joint_loop(float current_limit_A) {
+  if (periods_ % static_cast<std::uint64_t>(config_->joint_rate_divider) != 0u) {
+    return;
+  }
+  last_joint_ = joint_loop_.step(measurements_.output_angle_rad,
+                                 measurements_.output_velocity_rad_s, current_limit_A);
+  if (!last_joint_.valid) {
+    latch(fault_bit(Fault::kInvalidSensorData), Fault::kInvalidSensorData);
+  }
+}
+
+hw::PwmCommand MotorDriver::coast() const {
+  return {{0.5f, 0.5f, 0.5f}, false};
+}
+
+hw::PwmCommand MotorDriver::on_pwm_period(const hw::MotorSensorSample& sample) {
+  if (!measurement_.initialised()) {
+    measurement_.initialise(sample);
+  }
+  measurements_ = measurement_.process(sample);
+  const FaultCheck check = fault_monitor_.check(measurements_);
+  active_ = check.active;
+  Fault first = check.first;
+  if (overrun_reported_) {
+    active_ = static_cast<FaultBits>(active_ | fault_bit(Fault::kDeadlineOverrun));
+    first = first == Fault::kNone ? Fault::kDeadlineOverrun : first;
+    overrun_reported_ = false;
+  }
+  const float elapsed_s =
+      static_cast<float>(periods_ - last_command_period_) * config_->pwm_period_s();
+  if (state_.state() == DriveState::kOperationEnabled && elapsed_s > config_->command_timeout_s) {
+    latch(fault_bit(Fault::kCommandTimeout), Fault::kCommandTimeout);
+  }
+  if (active_ != 0u) {
+    latch(active_, first);
+  }
+  ++periods_;
+
+  const bool timeout_only = latched_ == fault_bit(Fault::kCommandTimeout);
+  const bool damped_stop_after_timeout =
+      timeout_only && config_->timeout_reaction == TimeoutReaction::kDampedStop;
+  float iq_ref = 0.0f;
+  if (state_.state() == DriveState::kOperationEnabled) {
+    run_joint_loop(check.current_limit_A);
+    iq_ref = last_joint_.iq_ref_A;
+  } else if (state_.state() == DriveState::kQuickStopActive || damped_stop_after_timeout) {
+    iq_ref = damped_stop_iq_A();
+  } else {
+    current_loop_.reset();
+    joint_loop_.reset(measurements_.output_angle_rad);
+    return coast();
+  }
+  if (state_.state() == DriveState::kFault && !damped_stop_after_timeout) {
+    return coast();
+  }
+  last_current_ = current_loop_.step(
+      {{measurements_.current_A[0], measurements_.current_A[1], measurements_.current_A[2]},
+       measurements_.bus_V,
+       measurements_.electrical_angle_rad,
+       measurements_.electrical_speed_rad_s,
+       0.0f,
+       iq_ref});
+  if (last_current_.invalid) {
+    latch(fault_bit(Fault::kInvalidSensorData), Fault::kInvalidSensorData);
+    return coast();
+  }
+  return {{last_current_.duty[0], last_current_.duty[1], last_current_.duty[2]}, true};
+}
+
+DriverStatus MotorDriver::status() const {
+  return {state_.state(),
+          latched_,
+          first_fault_,
+          measurements_.output_angle_rad,
+          measurements_.output_velocity_rad_s,
+          last_joint_.torque_Nm,
+          last_current_.current_A.q,
+          measurements_.bus_V,
+          measurements_.winding_C,
+          periods_};
+}
+
+}  // namespace plantar::motor_driver

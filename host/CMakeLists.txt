@@ -1,0 +1,2 @@
+# Host-side libraries (Linux).
+add_subdirectory(can)
