@@ -12,8 +12,11 @@
 // V = βᵀ P β satisfies V̇ <= -2κ(1+ρ_E)‖β‖² + ε/2 and, for P = I, β is uniformly ultimately
 // bounded by √(ε / (4κ(1+ρ_E))) (ultimate_bound()).
 //
+// A must have full row rank: p2 and p3 need (A Aᵀ)⁻¹, so redundant constraints are rejected.
 // Bad input (non-finite numbers, M̄ not positive definite, A Aᵀ singular, settings out of range)
 // gives valid = false and zero torques: the caller decides what a safe output is.
+// The matrix form costs three small eigen-decompositions per call (host, planners); firmware
+// joints use UkJointController, a few dozen flops.
 #pragma once
 
 #include <algorithm>

@@ -55,6 +55,8 @@ class Madgwick {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
 
   Madgwick() { configure(MadgwickSettings<T>{}); }
+  // Invalid settings leave the defaults in place (a constructor cannot report): call
+  // configure() where the settings come from outside and check its result.
   explicit Madgwick(const MadgwickSettings<T>& settings) {
     if (!configure(settings)) {
       configure(MadgwickSettings<T>{});
