@@ -15,7 +15,7 @@ add_custom_command(
 add_custom_target(plantar_motor_driver_config DEPENDS ${config_hpp})
 
 add_library(plantar_motor_driver STATIC
-  src/current_loop.cpp src/fault_monitor.cpp src/faults.cpp src/joint_loop.cpp
+  src/app.cpp src/current_loop.cpp src/fault_monitor.cpp src/faults.cpp src/joint_loop.cpp
   src/measurements.cpp src/motor_driver.cpp src/state_machine.cpp)
 add_library(plantar::motor_driver ALIAS plantar_motor_driver)
 target_include_directories(plantar_motor_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "closed_loop.hpp"
+#include "joint_closed_loop.hpp"
 
 namespace {
 

@@ -22,16 +22,12 @@ ReferenceGenerator::ReferenceGenerator(float bandwidth_Hz, float velocity_max_ra
 
 void ReferenceGenerator::reset(float position_rad) {
   target_ = {position_rad, 0.0f, 0.0f};
-  target_acceleration_rad_s2_ = 0.0f;
   position_rad_ = position_rad;
   velocity_rad_s_ = 0.0f;
   acceleration_rad_s2_ = 0.0f;
 }
 
-void ReferenceGenerator::set_target(const JointReference& target, float elapsed_s) {
-  target_acceleration_rad_s2_ =
-      elapsed_s > 0.0f ? (target.velocity_rad_s - target_.velocity_rad_s) / elapsed_s : 0.0f;
-  target_acceleration_rad_s2_ = clamp(target_acceleration_rad_s2_, a_max_);
+void ReferenceGenerator::set_target(const JointReference& target) {
   target_ = target;
 }
 
@@ -39,10 +35,12 @@ void ReferenceGenerator::step() {
   const float e = target_.position_rad - position_rad_;
   const float approach = std::fmin(w_ * std::fabs(e), std::sqrt(2.0f * a_max_ * std::fabs(e)));
   const float v_demand = clamp(target_.velocity_rad_s + std::copysign(approach, e), v_max_);
-  // The velocity loop is four times faster than the position approach (well damped cascade).
-  acceleration_rad_s2_ =
-      clamp(target_acceleration_rad_s2_ + 4.0f * w_ * (v_demand - velocity_rad_s_), a_max_);
-  velocity_rad_s_ = clamp(velocity_rad_s_ + dt_ * acceleration_rad_s2_, v_max_);
+  // The velocity follows the demand as fast as the acceleration limit allows: near the target
+  // the error then obeys e' = -w e exactly (no overshoot), and a command inside the limits is
+  // tracked with e -> 0.
+  const float v_next = velocity_rad_s_ + clamp(v_demand - velocity_rad_s_, a_max_ * dt_);
+  acceleration_rad_s2_ = (v_next - velocity_rad_s_) / dt_;
+  velocity_rad_s_ = v_next;
   position_rad_ += dt_ * velocity_rad_s_;
 }
 
@@ -65,8 +63,8 @@ void JointLoop::reset(float position_rad) {
   pid_.reset();
 }
 
-void JointLoop::set_target(const JointReference& target, float elapsed_s) {
-  reference_.set_target(target, elapsed_s);
+void JointLoop::set_target(const JointReference& target) {
+  reference_.set_target(target);
   torque_ff_Nm_ = target.torque_ff_Nm;
 }
 
@@ -103,7 +101,9 @@ JointLoopOutput JointLoop::step(float position_rad, float velocity_rad_s, float 
     if (pid.rejected) {
       return out;
     }
-    torque = pid.output;
+    // The PID differentiates the measurement (no set-point kick); adding kd times the
+    // reference velocity makes its derivative act on the error, as a textbook PID does.
+    torque = pid.output + config_->pid_kd_Nms_per_rad * reference_.velocity_rad_s();
   }
   torque += torque_ff_Nm_;
   const float torque_max = current_limit_A * config_->output_torque_per_A();

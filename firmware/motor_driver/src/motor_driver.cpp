@@ -73,9 +73,7 @@ CommandResult MotorDriver::command(const JointReference& reference) {
       clamp_flagged(reference.position_rad, c.position_min_rad, c.position_max_rad, clamped),
       clamp_flagged(reference.velocity_rad_s, -c.velocity_max_rad_s, c.velocity_max_rad_s, clamped),
       clamp_flagged(reference.torque_ff_Nm, -torque_max, torque_max, clamped)};
-  const float elapsed_s =
-      static_cast<float>(periods_ - last_command_period_) * config_->pwm_period_s();
-  joint_loop_.set_target(limited, elapsed_s);
+  joint_loop_.set_target(limited);
   last_command_period_ = periods_;
   return clamped ? CommandResult::kClamped : CommandResult::kAccepted;
 }

@@ -15,17 +15,15 @@ struct JointReference {
 };
 
 // Turns the commanded (position, velocity) into a reference the joint can follow: within the
-// velocity and acceleration limits it tracks the command exactly (the command's acceleration,
-// estimated from successive velocity commands, is fed forward), and a step becomes a
-// time-optimal-like move: the velocity demand is sign(e) min(w |e|, sqrt(2 a_max |e|)), so
-// it brakes at a_max without overshoot and ends on a linear approach of rate w.
+// velocity and acceleration limits it tracks the command (error decaying at rate w), and a
+// step becomes a time-optimal-like move: the velocity demand is v_cmd + sign(e) min(w |e|,
+// sqrt(2 a_max |e|)), so it brakes at a_max without overshoot and ends on a linear approach.
 class ReferenceGenerator {
  public:
   ReferenceGenerator(float bandwidth_Hz, float velocity_max_rad_s, float acceleration_max_rad_s2,
                      float dt_s);
   void reset(float position_rad);
-  // A new command, elapsed_s after the previous one (for the acceleration estimate).
-  void set_target(const JointReference& target, float elapsed_s);
+  void set_target(const JointReference& target);
   void step();
   float position_rad() const { return position_rad_; }
   float velocity_rad_s() const { return velocity_rad_s_; }
@@ -37,7 +35,6 @@ class ReferenceGenerator {
   float a_max_;
   float dt_;
   JointReference target_{0.0f, 0.0f, 0.0f};
-  float target_acceleration_rad_s2_{0};
   float position_rad_{0};
   float velocity_rad_s_{0};
   float acceleration_rad_s2_{0};
@@ -56,7 +53,7 @@ class JointLoop {
   explicit JointLoop(const MotorDriverConfig& config);
 
   void reset(float position_rad);
-  void set_target(const JointReference& target, float elapsed_s);
+  void set_target(const JointReference& target);
   // current_limit_A: the present limit (after derating); the torque is clamped to it.
   JointLoopOutput step(float position_rad, float velocity_rad_s, float current_limit_A);
   void select(JointController controller);

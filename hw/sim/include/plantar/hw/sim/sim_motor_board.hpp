@@ -1,7 +1,8 @@
 // The motor driver's board on the host: the SUNDIALS joint plant and its sensor models behind
-// the same sample/command exchange the MCU's PWM interrupt has. One period: sample() the
-// sensors at the PWM centre, the firmware computes, apply() its command. As on the real timer,
-// a command takes effect from the next period (one period of transport delay).
+// the hw/ interfaces. Each PWM period, run_periods() raises the PWM timer's update interrupt
+// (the firmware samples the sensors and writes new duties), then CVODE/ARKODE advances the
+// plant one period. As on the real timer, duties written in an update take effect from the
+// next period (shadow registers): one period of transport delay.
 #pragma once
 
 #include <cstdint>
@@ -12,28 +13,58 @@
 
 namespace plantar::hw::sim {
 
-class SimMotorBoard {
+class SimMotorBoard;
+
+// One of the two absolute encoders, read through the sensor model.
+class SimEncoder : public AbsoluteEncoder {
+ public:
+  SimEncoder(SimMotorBoard& board, bool motor_side) : board_(board), motor_side_(motor_side) {}
+  bool read(std::uint32_t& counts) override;
+  std::uint32_t bits() const override;
+
+ private:
+  SimMotorBoard& board_;
+  bool motor_side_;
+};
+
+class SimMotorBoard : public PwmTimer, public MotorAdc {
  public:
   SimMotorBoard(const plantar::sim::PmsmJointParams& params,
                 const plantar::sim::PmsmJointState& initial, std::uint32_t seed = 1,
                 double motor_encoder_offset_rad = 0.0);
 
-  MotorSensorSample sample();
-  // Advances the plant one PWM period under the previous command, then latches this one.
-  void apply(const PwmCommand& command);
+  // PwmTimer
+  void set_update_handler(UpdateHandler handler, void* context) override;
+  void apply(const PwmCommand& command) override;
+  std::uint32_t frequency_Hz() const override;
+  // MotorAdc
+  void read(MotorSensorSample& sample) override;
+
+  SimEncoder& motor_encoder() { return motor_encoder_; }
+  SimEncoder& output_encoder() { return output_encoder_; }
+
+  // Update interrupt, then one period of plant time; `count` times.
+  void run_periods(long count);
 
   double period_s() const { return period_s_; }
   double time_s() const { return plant_.time_s(); }
   plantar::sim::PmsmJointPlant& plant() { return plant_; }
   plantar::sim::JointSensorModel& sensors() { return sensors_; }
   void set_bus_voltage(double bus_V) { bus_V_ = bus_V; }
+  const plantar::sim::JointSensorReadings& readings() const { return readings_; }
 
  private:
   plantar::sim::PmsmJointPlant plant_;
   plantar::sim::JointSensorModel sensors_;
+  SimEncoder motor_encoder_;
+  SimEncoder output_encoder_;
   double period_s_;
   double bus_V_;
-  PwmCommand pending_{{0.5f, 0.5f, 0.5f}, false};
+  UpdateHandler handler_ = nullptr;
+  void* handler_context_ = nullptr;
+  plantar::sim::JointSensorReadings readings_{};  // sampled at the start of the period
+  PwmCommand active_{{0.5f, 0.5f, 0.5f}, false};  // applies during this period
+  PwmCommand shadow_{{0.5f, 0.5f, 0.5f}, false};  // written by the ISR, active next period
 };
 
 }  // namespace plantar::hw::sim

@@ -1,0 +1,13 @@
+# Experiment programs (DESIGN.md §7): `./plantar experiment NAME` -> out/NAME/summary.json.
+find_package(nlohmann_json 3 REQUIRED)
+plantar_add_experiment(NAME joint-tracking SOURCES joint_tracking.cpp TIMEOUT 600
+                       LIBS plantar::motor_driver plantar::hw_sim plantar::test_support
+                            nlohmann_json::nlohmann_json)
+# Plots use Debian's python3-matplotlib, i.e. the system interpreter (not a user's pyenv/venv).
+find_program(PLANTAR_PLOT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT PLANTAR_PLOT_PYTHON)
+  set(PLANTAR_PLOT_PYTHON python3)
+endif()
+target_compile_definitions(experiment_joint-tracking PRIVATE
+                           PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
