@@ -1,0 +1,16 @@
+# The STM32F405 motor-driver image (m4f build only) and its QEMU smoke variant.
+#   motor_driver_stm32f405.elf/.bin/.hex: the image to flash (flash_motor_driver programs it)
+#   motor_driver_stm32f405_smoke.elf: the same source with -DPLANTAR_QEMU_SMOKE, run on
+#     netduinoplus2 by the host build's ctest (arm.m4f.motor_driver_stm32f405_smoke, label arm)
+# Both are checked to link no heap (arm.m4f.noheap.*). See ../FLASHING.md.
+include(PlantarStm32)
+
+set(image_libs plantar::motor_driver)
+if(PLANTAR_MCU STREQUAL "m4f")
+  list(APPEND image_libs plantar::hw_stm32f405)
+endif()
+
+plantar_add_stm32_image(NAME motor_driver_stm32f405 SOURCES main_stm32f405.cpp
+                        LIBS ${image_libs} FLASH_TARGET flash_motor_driver)
+plantar_add_stm32_image(NAME motor_driver_stm32f405_smoke SOURCES main_stm32f405.cpp
+                        LIBS ${image_libs} DEFINITIONS PLANTAR_QEMU_SMOKE QEMU_SMOKE_TEST)
