@@ -76,8 +76,8 @@ PT_TEST(Bezier, SwingApexIsStepHeight) {
 
 PT_TEST(Bezier, SwingHasZeroVelocityAndAccelerationAtBothEnds) {
   plantar::SwingBezier6<double> swing;
-  PT_ASSERT_TRUE(swing.configure(Vec3d(0.1, 0.05, 0.0), Vec3d(0.1 + kStep, 0.05, 0.0), kHeight,
-                                 kDuration));
+  PT_ASSERT_TRUE(
+      swing.configure(Vec3d(0.1, 0.05, 0.0), Vec3d(0.1 + kStep, 0.05, 0.0), kHeight, kDuration));
   for (double t : {0.0, kDuration}) {
     const auto s = swing.sample(t);
     PT_EXPECT_TRUE(s.valid);
@@ -95,8 +95,8 @@ PT_TEST(Bezier, SwingHasZeroVelocityAndAccelerationAtBothEnds) {
 
 PT_TEST(Bezier, FloatSwingApex) {
   plantar::SwingBezier6<float> swing;
-  PT_ASSERT_TRUE(swing.configure(Eigen::Vector3f::Zero(), Eigen::Vector3f(0.085F, 0.0F, 0.0F),
-                                 0.035F, 1.0F));
+  PT_ASSERT_TRUE(
+      swing.configure(Eigen::Vector3f::Zero(), Eigen::Vector3f(0.085F, 0.0F, 0.0F), 0.035F, 1.0F));
   float peak = -1.0F;
   for (int i = 0; i <= 1000; ++i) {
     const float z = swing.sample(static_cast<float>(i) / 1000.0F).position_m.z();

@@ -39,7 +39,8 @@ Exact analytic(double alpha, double beta, double m, double z0, double v0, double
     const double e = std::exp(s * t);
     const double cw = std::cos(w * t);
     const double sw = std::sin(w * t);
-    return {zs + e * (x0 * cw + (v0 - s * x0) / w * sw), e * (v0 * cw + (s * v0 - k * x0) / w * sw)};
+    return {zs + e * (x0 * cw + (v0 - s * x0) / w * sw),
+            e * (v0 * cw + (s * v0 - k * x0) / w * sw)};
   }
   if (disc > 0.0) {  // overdamped: x = c1 e^{r1 t} + c2 e^{r2 t}
     const double r1 = 0.5 * (-c + std::sqrt(disc));
@@ -159,7 +160,8 @@ PT_TEST(KelvinVoigt, ForceSignConvention) {
   PT_EXPECT_NEAR(plantar::kelvin_voigt_contact_force_N(p, KvState<float>(0.01F, 0.5F)), 25.0, 1e-4);
   // Fast retraction would pull: a unilateral contact gives zero instead.
   PT_EXPECT_EQ(plantar::kelvin_voigt_contact_force_N(p, KvState<float>(0.001F, -1.0F)), 0.0F);
-  PT_EXPECT_NEAR(plantar::kelvin_voigt_linear_force_N(p, KvState<float>(0.001F, -1.0F)), -8.0, 1e-5);
+  PT_EXPECT_NEAR(plantar::kelvin_voigt_linear_force_N(p, KvState<float>(0.001F, -1.0F)), -8.0,
+                 1e-5);
   // Out of contact.
   PT_EXPECT_EQ(plantar::kelvin_voigt_contact_force_N(p, KvState<float>(-0.01F, 1.0F)), 0.0F);
   // The continuous model decelerates a penetrating body: z_ddot < 0 for z > 0, u = 0.
@@ -171,13 +173,19 @@ PT_TEST(KelvinVoigt, ForceSignConvention) {
 PT_TEST(KelvinVoigt, BadInputIsFlagged) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  PT_EXPECT_FALSE(plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 0.0}, 0.01).valid);
-  PT_EXPECT_FALSE(plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{nan, 1.0, 1.0}, 0.01).valid);
-  PT_EXPECT_FALSE(plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 1.0}, nan).valid);
-  PT_EXPECT_FALSE(plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 1.0}, -0.01).valid);
-  PT_EXPECT_FALSE(plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 1.0}, inf).valid);
+  PT_EXPECT_FALSE(
+      plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 0.0}, 0.01).valid);
+  PT_EXPECT_FALSE(
+      plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{nan, 1.0, 1.0}, 0.01).valid);
+  PT_EXPECT_FALSE(
+      plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 1.0}, nan).valid);
+  PT_EXPECT_FALSE(
+      plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 1.0}, -0.01).valid);
+  PT_EXPECT_FALSE(
+      plantar::discretize_kelvin_voigt(KelvinVoigtParams<double>{1.0, 1.0, 1.0}, inf).valid);
   // Overflow of exp(A dt) (a wildly unstable "material") is reported, not returned as inf.
-  const auto bad = plantar::discretize_kelvin_voigt(KelvinVoigtParams<float>{-1e6F, -1e4F, 1e-3F}, 10.0F);
+  const auto bad =
+      plantar::discretize_kelvin_voigt(KelvinVoigtParams<float>{-1e6F, -1e4F, 1e-3F}, 10.0F);
   PT_EXPECT_FALSE(bad.valid);
   PT_EXPECT_TRUE(bad.A_d.allFinite());
 }

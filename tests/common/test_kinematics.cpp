@@ -33,9 +33,15 @@ struct Rng {
   }
 };
 
-Pose rot_x(double a) { return Pose(Eigen::AngleAxisd(a, V3::UnitX())); }
-Pose rot_z(double a) { return Pose(Eigen::AngleAxisd(a, V3::UnitZ())); }
-Pose trans(double x, double y, double z) { return Pose(Eigen::Translation3d(x, y, z)); }
+Pose rot_x(double a) {
+  return Pose(Eigen::AngleAxisd(a, V3::UnitX()));
+}
+Pose rot_z(double a) {
+  return Pose(Eigen::AngleAxisd(a, V3::UnitZ()));
+}
+Pose trans(double x, double y, double z) {
+  return Pose(Eigen::Translation3d(x, y, z));
+}
 
 double pose_distance(const Pose& a, const Pose& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
@@ -78,8 +84,10 @@ PT_TEST(Dh, LinkTransformsAreProductsOfElementaryMotions) {
     const bool rev = link.type == JointType::kRevolute;
     const double theta = link.theta_rad + (rev ? q : 0.0);
     const double d = link.d_m + (rev ? 0.0 : q);
-    const Pose standard = rot_z(theta) * trans(0, 0, d) * trans(link.a_m, 0, 0) * rot_x(link.alpha_rad);
-    const Pose modified = rot_x(link.alpha_rad) * trans(link.a_m, 0, 0) * rot_z(theta) * trans(0, 0, d);
+    const Pose standard =
+        rot_z(theta) * trans(0, 0, d) * trans(link.a_m, 0, 0) * rot_x(link.alpha_rad);
+    const Pose modified =
+        rot_x(link.alpha_rad) * trans(link.a_m, 0, 0) * rot_z(theta) * trans(0, 0, d);
     PT_EXPECT_NEAR(pose_distance(plantar::dh_transform(link, q, DhConvention::kStandard), standard),
                    0.0, 1e-15);
     PT_EXPECT_NEAR(pose_distance(plantar::dh_transform(link, q, DhConvention::kModified), modified),
@@ -91,17 +99,20 @@ PT_TEST(Dh, PlanarArmClosedFormInBothConventions) {
   const double l1 = 0.4;
   const double l2 = 0.5;
   // Standard: a_i on each row. Modified: a_{i-1} shifts down a row, the last length is a tool.
-  const DhChain<double, 2> standard({{{l1, 0, 0, 0, JointType::kRevolute},
-                                      {l2, 0, 0, 0, JointType::kRevolute}}},
-                                    DhConvention::kStandard);
-  const DhChain<double, 2> modified({{{0, 0, 0, 0, JointType::kRevolute},
-                                      {l1, 0, 0, 0, JointType::kRevolute}}},
-                                    DhConvention::kModified, Pose::Identity(), trans(l2, 0, 0));
+  const DhChain<double, 2> standard(
+      {{{l1, 0, 0, 0, JointType::kRevolute}, {l2, 0, 0, 0, JointType::kRevolute}}},
+      DhConvention::kStandard);
+  const DhChain<double, 2> modified(
+      {{{0, 0, 0, 0, JointType::kRevolute}, {l1, 0, 0, 0, JointType::kRevolute}}},
+      DhConvention::kModified, Pose::Identity(), trans(l2, 0, 0));
   for (double a : {0.0, 0.3, -1.2}) {
     for (double b : {0.0, 0.7, 2.5}) {
-      const V3 expected(l1 * std::cos(a) + l2 * std::cos(a + b), l1 * std::sin(a) + l2 * std::sin(a + b), 0);
-      PT_EXPECT_NEAR((standard.forward(Eigen::Vector2d(a, b)).translation() - expected).norm(), 0.0, 1e-15);
-      PT_EXPECT_NEAR((modified.forward(Eigen::Vector2d(a, b)).translation() - expected).norm(), 0.0, 1e-15);
+      const V3 expected(l1 * std::cos(a) + l2 * std::cos(a + b),
+                        l1 * std::sin(a) + l2 * std::sin(a + b), 0);
+      PT_EXPECT_NEAR((standard.forward(Eigen::Vector2d(a, b)).translation() - expected).norm(), 0.0,
+                     1e-15);
+      PT_EXPECT_NEAR((modified.forward(Eigen::Vector2d(a, b)).translation() - expected).norm(), 0.0,
+                     1e-15);
     }
   }
 }
@@ -126,8 +137,8 @@ PT_TEST(Dh, ModifiedChainEqualsShiftedStandardChain) {
       const auto& m = mod_links[static_cast<std::size_t>(i)];
       const bool last = i == 3;
       std_links[static_cast<std::size_t>(i)] = {
-          last ? 0.0 : mod_links[static_cast<std::size_t>(i + 1)].a_m,
-          last ? 0.0 : mod_links[static_cast<std::size_t>(i + 1)].alpha_rad, m.d_m, m.theta_rad,
+          last ? 0.0 : mod_links[static_cast<std::size_t>(i) + 1].a_m,
+          last ? 0.0 : mod_links[static_cast<std::size_t>(i) + 1].alpha_rad, m.d_m, m.theta_rad,
           m.type};
     }
     const Pose base = rot_x(mod_links[0].alpha_rad) * trans(mod_links[0].a_m, 0, 0);
@@ -200,11 +211,13 @@ PT_TEST(Ik, UnreachableTargetReturnsClosestConfiguration) {
   // closest reachable points lie toward the target: residual >= |target - shoulder| - reach.
   const auto arm = panda();
   const V3 target(3.0, 0.0, 0.333);
-  const Eigen::Matrix<double, 7, 1> q0 = (Eigen::Matrix<double, 7, 1>() << 0, 0.3, 0, -1.0, 0, 1.0, 0).finished();
+  const Eigen::Matrix<double, 7, 1> q0 =
+      (Eigen::Matrix<double, 7, 1>() << 0, 0.3, 0, -1.0, 0, 1.0, 0).finished();
   const double start = (arm.forward(q0).translation() - target).norm();
   const auto r = plantar::solve_ik_position(arm, target, q0);
   PT_EXPECT_FALSE(r.converged);
-  PT_EXPECT_TRUE(r.status == plantar::IkStatus::kStalled || r.status == plantar::IkStatus::kMaxIterations);
+  PT_EXPECT_TRUE(r.status == plantar::IkStatus::kStalled ||
+                 r.status == plantar::IkStatus::kMaxIterations);
   PT_EXPECT_TRUE(r.q.allFinite());
   PT_EXPECT_LT(r.residual, start);
   const double shoulder_reach = 0.316 + 0.384 + 0.0825 + 0.0825 + 0.088 + 0.107;  // upper bound
@@ -227,5 +240,6 @@ PT_TEST(Ik, NonFiniteInputIsFlagged) {
   PT_EXPECT_TRUE(r2.q.allFinite());
   Pose bad_pose = Pose::Identity();
   bad_pose.translation().x() = nan;
-  PT_EXPECT_TRUE(plantar::solve_ik_pose(arm, bad_pose, q0).status == plantar::IkStatus::kNonFiniteInput);
+  PT_EXPECT_TRUE(plantar::solve_ik_pose(arm, bad_pose, q0).status ==
+                 plantar::IkStatus::kNonFiniteInput);
 }

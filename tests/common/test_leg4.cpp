@@ -26,7 +26,9 @@ struct Rng {
 
 const V3 kTarget(0.3, 0.0, -0.8);  // seed 003 §2.4, m
 
-double angle_diff(double a, double b) { return std::atan2(std::sin(a - b), std::cos(a - b)); }
+double angle_diff(double a, double b) {
+  return std::atan2(std::sin(a - b), std::cos(a - b));
+}
 
 }  // namespace
 
@@ -47,7 +49,8 @@ PT_TEST(Leg4, ChainJacobianMatchesClosedFormDerivative) {
   const double h = 1e-6;
   for (int i = 0; i < 4; ++i) {
     const V4 dq = V4::Unit(i) * h;
-    const V3 fd = (leg.foot_position_closed_form(q + dq) - leg.foot_position_closed_form(q - dq)) / (2 * h);
+    const V3 fd =
+        (leg.foot_position_closed_form(q + dq) - leg.foot_position_closed_form(q - dq)) / (2 * h);
     PT_EXPECT_NEAR((jac.col(i).head<3>() - fd).norm(), 0.0, 1e-9);
   }
   PT_EXPECT_NEAR(jac.col(3).head<3>().norm(), 0.0, 1e-15);  // the ankle does not move the ankle
@@ -90,7 +93,8 @@ PT_TEST(Leg4, NumericIkFromStandingPose) {
   const auto num = leg.numeric_ik(kTarget, V4(-1.5708, 0.0, 0.2, -0.2));
   PT_ASSERT_TRUE(num.converged);
   PT_EXPECT_NEAR((leg.foot_position_closed_form(num.q) - kTarget).norm(), 0.0, 1e-10);
-  const auto ana = leg.analytic_ik(kTarget, num.q(2) > 0 ? KneeBranch::kPositive : KneeBranch::kNegative);
+  const auto ana =
+      leg.analytic_ik(kTarget, num.q(2) > 0 ? KneeBranch::kPositive : KneeBranch::kNegative);
   for (int i = 0; i < 4; ++i) {
     PT_EXPECT_NEAR(angle_diff(num.q(i), ana.q_rad(i)), 0.0, 1e-6);
   }

@@ -155,7 +155,7 @@ PT_TEST(Zmp, BadPressureInputIsFlagged) {
 }
 
 PT_TEST(Hull, SquareWithInteriorAndEdgePoints) {
-  const V2 pts[] = {V2(0.5, 0.5), V2(1, 0), V2(0, 0), V2(0.5, 0), V2(1, 1),
+  const V2 pts[] = {V2(0.5, 0.5), V2(1, 0),   V2(0, 0),     V2(0.5, 0), V2(1, 1),
                     V2(0, 1),     V2(0, 0.3), V2(0.2, 0.7), V2(1, 1)};
   Poly hull;
   PT_EXPECT_TRUE(hull_of(pts, hull) == plantar::HullStatus::kOk);
@@ -219,7 +219,7 @@ PT_TEST(Margin, UnitSquareHandValues) {
 PT_TEST(Margin, RandomPointsAgainstHalfPlanesAndSampledBoundary) {
   // Inside: the margin is the smallest distance to the edge lines (half-plane form). Outside:
   // minus the distance to a densely sampled boundary (accurate to the sampling step).
-  const V2 pts[] = {V2(-0.1, -0.15), V2(0.1, -0.15), V2(0.175, 0.05),
+  const V2 pts[] = {V2(-0.1, -0.15), V2(0.1, -0.15),   V2(0.175, 0.05),
                     V2(0.175, 0.15), V2(-0.025, 0.15), V2(-0.1, -0.05)};
   Poly poly;
   PT_ASSERT_TRUE(hull_of(pts, poly) == plantar::HullStatus::kOk);

@@ -38,7 +38,7 @@ class BezierCurve {
     ControlPoints work = control_;
     T factor = T(1);
     for (int level = 0; level < r; ++level) {  // forward differences, n (n-1) ... factor
-      const int points = Order - level;          // differences produced at this level
+      const int points = Order - level;        // differences produced at this level
       for (int k = 0; k < points; ++k) {
         work.col(k) = work.col(k + 1) - work.col(k);
       }

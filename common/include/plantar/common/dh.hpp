@@ -23,8 +23,8 @@ template <typename T>
 struct DhLink {
   T a_m{0};
   T alpha_rad{0};
-  T d_m{0};          // offset added to q for a prismatic joint
-  T theta_rad{0};    // offset added to q for a revolute joint
+  T d_m{0};        // offset added to q for a prismatic joint
+  T theta_rad{0};  // offset added to q for a revolute joint
   JointType type{JointType::kRevolute};
 };
 

@@ -25,9 +25,9 @@ namespace plantar {
 
 template <typename T>
 struct KelvinVoigtParams {
-  T stiffness_N_per_m{0};   // alpha
-  T damping_Ns_per_m{0};    // beta
-  T effective_mass_kg{1};   // m
+  T stiffness_N_per_m{0};  // alpha
+  T damping_Ns_per_m{0};   // beta
+  T effective_mass_kg{1};  // m
 };
 
 template <typename T>

@@ -128,7 +128,7 @@ struct IkResult {
   bool converged{false};
   int iterations{0};
   T residual{std::numeric_limits<T>::infinity()};  // |e| at q
-  T damping{0};                                     // lambda at the end
+  T damping{0};                                    // lambda at the end
   IkStatus status{IkStatus::kNonFiniteInput};
 };
 
@@ -253,7 +253,8 @@ IkResult<T, N> solve_ik_position(const DhChain<T, N>& chain,
 // Full pose IK: position error [m] and orientation error log(R_target R^T) [rad] weighted by
 // orientation_weight_m_per_rad.
 template <typename T, int N>
-IkResult<T, N> solve_ik_pose(const DhChain<T, N>& chain, const std::type_identity_t<Pose3<T>>& target,
+IkResult<T, N> solve_ik_pose(const DhChain<T, N>& chain,
+                             const std::type_identity_t<Pose3<T>>& target,
                              const typename DhChain<T, N>::JointVector& q0,
                              const std::type_identity_t<IkOptions<T>>& opt = IkOptions<T>{}) {
   if (!target.matrix().allFinite() || !q0.allFinite() || !detail::options_finite<T, N>(opt)) {

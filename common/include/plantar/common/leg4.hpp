@@ -30,7 +30,7 @@
 namespace plantar {
 
 template <typename T>
-struct Leg4Geometry {  // DESIGN.md §6
+struct Leg4Geometry {       // DESIGN.md §6
   T hip_height_m{T(0.15)};  // h
   T hip_width_m{T(0.1)};    // d
   T l1_m{T(0.05)};
@@ -154,8 +154,8 @@ class Leg4 {
         {g.l3_m, T(0), T(0), T(0), JointType::kRevolute},
     }};
     Eigen::Matrix<T, 4, 4> base;
-    base << T(0), T(-1), T(0), T(0),                       //
-        T(0), T(0), T(-1), g.hip_width_m,                  //
+    base << T(0), T(-1), T(0), T(0),                        //
+        T(0), T(0), T(-1), g.hip_width_m,                   //
         T(1), T(0), T(0), -g.hip_width_m - g.hip_height_m,  //
         T(0), T(0), T(0), T(1);
     return DhChain<T, 4>(links, DhConvention::kModified, Pose3<T>(base));

@@ -17,7 +17,7 @@ namespace plantar {
 
 template <typename T>
 struct LipmAxisState {
-  T position_m{0};    // COM relative to the support point
+  T position_m{0};  // COM relative to the support point
   T velocity_mps{0};
 };
 
@@ -34,8 +34,8 @@ class Lipm {
 
   explicit Lipm(T com_height_m, T gravity_mps2 = kStandardGravity_mps2)
       : com_height_m_(com_height_m), gravity_mps2_(gravity_mps2) {
-    valid_ = std::isfinite(com_height_m) && std::isfinite(gravity_mps2) &&
-             com_height_m > T(0) && gravity_mps2 > T(0);
+    valid_ = std::isfinite(com_height_m) && std::isfinite(gravity_mps2) && com_height_m > T(0) &&
+             gravity_mps2 > T(0);
     time_constant_s_ = valid_ ? std::sqrt(com_height_m / gravity_mps2) : T(0);
   }
 

@@ -29,11 +29,11 @@ struct RlsConfig {
 };
 
 enum class RlsStatus : std::uint8_t {
-  kNoData,           // nothing accumulated yet
-  kOk,               // estimate updated from the latest sample
-  kIllConditioned,   // data not exciting enough yet: estimate kept (or still absent)
-  kRejectedSample,   // non-finite sample: ignored, state unchanged
-  kInvalidConfig,    // rho outside (0, 1], lambda < 0 or non-finite: nothing accepted
+  kNoData,          // nothing accumulated yet
+  kOk,              // estimate updated from the latest sample
+  kIllConditioned,  // data not exciting enough yet: estimate kept (or still absent)
+  kRejectedSample,  // non-finite sample: ignored, state unchanged
+  kInvalidConfig,   // rho outside (0, 1], lambda < 0 or non-finite: nothing accepted
 };
 
 template <typename T, int N = 2>

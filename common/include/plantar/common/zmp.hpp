@@ -141,9 +141,9 @@ struct ConvexPolygon {
 
 enum class HullStatus : std::uint8_t {
   kOk,
-  kDegenerate,    // fewer than three non-collinear points: a point or a segment
-  kEmpty,         // no points
-  kTooManyPoints, // more input points than Capacity
+  kDegenerate,     // fewer than three non-collinear points: a point or a segment
+  kEmpty,          // no points
+  kTooManyPoints,  // more input points than Capacity
   kNonFinite,
 };
 
@@ -179,59 +179,51 @@ template <typename T, int Capacity>
 HullStatus convex_hull(const std::span<const Eigen::Matrix<T, 2, 1>>& points,
                        ConvexPolygon<T, Capacity>& hull) {
   using P = Eigen::Matrix<T, 2, 1>;
+  constexpr auto kCapacity = static_cast<std::size_t>(Capacity);
   hull.count = 0;
-  const int n = static_cast<int>(points.size());
+  const std::size_t n = points.size();
   if (n == 0) {
     return HullStatus::kEmpty;
   }
-  if (n > Capacity) {
+  if (n > kCapacity) {
     return HullStatus::kTooManyPoints;
   }
-  std::array<P, Capacity> sorted{};
-  for (int i = 0; i < n; ++i) {
-    if (!points[static_cast<std::size_t>(i)].allFinite()) {
+  std::array<P, kCapacity> sorted{};
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!points[i].allFinite()) {
       return HullStatus::kNonFinite;
     }
-    sorted[static_cast<std::size_t>(i)] = points[static_cast<std::size_t>(i)];
-    for (int j = i; j > 0 && detail::lex_less<T>(sorted[static_cast<std::size_t>(j)],
-                                                 sorted[static_cast<std::size_t>(j - 1)]);
-         --j) {
-      const P tmp = sorted[static_cast<std::size_t>(j)];
-      sorted[static_cast<std::size_t>(j)] = sorted[static_cast<std::size_t>(j - 1)];
-      sorted[static_cast<std::size_t>(j - 1)] = tmp;
+    sorted[i] = points[i];
+    for (std::size_t j = i; j > 0 && detail::lex_less<T>(sorted[j], sorted[j - 1]); --j) {
+      const P tmp = sorted[j];
+      sorted[j] = sorted[j - 1];
+      sorted[j - 1] = tmp;
     }
   }
   // Lower then upper chain; popping while the turn is not strictly left drops collinear points.
-  std::array<P, 2 * Capacity> chain{};
-  int k = 0;
-  for (int i = 0; i < n; ++i) {
-    const P& p = sorted[static_cast<std::size_t>(i)];
-    while (k >= 2 && detail::cross<T>(chain[static_cast<std::size_t>(k - 2)],
-                                      chain[static_cast<std::size_t>(k - 1)], p) <= T(0)) {
+  std::array<P, 2 * kCapacity> chain{};
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    while (k >= 2 && detail::cross<T>(chain[k - 2], chain[k - 1], sorted[i]) <= T(0)) {
       --k;
     }
-    chain[static_cast<std::size_t>(k++)] = p;
+    chain[k++] = sorted[i];
   }
-  const int lower = k + 1;
-  for (int i = n - 2; i >= 0; --i) {
-    const P& p = sorted[static_cast<std::size_t>(i)];
-    while (k >= lower && detail::cross<T>(chain[static_cast<std::size_t>(k - 2)],
-                                          chain[static_cast<std::size_t>(k - 1)], p) <= T(0)) {
+  const std::size_t lower = k + 1;
+  for (std::size_t i = n - 1; i-- > 0;) {
+    while (k >= lower && detail::cross<T>(chain[k - 2], chain[k - 1], sorted[i]) <= T(0)) {
       --k;
     }
-    chain[static_cast<std::size_t>(k++)] = p;
+    chain[k++] = sorted[i];
   }
-  int m = k - 1;  // the last point repeats the first
-  if (m < 1) {
-    m = 1;
-  }
+  std::size_t m = k > 1 ? k - 1 : 1;  // the last point repeats the first
   if (m == 2 && chain[0] == chain[1]) {
     m = 1;  // all points identical
   }
-  for (int i = 0; i < m; ++i) {
-    hull.vertices[static_cast<std::size_t>(i)] = chain[static_cast<std::size_t>(i)];
+  for (std::size_t i = 0; i < m; ++i) {
+    hull.vertices[i] = chain[i];
   }
-  hull.count = m;
+  hull.count = static_cast<int>(m);
   return m >= 3 ? HullStatus::kOk : HullStatus::kDegenerate;
 }
 
