@@ -309,6 +309,14 @@ int smoke_main() {
 
 }  // namespace
 
+#if defined(PLANTAR_QEMU_SMOKE)
+// A fault after the vector table switch ends the emulation with the runtime's fault code
+// (the board image instead waits for the watchdog, bridge off: hw/mcu/stm32f405/src/vectors.cpp).
+extern "C" void plantar_stm32_after_fault() {
+  plantar::hw::mcu::semihost_exit(135);
+}
+#endif
+
 int main() {
 #if defined(PLANTAR_QEMU_SMOKE)
   return smoke_main();

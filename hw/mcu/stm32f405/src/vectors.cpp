@@ -11,9 +11,10 @@ extern "C" {
 extern std::uint32_t __stack_top;
 void plantar_reset_handler();
 void plantar_default_handler();
-void plantar_hardfault_handler();
 void plantar_systick_handler();
 void plantar_stm32_unused_irq();
+void plantar_stm32_fault_handler();
+void plantar_stm32_after_fault();
 // Device handlers: weak, so a driver or the application defines the ones it uses.
 void plantar_adc_handler() __attribute__((weak, alias("plantar_stm32_unused_irq")));
 void plantar_can1_tx_handler() __attribute__((weak, alias("plantar_stm32_unused_irq")));
@@ -25,6 +26,19 @@ void plantar_tim1_up_tim10_handler() __attribute__((weak, alias("plantar_stm32_u
 
 // An interrupt enabled without a handler: stay here (the watchdog then resets the board).
 extern "C" void plantar_stm32_unused_irq() {
+  for (;;) {
+  }
+}
+
+// HardFault, MemManage, BusFault, UsageFault: open all six bridge switches first (TIM1 BDTR.MOE,
+// RM0090 §17.3.11), then hand over to plantar_stm32_after_fault: by default it waits for the
+// IWDG to reset the board; a test image may end the emulation instead.
+extern "C" void plantar_stm32_fault_handler() {
+  plantar::hw::stm32f405::tim1::kBdtr.clear(plantar::hw::stm32f405::tim1::kMoe);
+  plantar_stm32_after_fault();
+}
+
+extern "C" __attribute__((weak)) void plantar_stm32_after_fault() {
   for (;;) {
   }
 }
@@ -45,10 +59,10 @@ constexpr VectorTable make_table() {
   VectorTable t{};
   t.entries[1] = plantar_reset_handler;
   t.entries[2] = plantar_default_handler;    // NMI
-  t.entries[3] = plantar_hardfault_handler;  // HardFault
-  t.entries[4] = plantar_hardfault_handler;  // MemManage
-  t.entries[5] = plantar_hardfault_handler;  // BusFault
-  t.entries[6] = plantar_hardfault_handler;  // UsageFault
+  t.entries[3] = plantar_stm32_fault_handler;  // HardFault
+  t.entries[4] = plantar_stm32_fault_handler;  // MemManage
+  t.entries[5] = plantar_stm32_fault_handler;  // BusFault
+  t.entries[6] = plantar_stm32_fault_handler;  // UsageFault
   t.entries[11] = plantar_default_handler;   // SVCall
   t.entries[12] = plantar_default_handler;   // DebugMonitor
   t.entries[14] = plantar_default_handler;   // PendSV
