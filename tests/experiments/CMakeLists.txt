@@ -11,3 +11,15 @@ endif()
 target_compile_definitions(experiment_joint-tracking PRIVATE
                            PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
+
+# The closed-loop joint demo behind `./plantar demo` (until the daemon issue).
+add_executable(plantar_joint_demo joint_demo.cpp)
+target_link_libraries(plantar_joint_demo PRIVATE plantar::motor_driver plantar::hw_sim
+                      plantar::test_support nlohmann_json::nlohmann_json)
+target_compile_definitions(plantar_joint_demo PRIVATE
+                           PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
+plantar_host_warnings(plantar_joint_demo)
+add_test(NAME integration.joint_demo
+         COMMAND plantar_joint_demo --out ${CMAKE_BINARY_DIR}/out/demo)
+set_tests_properties(integration.joint_demo PROPERTIES LABELS integration TIMEOUT 300)
