@@ -8,6 +8,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# No code reads errno after a math call; without this GCC wraps every sqrt in an errno check
+# (a branch and a library call on the slow path): ~10 % of a Madgwick update on the host.
+add_compile_options(-fno-math-errno)
 
 set(PLANTAR_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(PLANTAR_CMAKE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

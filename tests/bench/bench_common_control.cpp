@@ -37,6 +37,30 @@ void BM_Madgwick6AxisFloat(benchmark::State& state) {
 }
 BENCHMARK(BM_Madgwick6AxisFloat);
 
+// The SoftFoot case: 13 independent filters per sample period (seed 001). The updates of
+// different IMUs overlap in the pipeline, so this is the throughput per update, where the
+// single-filter benchmark above is its latency (each update waits for the previous one).
+void BM_Madgwick6AxisFloat13Imus(benchmark::State& state) {
+  constexpr std::size_t kImus = 13;
+  const ImuSamples samples;
+  std::array<plantar::Madgwickf, kImus> filters;
+  for (auto& f : filters) {
+    f = plantar::Madgwickf(plantar::MadgwickSettings<float>{0.1f, 1000.0f});
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < kImus; ++k) {
+      filters[k].update_imu(samples.gyro_rad_s[(i + k) & 15u], samples.accel[(i + k) & 15u]);
+      benchmark::DoNotOptimize(filters[k].quaternion());
+    }
+    i = (i + 1) & 15u;
+  }
+  state.counters["ns_per_update"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * kImus),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Madgwick6AxisFloat13Imus);
+
 void BM_Madgwick9AxisFloat(benchmark::State& state) {
   const ImuSamples samples;
   plantar::Madgwickf filter(plantar::MadgwickSettings<float>{0.1f, 1000.0f});
