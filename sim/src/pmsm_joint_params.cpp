@@ -129,6 +129,12 @@ PmsmJointParams load_pmsm_joint_params(const std::string& path) {
                       ": key 'solver.method' must be \"cvode-bdf\" or \"arkode-erk\", not \"" +
                       method + "\"");
   }
+  const double fixed_steps = r.non_negative("solver.erk_fixed_steps_per_advance");
+  if (fixed_steps != std::floor(fixed_steps) || fixed_steps > 1000) {
+    throw ConfigError(path +
+                      ": key 'solver.erk_fixed_steps_per_advance' must be an integer 0..1000");
+  }
+  p.solver.erk_fixed_steps_per_advance = static_cast<int>(fixed_steps);
   p.solver.relative_tolerance = r.positive("solver.relative_tolerance");
   p.solver.absolute_tolerance_current_A = r.positive("solver.absolute_tolerance_current_A");
   p.solver.absolute_tolerance_angle_rad = r.positive("solver.absolute_tolerance_angle_rad");

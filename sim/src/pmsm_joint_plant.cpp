@@ -85,6 +85,7 @@ struct PmsmJointPlant::Solver {
   SUNLinearSolver linear_solver = nullptr;
   void* cvode = nullptr;  // method cvode-bdf
   void* erk = nullptr;    // method arkode-erk
+  double fixed_step_s = 0;  // the ERK fixed step last set
   DqVoltage last_dq{0, 0};
 
   ~Solver() {
@@ -123,7 +124,7 @@ struct PmsmJointPlant::Solver {
   }
 
   // Integrates from t0 to t_end; `restart` after an input jump (multistep history only).
-  void integrate(double t0, double t_end, bool restart) {
+  void integrate(double t0, double t_end, bool restart, int erk_fixed_steps) {
     double t_reached = t0;
     if (cvode != nullptr) {
       if (restart) {
@@ -133,6 +134,13 @@ struct PmsmJointPlant::Solver {
       check(CVode(cvode, t_end, y, &t_reached, CV_NORMAL), "CVode");
     } else {
       // One-step method: an input jump at t0 needs no restart.
+      if (erk_fixed_steps > 0) {
+        const double h = (t_end - t0) / erk_fixed_steps;
+        if (h != fixed_step_s) {
+          check(ERKStepSetFixedStep(erk, h), "ERKStepSetFixedStep");
+          fixed_step_s = h;
+        }
+      }
       check(ERKStepSetStopTime(erk, t_end), "ERKStepSetStopTime");
       check(ERKStepEvolve(erk, t_end, y, &t_reached, ARK_NORMAL), "ERKStepEvolve");
     }
@@ -226,7 +234,7 @@ void PmsmJointPlant::advance(double dt_s) {
   Solver& sv = *solver_;
   const double t_end = time_s_ + dt_s;
   // The right-hand side jumps with the inputs: a multistep method restarts its history here.
-  sv.integrate(time_s_, t_end, inputs_changed_);
+  sv.integrate(time_s_, t_end, inputs_changed_, params_.solver.erk_fixed_steps_per_advance);
   inputs_changed_ = false;
   time_s_ = t_end;
   const double* y = N_VGetArrayPointer(sv.y);

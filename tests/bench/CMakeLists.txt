@@ -1,5 +1,6 @@
 # Google Benchmark suites: plantar_add_benchmark(NAME SOURCES)
 plantar_add_benchmark(NAME quaternion SOURCES bench_quaternion.cpp LIBS plantar::common)
-plantar_add_benchmark(NAME sim_plant SOURCES bench_sim_plant.cpp LIBS plantar::sim)
+plantar_add_benchmark(NAME sim_plant SOURCES bench_sim_plant.cpp
+                      LIBS plantar::sim plantar::motor_driver plantar::hw_sim plantar::test_support)
 plantar_add_benchmark(NAME can SOURCES bench_can.cpp LIBS plantar::can_defs)
 plantar_add_benchmark(NAME common_control SOURCES bench_common_control.cpp LIBS plantar::common)

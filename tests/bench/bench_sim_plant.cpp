@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "joint_closed_loop.hpp"
 #include "plantar/sim/pmsm_joint_plant.hpp"
 
 namespace {
@@ -32,3 +33,23 @@ BENCHMARK(BM_PlantAdvanceOnePwmPeriod)
     ->Arg(static_cast<int>(plantar::sim::IntegrationMethod::kArkodeErk));
 
 }  // namespace
+
+// The closed-loop simulation: motor-driver firmware + sim board + plant, one simulated second
+// of a 20 deg, 0.5 Hz sine per iteration. real_time_factor = simulated s / wall s.
+void BM_ClosedLoopJointSimulatedSecond(benchmark::State& state) {
+  plantar::test::ClosedLoop loop;
+  loop.run(0.001);
+  loop.driver.control(plantar::motor_driver::NodeControl::kEnable);
+  const double w = 2 * 3.14159265358979323846 * 0.5;
+  const double amplitude = 20 * 3.14159265358979323846 / 180;
+  for (auto _ : state) {
+    loop.run(1.0, [&](double t) {
+      return plantar::motor_driver::JointReference{
+          static_cast<float>(amplitude * std::sin(w * t)),
+          static_cast<float>(amplitude * w * std::cos(w * t)), 0.0f};
+    });
+  }
+  state.counters["real_time_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ClosedLoopJointSimulatedSecond)->Unit(benchmark::kMillisecond);

@@ -22,11 +22,18 @@ PmsmJointParams default_params() {
 }
 
 // Every plant check runs with both integrators.
-class PlantTest : public ::testing::TestWithParam<IntegrationMethod> {
+struct Integrator {
+  IntegrationMethod method;
+  int erk_fixed_steps;  // 0 = adaptive
+  const char* name;
+};
+
+class PlantTest : public ::testing::TestWithParam<Integrator> {
  protected:
   static PmsmJointParams params() {
     PmsmJointParams p = default_params();
-    p.solver.method = GetParam();
+    p.solver.method = GetParam().method;
+    p.solver.erk_fixed_steps_per_advance = GetParam().erk_fixed_steps;
     return p;
   }
 };
@@ -162,14 +169,15 @@ TEST_P(PlantTest, RejectsBadStep) {
   EXPECT_THROW(plant.advance(std::nan("")), std::invalid_argument);
 }
 
-// The two integrators are independent methods: on the same driven trajectory they must agree.
+// The integrators are independent methods: on the same driven trajectory the default one
+// (ARKODE, one fixed explicit step per PWM period, from the config) must agree with a tight BDF.
 TEST(PmsmJointPlant, IntegratorsAgreeOnADrivenTrajectory) {
   PmsmJointParams bdf = default_params();
   bdf.solver.method = IntegrationMethod::kCvodeBdf;
   bdf.solver.relative_tolerance = 1e-8;
   bdf.solver.absolute_tolerance_current_A = 1e-8;
-  PmsmJointParams erk = default_params();
-  erk.solver.method = IntegrationMethod::kArkodeErk;
+  const PmsmJointParams erk = default_params();
+  ASSERT_EQ(erk.solver.method, IntegrationMethod::kArkodeErk);
   PmsmJointPlant a(bdf, PmsmJointState{});
   PmsmJointPlant b(erk, PmsmJointState{});
   const double bus_V = bdf.inverter.bus_voltage_V;
@@ -186,12 +194,11 @@ TEST(PmsmJointPlant, IntegratorsAgreeOnADrivenTrajectory) {
   EXPECT_NEAR(a.state().i_q_A, b.state().i_q_A, 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothIntegrators, PlantTest,
-                         ::testing::Values(IntegrationMethod::kCvodeBdf,
-                                           IntegrationMethod::kArkodeErk),
-                         [](const auto& info) {
-                           return info.param == IntegrationMethod::kCvodeBdf ? "CvodeBdf"
-                                                                             : "ArkodeErk";
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    EveryIntegrator, PlantTest,
+    ::testing::Values(Integrator{IntegrationMethod::kCvodeBdf, 0, "CvodeBdf"},
+                      Integrator{IntegrationMethod::kArkodeErk, 0, "ArkodeErkAdaptive"},
+                      Integrator{IntegrationMethod::kArkodeErk, 1, "ArkodeErkFixedStep"}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -63,6 +63,10 @@ enum class IntegrationMethod { kCvodeBdf, kArkodeErk };
 
 struct SolverParams {
   IntegrationMethod method = IntegrationMethod::kCvodeBdf;
+  // arkode-erk only: 0 = adaptive steps (tolerances below); n > 0 = exactly n fixed steps per
+  // advance() (per PWM period), no error control: several times cheaper, and accurate while
+  // the step stays far inside the dynamics (h / tau_electrical = 0.025 at 20 kHz, n = 1).
+  int erk_fixed_steps_per_advance = 0;
   double relative_tolerance = 0;
   double absolute_tolerance_current_A = 0;
   double absolute_tolerance_angle_rad = 0;
