@@ -23,3 +23,11 @@ plantar_host_warnings(plantar_joint_demo)
 add_test(NAME integration.joint_demo
          COMMAND plantar_joint_demo --out ${CMAKE_BINARY_DIR}/out/demo)
 set_tests_properties(integration.joint_demo PROPERTIES LABELS integration TIMEOUT 300)
+
+# Faults injected in the simulated joint (issue 5): detection and safe-state times.
+plantar_add_experiment(NAME faults SOURCES faults.cpp TIMEOUT 600
+                       LIBS plantar::motor_driver plantar::hw_sim plantar::test_support
+                            nlohmann_json::nlohmann_json)
+target_compile_definitions(experiment_faults PRIVATE
+                           PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
