@@ -45,9 +45,10 @@ ControlResult MotorDriver::control(NodeControl control) {
     return result;
   }
   if (control == NodeControl::kFaultReset) {
+    // The I2t filter is not cleared: it stands for the winding's heat, which a reset does not
+    // remove (the reset is accepted once it is back under budget, and it keeps decaying).
     latched_ = 0;
     first_fault_ = Fault::kNone;
-    fault_monitor_.reset();
   }
   if (state_.state() == DriveState::kOperationEnabled && !was_powered) {
     // Start by holding the present position: enabling never makes the joint jump.
