@@ -196,9 +196,9 @@ int main(int argc, char** argv) {
                           {"back_drive_ramp_s", FaultRig::kBackDriveRamp_s},
                           {"joint_speed_rad_s", -FaultRig::kLoweringSpeed_rad_s}};
         j["overvoltage_V"] = cfg.bus_overvoltage_V;
-        j["threshold_to_detect_us"] =
-            r.threshold_s < 0 ? nlohmann::json(nullptr)
-                              : nlohmann::json((r.detect_s - r.threshold_s) * 1e6);
+        j["threshold_to_detect_us"] = r.threshold_s < 0
+                                          ? nlohmann::json(nullptr)
+                                          : nlohmann::json((r.detect_s - r.threshold_s) * 1e6);
         break;
       }
       case FaultCase::kBlockedRotor: {
@@ -249,14 +249,13 @@ int main(int argc, char** argv) {
   const auto& can = summary["faults"]["can_silence"];
   if (can.contains("last_command_to_safe_us")) {
     char line[200];
-    std::snprintf(line, sizeof line,
-                  "can_silence: last command -> detect %.1f us, -> damped stop %.1f us (timeout "
-                  "%.0f ms), at rest (|qdot| < %.2f rad/s) %.1f ms after detection",
-                  can["last_command_to_detect_us"].get<double>(),
-                  can["last_command_to_safe_us"].get<double>(), cfg.command_timeout_s * 1e3,
-                  kRestSpeed_rad_s,
-                  can["rest_after_detect_ms"].is_null() ? -1.0
-                                                        : can["rest_after_detect_ms"].get<double>());
+    std::snprintf(
+        line, sizeof line,
+        "can_silence: last command -> detect %.1f us, -> damped stop %.1f us (timeout "
+        "%.0f ms), at rest (|qdot| < %.2f rad/s) %.1f ms after detection",
+        can["last_command_to_detect_us"].get<double>(),
+        can["last_command_to_safe_us"].get<double>(), cfg.command_timeout_s * 1e3, kRestSpeed_rad_s,
+        can["rest_after_detect_ms"].is_null() ? -1.0 : can["rest_after_detect_ms"].get<double>());
     print(line);
   }
   summary["all_detected"] = all_detected;

@@ -234,18 +234,18 @@ class FaultRig {
     }
     const auto status = driver().status();
     const auto& readings = board.readings();
-    last_ = {t,
-             plant.output_angle_rad(),
-             plant.output_velocity_rad_s(),
-             plant.state().i_q_A,
-             motor_driver::adc_to_value(readings.current_counts[0], config().current_adc_bits,
-                                        -config().current_adc_range_A,
-                                        config().current_adc_range_A),
-             bus_now,
-             plant.state().winding_C,
-             loop_.app.last_command().bridge_enabled,
-             status.latched_faults,
-             status.state};
+    last_ = {
+        t,
+        plant.output_angle_rad(),
+        plant.output_velocity_rad_s(),
+        plant.state().i_q_A,
+        motor_driver::adc_to_value(readings.current_counts[0], config().current_adc_bits,
+                                   -config().current_adc_range_A, config().current_adc_range_A),
+        bus_now,
+        plant.state().winding_C,
+        loop_.app.last_command().bridge_enabled,
+        status.latched_faults,
+        status.state};
   }
 
   void run(double duration_s) {
