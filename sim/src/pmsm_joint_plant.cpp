@@ -83,8 +83,8 @@ struct PmsmJointPlant::Solver {
   N_Vector abstol = nullptr;
   SUNMatrix jacobian = nullptr;
   SUNLinearSolver linear_solver = nullptr;
-  void* cvode = nullptr;  // method cvode-bdf
-  void* erk = nullptr;    // method arkode-erk
+  void* cvode = nullptr;    // method cvode-bdf
+  void* erk = nullptr;      // method arkode-erk
   double fixed_step_s = 0;  // the ERK fixed step last set
   DqVoltage last_dq{0, 0};
 
@@ -123,17 +123,23 @@ struct PmsmJointPlant::Solver {
     check(ERKStepSetMaxNumSteps(erk, 100000), "ERKStepSetMaxNumSteps");
   }
 
-  // Integrates from t0 to t_end; `restart` after an input jump (multistep history only).
-  void integrate(double t0, double t_end, bool restart, int erk_fixed_steps) {
+  // Integrates from t0 to t_end. `inputs_changed`: the right-hand side jumped (a multistep
+  // method restarts its history); `state_changed`: y was modified from outside.
+  void integrate(double t0, double t_end, bool inputs_changed, bool state_changed,
+                 int erk_fixed_steps) {
     double t_reached = t0;
     if (cvode != nullptr) {
-      if (restart) {
+      if (inputs_changed || state_changed) {
         check(CVodeReInit(cvode, t0, y), "CVodeReInit");
       }
       check(CVodeSetStopTime(cvode, t_end), "CVodeSetStopTime");
       check(CVode(cvode, t_end, y, &t_reached, CV_NORMAL), "CVode");
     } else {
-      // One-step method: an input jump at t0 needs no restart.
+      // One-step method: an input jump at t0 needs no restart, but a state changed from outside
+      // (locked rotor, opened bridge) must be handed to ARKODE, which keeps its own copy.
+      if (state_changed) {
+        check(ERKStepReset(erk, t0, y), "ERKStepReset");
+      }
       if (erk_fixed_steps > 0) {
         const double h = (t_end - t0) / erk_fixed_steps;
         if (h != fixed_step_s) {
@@ -214,16 +220,18 @@ void PmsmJointPlant::set_rotor_locked(bool locked) {
   rotor_locked_ = locked;
   if (locked) {
     N_VGetArrayPointer(solver_->y)[kOmegaM] = 0.0;  // a blocked rotor stops at once
+    state_changed_ = true;
   }
 }
 
 void PmsmJointPlant::set_bridge_enabled(bool enabled) {
   inputs_changed_ = inputs_changed_ || enabled != bridge_enabled_;
   bridge_enabled_ = enabled;
-  if (!enabled) {
-    double* y = N_VGetArrayPointer(solver_->y);
+  double* y = N_VGetArrayPointer(solver_->y);
+  if (!enabled && (y[kId] != 0.0 || y[kIq] != 0.0)) {
     y[kId] = 0.0;
     y[kIq] = 0.0;
+    state_changed_ = true;
   }
 }
 
@@ -234,8 +242,10 @@ void PmsmJointPlant::advance(double dt_s) {
   Solver& sv = *solver_;
   const double t_end = time_s_ + dt_s;
   // The right-hand side jumps with the inputs: a multistep method restarts its history here.
-  sv.integrate(time_s_, t_end, inputs_changed_, params_.solver.erk_fixed_steps_per_advance);
+  sv.integrate(time_s_, t_end, inputs_changed_, state_changed_,
+               params_.solver.erk_fixed_steps_per_advance);
   inputs_changed_ = false;
+  state_changed_ = false;
   time_s_ = t_end;
   const double* y = N_VGetArrayPointer(sv.y);
   energy_ = {y[kElectricalIn], y[kCopperLoss], y[kFrictionLoss], y[kExternalWork]};
@@ -258,6 +268,10 @@ void PmsmJointPlant::derivatives(const double* s, double* ds) const {
   ds[kId] = (v.d_V - R * i_d + omega_e * m.inductance_q_H * i_q) / m.inductance_d_H;
   ds[kIq] =
       (v.q_V - R * i_q - omega_e * (m.inductance_d_H * i_d + m.flux_linkage_Wb)) / m.inductance_q_H;
+  if (!bridge_enabled_) {
+    ds[kId] = 0.0;  // open windings carry no current (set_bridge_enabled zeroed them)
+    ds[kIq] = 0.0;
+  }
 
   const double torque_e = electromagnetic_torque(i_d, i_q);
   const double q_dot = s[kOmegaM] / N;

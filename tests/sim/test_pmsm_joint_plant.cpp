@@ -163,6 +163,20 @@ TEST_P(PlantTest, EnergyBalanceHolds) {
                  std::to_string(std::abs(supplied - accounted) / e.electrical_in_J));
 }
 
+// Coasting (bridge open) while the link is back-driven: no current may flow, so no torque
+// brakes it; the link then falls under gravity exactly as the purely mechanical model does.
+TEST_P(PlantTest, OpenBridgeCarriesNoCurrent) {
+  PmsmJointPlant plant(params(), PmsmJointState{5.0, 5.0, 0.0, 20.0, 25});
+  plant.set_bridge_enabled(false);
+  for (int k = 0; k < 200; ++k) {  // 10 ms
+    plant.advance(5e-5);
+    ASSERT_EQ(plant.state().i_d_A, 0.0);
+    ASSERT_EQ(plant.state().i_q_A, 0.0);
+  }
+  EXPECT_EQ(plant.energy().copper_loss_J, 0.0);
+  EXPECT_GT(plant.output_velocity_rad_s(), 0.0);  // still moving: nothing braked it electrically
+}
+
 TEST_P(PlantTest, RejectsBadStep) {
   PmsmJointPlant plant(params(), PmsmJointState{});
   EXPECT_THROW(plant.advance(0.0), std::invalid_argument);

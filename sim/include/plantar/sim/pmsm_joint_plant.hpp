@@ -93,6 +93,7 @@ class PmsmJointPlant {
   bool rotor_locked_ = false;
   bool bridge_enabled_ = true;
   bool inputs_changed_ = true;
+  bool state_changed_ = false;  // y modified outside the integrator (lock, open bridge)
   double time_s_ = 0;
   EnergyLedger energy_;
 };
