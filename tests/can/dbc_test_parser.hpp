@@ -38,7 +38,8 @@ inline std::map<std::string, DbcMessage> parse_dbc_for_test(const std::string& p
   std::map<std::string, DbcMessage> messages;
   std::map<unsigned, std::string> names;
   const std::regex bo(R"re(^BO_ (\d+) (\w+): (\d+) \w+)re");
-  const std::regex sg(R"re(^ SG_ (\w+) : (\d+)\|(\d+)@([01])([+-]) \(([^,]+),([^)]+)\) \[([^|]+)\|([^\]]+)\] "([^"]*)")re");
+  const std::regex sg(
+      R"re(^ SG_ (\w+) : (\d+)\|(\d+)@([01])([+-]) \(([^,]+),([^)]+)\) \[([^|]+)\|([^\]]+)\] "([^"]*)")re");
   const std::regex ba(R"re(^BA_ "(\w+)" BO_ (\d+) (\S+);)re");
   std::string line;
   DbcMessage* current = nullptr;

@@ -41,13 +41,18 @@ double rate_hz(const char* message) {
 
 TEST(BusLoad, ChosenLayoutFromDbcCycleTimes) {
   // Leg bus: 1 group command + 6 x (feedback, status, heartbeat) + time sync.
-  const double leg = (rate_hz("JointCommandGroup") * hand_fd_us(32) +
-                      6 * (rate_hz("MotorFeedback") + rate_hz("MotorStatus") + rate_hz("Heartbeat")) * hand_fd_us(8) +
-                      rate_hz("TimeSync") * hand_fd_us(8)) / 1e6;
-  const double foot = (2 * rate_hz("ImuQuatA") * hand_fd_us(48) + 2 * rate_hz("ImuQuatB") * hand_fd_us(48) +
-                       2 * rate_hz("ImuQuatC") * hand_fd_us(32) +
-                       2 * (rate_hz("ImuBoardStatus") + rate_hz("Heartbeat")) * hand_fd_us(8) +
-                       rate_hz("TimeSync") * hand_fd_us(8)) / 1e6;
+  const double leg =
+      (rate_hz("JointCommandGroup") * hand_fd_us(32) +
+       6 * (rate_hz("MotorFeedback") + rate_hz("MotorStatus") + rate_hz("Heartbeat")) *
+           hand_fd_us(8) +
+       rate_hz("TimeSync") * hand_fd_us(8)) /
+      1e6;
+  const double foot =
+      (2 * rate_hz("ImuQuatA") * hand_fd_us(48) + 2 * rate_hz("ImuQuatB") * hand_fd_us(48) +
+       2 * rate_hz("ImuQuatC") * hand_fd_us(32) +
+       2 * (rate_hz("ImuBoardStatus") + rate_hz("Heartbeat")) * hand_fd_us(8) +
+       rate_hz("TimeSync") * hand_fd_us(8)) /
+      1e6;
   EXPECT_NEAR(bus_load(layout::kLegBus, kFd1M5M), leg, 1e-9);
   EXPECT_NEAR(bus_load(layout::kFootBus, kFd1M5M), foot, 1e-9);
   EXPECT_LE(leg, 0.5);
@@ -55,8 +60,12 @@ TEST(BusLoad, ChosenLayoutFromDbcCycleTimes) {
 }
 
 TEST(BusLoad, ClassicCanCannotCarryTheRobot) {
-  const double classic_leg = (6 * (rate_hz("MotorCommand") + rate_hz("MotorFeedback") + rate_hz("MotorStatus") +
-                                   rate_hz("Heartbeat")) * 135.0 + rate_hz("TimeSync") * 135.0) / 1e6;
+  const double classic_leg = (6 *
+                                  (rate_hz("MotorCommand") + rate_hz("MotorFeedback") +
+                                   rate_hz("MotorStatus") + rate_hz("Heartbeat")) *
+                                  135.0 +
+                              rate_hz("TimeSync") * 135.0) /
+                             1e6;
   EXPECT_NEAR(bus_load(layout::kLegBusPerNodeCommands, kClassic1M), classic_leg, 1e-9);
   EXPECT_GT(classic_leg, 1.0);
   EXPECT_GT(bus_load(layout::kFootBus, kClassic1M), 1.0);
@@ -75,15 +84,18 @@ TEST(BusLoad, PrintTable) {
     double fd;
   };
   const Row rows[] = {
-      {"leg bus, JointCommandGroup (chosen, x2)", bus_load(layout::kLegBus, kClassic1M), bus_load(layout::kLegBus, kFd1M5M)},
-      {"foot bus, 2 IMU boards (chosen, x1)", bus_load(layout::kFootBus, kClassic1M), bus_load(layout::kFootBus, kFd1M5M)},
+      {"leg bus, JointCommandGroup (chosen, x2)", bus_load(layout::kLegBus, kClassic1M),
+       bus_load(layout::kLegBus, kFd1M5M)},
+      {"foot bus, 2 IMU boards (chosen, x1)", bus_load(layout::kFootBus, kClassic1M),
+       bus_load(layout::kFootBus, kFd1M5M)},
       {"leg bus, per-node MotorCommand", bus_load(layout::kLegBusPerNodeCommands, kClassic1M),
        bus_load(layout::kLegBusPerNodeCommands, kFd1M5M)},
       {"leg bus + its IMU board (2 buses)", bus_load(layout::kLegBusWithImuBoard, kClassic1M),
        bus_load(layout::kLegBusWithImuBoard, kFd1M5M)},
   };
   std::printf("%-42s %16s %16s\n", "layout", "classic 1 Mbit/s", "FD 1/5 Mbit/s");
-  for (const Row& r : rows) std::printf("%-42s %15.1f%% %15.1f%%\n", r.name, 100 * r.classic, 100 * r.fd);
+  for (const Row& r : rows)
+    std::printf("%-42s %15.1f%% %15.1f%%\n", r.name, 100 * r.classic, 100 * r.fd);
 }
 
 }  // namespace

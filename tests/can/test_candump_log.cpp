@@ -37,7 +37,8 @@ TEST(CandumpLog, FdFrameWithFlags) {
 }
 
 TEST(CandumpLog, EmptyFdAndClassicFrames) {
-  EXPECT_EQ(format_log_line(parse_ok("(1.000000) vcan0 100##0")), "(0000000001.000000) vcan0 100##0");
+  EXPECT_EQ(format_log_line(parse_ok("(1.000000) vcan0 100##0")),
+            "(0000000001.000000) vcan0 100##0");
   EXPECT_EQ(parse_ok("(1.000000) vcan0 100#").frame.frame.length, 0);
 }
 
@@ -68,12 +69,12 @@ TEST(CandumpLog, DotSeparatedBytesAreAccepted) {
 TEST(CandumpLog, GarbledLinesAreNamedAndTheRestIsRead) {
   const std::string text =
       "(1.000000) vcan0 123#11\n"
-      "(1.000001) vcan0 12#11\n"               // 2-digit id
+      "(1.000001) vcan0 12#11\n"  // 2-digit id
       "garbage\n"
-      "(1.000002) vcan0 123#1122334455667788AA\n"  // 9 bytes classic
+      "(1.000002) vcan0 123#1122334455667788AA\n"    // 9 bytes classic
       "(1.000003) vcan0 123##51122334455667788AA\n"  // 9 bytes: not an FD length
       "(1.000004) vcan0 123#1G\n"
-      "(1.000005) vcan0 800#11\n"              // standard id > 0x7FF
+      "(1.000005) vcan0 800#11\n"  // standard id > 0x7FF
       "(x.000006) vcan0 123#11\n"
       "(1.000007) vcan0\n"
       "(1.000008) vcan0 123##\n"
@@ -84,7 +85,8 @@ TEST(CandumpLog, GarbledLinesAreNamedAndTheRestIsRead) {
   ASSERT_EQ(result.errors.size(), 9U);
   for (std::size_t i = 0; i < result.errors.size(); ++i) {
     EXPECT_EQ(result.errors[i].line_number, i + 2);
-    EXPECT_NE(result.errors[i].message.find("line " + std::to_string(i + 2) + ":"), std::string::npos)
+    EXPECT_NE(result.errors[i].message.find("line " + std::to_string(i + 2) + ":"),
+              std::string::npos)
         << result.errors[i].message;
   }
 }

@@ -25,7 +25,9 @@ long long raw_from_frame(const Frame& frame, const DbcSignal& s) {
   unsigned long long raw = 0;
   for (int i = 0; i < s.length; ++i) {
     const int bit = s.start + i;
-    raw |= static_cast<unsigned long long>((frame.data[static_cast<std::size_t>(bit / 8)] >> (bit % 8)) & 1) << i;
+    raw |= static_cast<unsigned long long>(
+               (frame.data[static_cast<std::size_t>(bit / 8)] >> (bit % 8)) & 1)
+           << i;
   }
   if (s.is_signed && s.length < 64 && ((raw >> (s.length - 1)) & 1ULL) != 0) {
     raw |= ~((1ULL << s.length) - 1ULL);
@@ -49,7 +51,8 @@ TEST(CanCodec, MotorFeedbackMatchesHandComputedBytes) {
   // bits 32..63 = 0x3C18 | 0x0C8 << 14 | 0b0010 << 28 = 0x20323C18; CRC-8/J1850 over
   // 05 01 43 10 27 18 3C 32 20 computed by a separate bitwise implementation = 0x6D.
   const std::array<std::uint8_t, 8> expected{0x6D, 0x43, 0x10, 0x27, 0x18, 0x3C, 0x32, 0x20};
-  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(frame.data[i], expected[i]) << "byte " << i;
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    EXPECT_EQ(frame.data[i], expected[i]) << "byte " << i;
 }
 
 TEST(CanCodec, NodeControlMatchesHandComputedBytes) {
@@ -80,9 +83,9 @@ TEST(CanCodec, TimeSyncCarriesAll64Bits) {
 
 TEST(CanCodec, MotorStatusOffsetIsApplied) {
   MotorStatus status;
-  status.bus_voltage_V = 48.0F;    // raw 4800 = 0x12C0
-  status.temp_winding_degC = 25;   // raw 65 = 0x41
-  status.temp_driver_degC = -40;   // raw 0
+  status.bus_voltage_V = 48.0F;   // raw 4800 = 0x12C0
+  status.temp_winding_degC = 25;  // raw 65 = 0x41
+  status.temp_driver_degC = -40;  // raw 0
   status.fault_code = FaultCode::kUndervoltage;
   Frame frame;
   ASSERT_TRUE(encode(status, frame, 12).ok());
@@ -148,7 +151,8 @@ void check_each_signal_bits() {
       ASSERT_TRUE(set_signal(m, i, value));
       Frame frame;
       ASSERT_TRUE(encode(m, frame, 1).ok());
-      const double physical_from_bits = static_cast<double>(raw_from_frame(frame, s)) * s.factor + s.offset;
+      const double physical_from_bits =
+          static_cast<double>(raw_from_frame(frame, s)) * s.factor + s.offset;
       EXPECT_NEAR(physical_from_bits, value, s.factor * 0.5 + std::abs(value) * 1e-6);
       Msg back{};
       ASSERT_TRUE(decode(frame, back).ok());
@@ -181,7 +185,8 @@ void check_round_trip_all_signals() {
   for (std::size_t i = 0; i < d.signals.size(); ++i) {
     const DbcSignal& s = d.signals[i];
     if (s.name == "crc" && Msg::kInfo.e2e) continue;
-    EXPECT_NEAR(get_signal(back, i), wanted[i], s.factor * 0.5 + std::abs(wanted[i]) * 1e-6) << s.name;
+    EXPECT_NEAR(get_signal(back, i), wanted[i], s.factor * 0.5 + std::abs(wanted[i]) * 1e-6)
+        << s.name;
   }
 }
 
@@ -194,10 +199,18 @@ struct Each {
 };
 using All = ForAllMessages<Each>;
 
-TEST(CanCodecVsDbc, EveryMessageOfTheDbcIsGenerated) { EXPECT_EQ(All::kCount, dbc().size()); }
-TEST(CanCodecVsDbc, LayoutAgreesWithIndependentParse) { All::layout(); }
-TEST(CanCodecVsDbc, EachSignalLandsOnTheDbcBits) { All::bits(); }
-TEST(CanCodecVsDbc, EveryMessageRoundTrips) { All::round_trip(); }
+TEST(CanCodecVsDbc, EveryMessageOfTheDbcIsGenerated) {
+  EXPECT_EQ(All::kCount, dbc().size());
+}
+TEST(CanCodecVsDbc, LayoutAgreesWithIndependentParse) {
+  All::layout();
+}
+TEST(CanCodecVsDbc, EachSignalLandsOnTheDbcBits) {
+  All::bits();
+}
+TEST(CanCodecVsDbc, EveryMessageRoundTrips) {
+  All::round_trip();
+}
 
 // ---- bad input -------------------------------------------------------------------------------
 
@@ -222,7 +235,8 @@ TEST(CanCodecBadInput, UnknownIdsAreTyped) {
   Frame frame = valid_feedback_frame();
   frame.id = 0x2C5;  // function code 11: unassigned
   DecodeCounters counters;
-  const Status s = decode_any(frame, [](const auto&, std::uint8_t) { FAIL() << "must not be called"; });
+  const Status s =
+      decode_any(frame, [](const auto&, std::uint8_t) { FAIL() << "must not be called"; });
   counters.count(s);
   EXPECT_EQ(s.error, Error::kUnknownId);
   frame.id = 0x12345678;  // extended id
@@ -314,7 +328,8 @@ TEST(CanCodecBadInput, ArbitraryBytesNeverDecodeWithoutACheck) {
       frame.id = id;
       frame.length = length;
       frame.fd = length > 8;
-      for (std::size_t i = 0; i < length; ++i) frame.data[i] = static_cast<std::uint8_t>(id * 31U + i * 17U);
+      for (std::size_t i = 0; i < length; ++i)
+        frame.data[i] = static_cast<std::uint8_t>(id * 31U + i * 17U);
       counters.count(decode_any(frame, [](const auto&, std::uint8_t) {}));
     }
   }

@@ -39,7 +39,8 @@ class E2eSequence : public ::testing::Test {
 };
 
 TEST_F(E2eSequence, InOrderFramesAreOkAcrossTheWrap) {
-  for (int i = 0; i < 40; ++i) EXPECT_EQ(receive(static_cast<std::uint8_t>(i % 16)), E2eStatus::kOk) << i;
+  for (int i = 0; i < 40; ++i)
+    EXPECT_EQ(receive(static_cast<std::uint8_t>(i % 16)), E2eStatus::kOk) << i;
   EXPECT_EQ(rx.counters().ok, 40U);
 }
 
@@ -62,9 +63,9 @@ TEST_F(E2eSequence, RepeatedFrameIsDetected) {
 
 TEST_F(E2eSequence, DroppedFramesAreCountedAndTooManyIsWrongSequence) {
   receive(0);
-  EXPECT_EQ(receive(2), E2eStatus::kOkSomeLost);      // 1 lost, within max_delta 2
-  EXPECT_EQ(receive(8), E2eStatus::kWrongSequence);   // 5 lost
-  EXPECT_EQ(receive(9), E2eStatus::kOk);              // re-synchronised
+  EXPECT_EQ(receive(2), E2eStatus::kOkSomeLost);     // 1 lost, within max_delta 2
+  EXPECT_EQ(receive(8), E2eStatus::kWrongSequence);  // 5 lost
+  EXPECT_EQ(receive(9), E2eStatus::kOk);             // re-synchronised
   EXPECT_EQ(rx.counters().ok_some_lost, 1U);
   EXPECT_EQ(rx.counters().wrong_sequence, 1U);
   EXPECT_EQ(rx.counters().lost_frames, 6U);

@@ -2,8 +2,8 @@
 // on success, re-encode: a decoded message must encode again and decode to the same frame.
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 
 #include <plantar/can/messages.hpp>
 

@@ -15,7 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::string error;
     const auto again = parse_log_line(format_log_line(record), error);
     if (!again) std::abort();
-    if (again->frame.frame.id != record.frame.frame.id || again->frame.frame.length != record.frame.frame.length ||
+    if (again->frame.frame.id != record.frame.frame.id ||
+        again->frame.frame.length != record.frame.frame.length ||
         again->frame.frame.data != record.frame.frame.data) {
       std::abort();
     }

@@ -89,8 +89,8 @@ inline bool near(const A& a, const B& b, double tol) {
   } while (0)
 #define PT_CHECK_CMP_(a, op, b)                                                                    \
   do {                                                                                             \
-    const auto pt_a_ = (a);                                                                       \
-    const auto pt_b_ = (b);                                                                       \
+    const auto pt_a_ = (a);                                                                        \
+    const auto pt_b_ = (b);                                                                        \
     if (!(pt_a_ op pt_b_)) {                                                                       \
       ::plantar::test::fail_cmp(__FILE__, __LINE__, #a " " #op " " #b, static_cast<double>(pt_a_), \
                                 static_cast<double>(pt_b_));                                       \
@@ -98,8 +98,8 @@ inline bool near(const A& a, const B& b, double tol) {
   } while (0)
 #define PT_CHECK_NEAR_(a, b, tol, on_fail)                                                    \
   do {                                                                                        \
-    const auto pt_a_ = (a);                                                                  \
-    const auto pt_b_ = (b);                                                                  \
+    const auto pt_a_ = (a);                                                                   \
+    const auto pt_b_ = (b);                                                                   \
     if (!::plantar::test::near(pt_a_, pt_b_, static_cast<double>(tol))) {                     \
       ::plantar::test::fail_near(__FILE__, __LINE__, #a " ~ " #b, static_cast<double>(pt_a_), \
                                  static_cast<double>(pt_b_), static_cast<double>(tol));       \

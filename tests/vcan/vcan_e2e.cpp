@@ -24,7 +24,9 @@ int main() {
   CanEventLoop loop;
   VCAN_CHECK(!loop.add(rx));
 
-  const auto is = [](int i, std::initializer_list<int> set) { return std::find(set.begin(), set.end(), i) != set.end(); };
+  const auto is = [](int i, std::initializer_list<int> set) {
+    return std::find(set.begin(), set.end(), i) != set.end();
+  };
   std::uint8_t counter = 0;
   Frame previous;
   int sent = 0;
@@ -59,8 +61,11 @@ int main() {
   VCAN_CHECK(receiver.poll(now_us + 1000) == E2eStatus::kTimeout);
 
   const E2eCounters& c = receiver.counters();
-  std::printf("sent %d: ok %u, ok_some_lost %u, lost %u, repeated %u, wrong_sequence %u, crc_error %u, timeout %u\n",
-              sent, c.ok, c.ok_some_lost, c.lost_frames, c.repeated, c.wrong_sequence, c.crc_error, c.timeout);
+  std::printf(
+      "sent %d: ok %u, ok_some_lost %u, lost %u, repeated %u, wrong_sequence %u, crc_error %u, "
+      "timeout %u\n",
+      sent, c.ok, c.ok_some_lost, c.lost_frames, c.repeated, c.wrong_sequence, c.crc_error,
+      c.timeout);
   VCAN_CHECK_EQ(c.crc_error, 3U);
   VCAN_CHECK_EQ(c.repeated, 2U);
   VCAN_CHECK_EQ(c.ok_some_lost, 5U);  // 2 dropped + 3 corrupted (a corrupted frame is a lost one)

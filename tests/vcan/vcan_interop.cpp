@@ -25,7 +25,8 @@ struct Capture {
 // Runs the loop until `count` frames arrived on `capture` or `timeout_ms` passed.
 void collect(CanEventLoop& loop, Capture& capture, std::size_t count, int timeout_ms = 2000) {
   const std::int64_t deadline = monotonic_ns() + std::int64_t{timeout_ms} * 1'000'000;
-  while (capture.frames.size() < count && monotonic_ns() < deadline) loop.run_once(std::chrono::milliseconds(5));
+  while (capture.frames.size() < count && monotonic_ns() < deadline)
+    loop.run_once(std::chrono::milliseconds(5));
 }
 
 void cansend(const std::string& interface, const std::string& frame) {
@@ -139,7 +140,8 @@ void project_to_candump(SocketCanBus& bus0, SocketCanBus& bus1) {
         VCAN_CHECK_NEAR(m.torque_ff_Nm, -120.0, 0.01);
         ++matched;
       } else if constexpr (std::is_same_v<M, JointCommandGroup>) {
-        VCAN_CHECK(r.interface_name == "vcan1" && node == 1 && r.frame.frame.fd && r.frame.frame.bit_rate_switch);
+        VCAN_CHECK(r.interface_name == "vcan1" && node == 1 && r.frame.frame.fd &&
+                   r.frame.frame.bit_rate_switch);
         VCAN_CHECK_NEAR(m.j0_position_rad, 1.2, 0.5e-4);
         VCAN_CHECK_NEAR(m.j5_position_rad, -2.5, 0.5e-4);
         VCAN_CHECK_NEAR(m.j3_velocity_rad_s, -7.5, 0.005);
@@ -162,13 +164,14 @@ void project_to_candump(SocketCanBus& bus0, SocketCanBus& bus1) {
 void bad_input_from_the_wire(CanEventLoop& loop, Capture& c0) {
   std::array<std::uint8_t, 3> control{0x00, 0x00, 0x00};  // NodeControl command 0: outside [1|6]
   control[0] = e2e_crc(0x002, control.data(), control.size());
-  cansend("vcan0", "105#6D43");                    // wrong DLC
-  cansend("vcan0", "2C5#00");                      // unknown id (function code 11)
+  cansend("vcan0", "105#6D43");                       // wrong DLC
+  cansend("vcan0", "2C5#00");                         // unknown id (function code 11)
   cansend("vcan0", "002#" + hex(control.data(), 3));  // out of range, valid CRC
-  cansend("vcan0", "105#6D431027183C3221");        // CRC error (last byte changed)
+  cansend("vcan0", "105#6D431027183C3221");           // CRC error (last byte changed)
   collect(loop, c0, 4);
   DecodeCounters counters;
-  for (const TimedFrame& f : c0.frames) counters.count(decode_any(f.frame, [](const auto&, std::uint8_t) {}));
+  for (const TimedFrame& f : c0.frames)
+    counters.count(decode_any(f.frame, [](const auto&, std::uint8_t) {}));
   VCAN_CHECK_EQ(counters[Error::kWrongLength], 1U);
   VCAN_CHECK_EQ(counters[Error::kUnknownId], 1U);
   VCAN_CHECK_EQ(counters[Error::kOutOfRange], 1U);
@@ -206,7 +209,8 @@ void error_frames_set_bus_state() {
   cansend("vcan0", "20000040#0000000000000000");  // bus off
   cansend("vcan0", "20000100#0000000000000000");  // restarted
   const std::int64_t deadline = monotonic_ns() + 1'000'000'000;
-  while (states.size() < 3 && monotonic_ns() < deadline) loop.run_once(std::chrono::milliseconds(5));
+  while (states.size() < 3 && monotonic_ns() < deadline)
+    loop.run_once(std::chrono::milliseconds(5));
   VCAN_CHECK_EQ(states.size(), 3U);
   if (states.size() == 3) {
     VCAN_CHECK(states[0] == BusState::kErrorPassive);

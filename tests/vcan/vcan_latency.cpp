@@ -42,7 +42,10 @@ int main(int argc, char** argv) {
   ::clock_gettime(CLOCK_MONOTONIC, &next);
   for (int i = 0; i < samples; ++i) {
     next.tv_nsec += 1'000'000;
-    if (next.tv_nsec >= 1'000'000'000) { next.tv_nsec -= 1'000'000'000; ++next.tv_sec; }
+    if (next.tv_nsec >= 1'000'000'000) {
+      next.tv_nsec -= 1'000'000'000;
+      ++next.tv_sec;
+    }
     ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     Frame frame;
     frame.id = 0x100 | 7;
@@ -62,13 +65,17 @@ int main(int argc, char** argv) {
   const double median = percentile(user_us, 0.5), p99 = percentile(user_us, 0.99);
   const double k_median = percentile(kernel_us, 0.5), k_p99 = percentile(kernel_us, 0.99);
   const bool in_uml = std::getenv("PLANTAR_IN_UML") != nullptr;
-  std::printf("vcan latency at 1 kHz over %zu frames (%s): sender -> receiver handler median %.1f us, p99 %.1f us; "
-              "sender -> kernel rx timestamp median %.1f us, p99 %.1f us\n",
-              user_us.size(), in_uml ? "User-Mode Linux" : "native vcan", median, p99, k_median, k_p99);
+  std::printf(
+      "vcan latency at 1 kHz over %zu frames (%s): sender -> receiver handler median %.1f us, p99 "
+      "%.1f us; "
+      "sender -> kernel rx timestamp median %.1f us, p99 %.1f us\n",
+      user_us.size(), in_uml ? "User-Mode Linux" : "native vcan", median, p99, k_median, k_p99);
   if (!json_path.empty()) {
     if (std::FILE* f = std::fopen(json_path.c_str(), "w")) {
-      std::fprintf(f, "{\"samples\": %zu, \"rate_hz\": 1000, \"latency_median_us\": %.2f, \"latency_p99_us\": %.2f, "
-                      "\"kernel_rx_median_us\": %.2f, \"kernel_rx_p99_us\": %.2f, \"in_uml\": %s}\n",
+      std::fprintf(f,
+                   "{\"samples\": %zu, \"rate_hz\": 1000, \"latency_median_us\": %.2f, "
+                   "\"latency_p99_us\": %.2f, "
+                   "\"kernel_rx_median_us\": %.2f, \"kernel_rx_p99_us\": %.2f, \"in_uml\": %s}\n",
                    user_us.size(), median, p99, k_median, k_p99, in_uml ? "true" : "false");
       std::fclose(f);
     }

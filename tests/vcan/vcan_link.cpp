@@ -13,8 +13,14 @@ int main() {
   SocketCanBus rx("vcan0");
   if (tx.open() || rx.open()) return 2;
   std::vector<LinkState> tx_events, rx_events;
-  tx.on_link_change([&](LinkState s) { tx_events.push_back(s); std::printf("tx link %s\n", std::string(to_string(s)).c_str()); });
-  rx.on_link_change([&](LinkState s) { rx_events.push_back(s); std::printf("rx link %s\n", std::string(to_string(s)).c_str()); });
+  tx.on_link_change([&](LinkState s) {
+    tx_events.push_back(s);
+    std::printf("tx link %s\n", std::string(to_string(s)).c_str());
+  });
+  rx.on_link_change([&](LinkState s) {
+    rx_events.push_back(s);
+    std::printf("rx link %s\n", std::string(to_string(s)).c_str());
+  });
   std::int64_t up_again_ns = 0;
   std::uint64_t received_before = 0, received_after = 0;
   rx.on_frame([&](const TimedFrame&) { (up_again_ns != 0 ? received_after : received_before)++; });
@@ -43,15 +49,19 @@ int main() {
     ++iterations;
   }
   for (int i = 0; i < 50; ++i) loop.run_once(std::chrono::milliseconds(1));  // drain, link check
-  std::printf("iterations %llu, received before/after up %llu/%llu, sends refused while down %llu\n",
-              static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(received_before),
-              static_cast<unsigned long long>(received_after), static_cast<unsigned long long>(link_down_results));
-  VCAN_CHECK(tx_events.size() >= 2 && tx_events.front() == LinkState::kDown && tx_events.back() == LinkState::kUp);
-  VCAN_CHECK(rx_events.size() >= 2 && rx_events.front() == LinkState::kDown && rx_events.back() == LinkState::kUp);
+  std::printf(
+      "iterations %llu, received before/after up %llu/%llu, sends refused while down %llu\n",
+      static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(received_before),
+      static_cast<unsigned long long>(received_after),
+      static_cast<unsigned long long>(link_down_results));
+  VCAN_CHECK(tx_events.size() >= 2 && tx_events.front() == LinkState::kDown &&
+             tx_events.back() == LinkState::kUp);
+  VCAN_CHECK(rx_events.size() >= 2 && rx_events.front() == LinkState::kDown &&
+             rx_events.back() == LinkState::kUp);
   VCAN_CHECK(link_down_results >= kPhase - 2);  // sends while down are refused, not queued
   VCAN_CHECK(received_before >= kPhase - 2);
-  VCAN_CHECK(received_after >= kPhase - 2);     // traffic resumed on the same sockets
-  VCAN_CHECK_EQ(iterations, 3U * kPhase);       // the loop kept running throughout
+  VCAN_CHECK(received_after >= kPhase - 2);  // traffic resumed on the same sockets
+  VCAN_CHECK_EQ(iterations, 3U * kPhase);    // the loop kept running throughout
   VCAN_CHECK_EQ(tx.stats().tx_dropped_link_down, link_down_results);
   VCAN_CHECK(tx.link_state() == LinkState::kUp && rx.link_state() == LinkState::kUp);
   return finish("vcan_link");

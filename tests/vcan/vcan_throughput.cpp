@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
     CanEventLoop loop;
     if (loop.add(rx)) return;
     const std::int64_t deadline = monotonic_ns() + std::int64_t{seconds * 4 + 20} * 1'000'000'000;
-    while (received.load() < total && monotonic_ns() < deadline) loop.run_once(std::chrono::milliseconds(5));
+    while (received.load() < total && monotonic_ns() < deadline)
+      loop.run_once(std::chrono::milliseconds(5));
   });
 
   const std::int64_t start = monotonic_ns();
@@ -50,7 +51,10 @@ int main(int argc, char** argv) {
   while (seq < total) {
     // Absolute 1 ms ticks: a late tick is made up by the following ones, the rate holds.
     next.tv_nsec += 1'000'000;
-    if (next.tv_nsec >= 1'000'000'000) { next.tv_nsec -= 1'000'000'000; ++next.tv_sec; }
+    if (next.tv_nsec >= 1'000'000'000) {
+      next.tv_nsec -= 1'000'000'000;
+      ++next.tv_sec;
+    }
     ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     std::array<Frame, kPerTick> batch{};
     std::size_t n = 0;
@@ -76,28 +80,36 @@ int main(int argc, char** argv) {
     if (s != expected_seq) ++out_of_order;
     expected_seq = s + 1;
   }
-  std::printf("sent %u frames in %.2f s (%.0f frames/s), received %u, kernel drops %llu, tx congestion %llu, "
-              "log lines %zu, log errors %zu, sequence breaks %u\n",
-              seq, send_s, seq / send_s, received.load(), static_cast<unsigned long long>(rx.stats().rx_kernel_drops),
-              static_cast<unsigned long long>(tx.stats().tx_congestion), back.records.size(), back.errors.size(),
-              out_of_order);
+  std::printf(
+      "sent %u frames in %.2f s (%.0f frames/s), received %u, kernel drops %llu, tx congestion "
+      "%llu, "
+      "log lines %zu, log errors %zu, sequence breaks %u\n",
+      seq, send_s, seq / send_s, received.load(),
+      static_cast<unsigned long long>(rx.stats().rx_kernel_drops),
+      static_cast<unsigned long long>(tx.stats().tx_congestion), back.records.size(),
+      back.errors.size(), out_of_order);
   VCAN_CHECK_EQ(received.load(), total);
   VCAN_CHECK_EQ(rx.stats().rx_kernel_drops, 0U);
-  VCAN_CHECK_EQ(tx.stats().tx_dropped_queue_full + tx.stats().tx_dropped_link_down + tx.stats().tx_invalid, 0U);
+  VCAN_CHECK_EQ(
+      tx.stats().tx_dropped_queue_full + tx.stats().tx_dropped_link_down + tx.stats().tx_invalid,
+      0U);
   VCAN_CHECK_EQ(back.records.size(), static_cast<std::size_t>(total));
   VCAN_CHECK_EQ(back.errors.size(), 0U);
   VCAN_CHECK_EQ(out_of_order, 0U);
   // The achieved rate is a measurement (reported in the JSON), not a pass criterion: a timed
   // assertion would fail on a loaded machine without anything being wrong.
   if (send_s > seconds * 1.1) {
-    std::printf("note: offered 10 000 frames/s but the sender needed %.2f s (machine busy)\n", send_s);
+    std::printf("note: offered 10 000 frames/s but the sender needed %.2f s (machine busy)\n",
+                send_s);
   }
   if (!json_path.empty()) {
     if (std::FILE* f = std::fopen(json_path.c_str(), "w")) {
-      std::fprintf(f, "{\"frames\": %u, \"seconds\": %.3f, \"frames_per_s\": %.1f, \"received\": %u, \"lost\": %u, "
-                      "\"log_lines\": %zu, \"in_uml\": %s}\n",
-                   seq, send_s, seq / send_s, received.load(), total - received.load(), back.records.size(),
-                   std::getenv("PLANTAR_IN_UML") ? "true" : "false");
+      std::fprintf(f,
+                   "{\"frames\": %u, \"seconds\": %.3f, \"frames_per_s\": %.1f, \"received\": %u, "
+                   "\"lost\": %u, "
+                   "\"log_lines\": %zu, \"in_uml\": %s}\n",
+                   seq, send_s, seq / send_s, received.load(), total - received.load(),
+                   back.records.size(), std::getenv("PLANTAR_IN_UML") ? "true" : "false");
       std::fclose(f);
     }
   }

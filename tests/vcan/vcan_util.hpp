@@ -20,33 +20,33 @@ namespace plantar::vcan {
 
 inline int g_failures = 0;
 
-#define VCAN_CHECK(cond)                                                          \
-  do {                                                                            \
-    if (!(cond)) {                                                                \
-      std::printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);                 \
-      ++::plantar::vcan::g_failures;                                              \
-    }                                                                             \
+#define VCAN_CHECK(cond)                                          \
+  do {                                                            \
+    if (!(cond)) {                                                \
+      std::printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond); \
+      ++::plantar::vcan::g_failures;                              \
+    }                                                             \
   } while (0)
 
-#define VCAN_CHECK_EQ(a, b)                                                                  \
+#define VCAN_CHECK_EQ(a, b)                                                            \
+  do {                                                                                 \
+    const auto va_ = (a);                                                              \
+    const auto vb_ = (b);                                                              \
+    if (!(va_ == vb_)) {                                                               \
+      std::printf("FAIL %s:%d: %s == %s (%lld vs %lld)\n", __FILE__, __LINE__, #a, #b, \
+                  static_cast<long long>(va_), static_cast<long long>(vb_));           \
+      ++::plantar::vcan::g_failures;                                                   \
+    }                                                                                  \
+  } while (0)
+
+#define VCAN_CHECK_NEAR(a, b, tol)                                                           \
   do {                                                                                       \
-    const auto va_ = (a);                                                                    \
-    const auto vb_ = (b);                                                                    \
-    if (!(va_ == vb_)) {                                                                     \
-      std::printf("FAIL %s:%d: %s == %s (%lld vs %lld)\n", __FILE__, __LINE__, #a, #b,      \
-                  static_cast<long long>(va_), static_cast<long long>(vb_));                 \
+    const double va_ = (a);                                                                  \
+    const double vb_ = (b);                                                                  \
+    if (!(va_ - vb_ <= (tol) && vb_ - va_ <= (tol))) {                                       \
+      std::printf("FAIL %s:%d: %s ~ %s (%g vs %g)\n", __FILE__, __LINE__, #a, #b, va_, vb_); \
       ++::plantar::vcan::g_failures;                                                         \
     }                                                                                        \
-  } while (0)
-
-#define VCAN_CHECK_NEAR(a, b, tol)                                                          \
-  do {                                                                                      \
-    const double va_ = (a);                                                                 \
-    const double vb_ = (b);                                                                 \
-    if (!(va_ - vb_ <= (tol) && vb_ - va_ <= (tol))) {                                      \
-      std::printf("FAIL %s:%d: %s ~ %s (%g vs %g)\n", __FILE__, __LINE__, #a, #b, va_, vb_); \
-      ++::plantar::vcan::g_failures;                                                        \
-    }                                                                                       \
   } while (0)
 
 inline int finish(const char* name) {
@@ -75,7 +75,9 @@ inline int wait_exit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-inline int run(const std::vector<std::string>& args) { return wait_exit(spawn(args)); }
+inline int run(const std::vector<std::string>& args) {
+  return wait_exit(spawn(args));
+}
 
 inline std::int64_t monotonic_ns() {
   timespec ts{};
@@ -89,7 +91,9 @@ inline std::int64_t realtime_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-inline void sleep_ms(int ms) { ::usleep(static_cast<useconds_t>(ms) * 1000U); }
+inline void sleep_ms(int ms) {
+  ::usleep(static_cast<useconds_t>(ms) * 1000U);
+}
 
 inline double percentile(std::vector<double> values, double p) {
   if (values.empty()) return 0.0;

@@ -204,18 +204,28 @@ int smoke_main() {
   Line()
       .text("motor_driver_smoke: clock ")
       .text(status.clock.source == stm::ClockSource::kPllFromHse ? "HSE+PLL" : "HSI fallback")
-      .text(" sysclk ").num(f.sysclk_hz).text(" Hz, hse_ready ").num(status.clock.hse_ready)
-      .text(", TIM1 ARR ").num(g_board.pwm.auto_reload()).text(" (").num(g_board.pwm.frequency_Hz())
-      .text(" Hz), DTG ").num(g_board.pwm.dead_time_register())
-      .text(", CAN init ").num(static_cast<unsigned>(status.can))
+      .text(" sysclk ")
+      .num(f.sysclk_hz)
+      .text(" Hz, hse_ready ")
+      .num(status.clock.hse_ready)
+      .text(", TIM1 ARR ")
+      .num(g_board.pwm.auto_reload())
+      .text(" (")
+      .num(g_board.pwm.frequency_Hz())
+      .text(" Hz), DTG ")
+      .num(g_board.pwm.dead_time_register())
+      .text(", CAN init ")
+      .num(static_cast<unsigned>(status.can))
       .print();
 
   // Pure computations of the port, checked against RM0090 arithmetic.
   stm::CanBitTiming t{};
-  check(stm::BxCan::bit_timing(42000000u, 1000000u, t) && t.brp == 3u && t.ts1 == 11u &&
-            t.ts2 == 2u, "CAN bit timing at 42 MHz (BRP 3, 1+11+2 tq)");
-  check(stm::BxCan::bit_timing(16000000u, 1000000u, t) && t.brp == 1u && t.ts1 == 13u &&
-            t.ts2 == 2u, "CAN bit timing at 16 MHz (BRP 1, 1+13+2 tq)");
+  check(
+      stm::BxCan::bit_timing(42000000u, 1000000u, t) && t.brp == 3u && t.ts1 == 11u && t.ts2 == 2u,
+      "CAN bit timing at 42 MHz (BRP 3, 1+11+2 tq)");
+  check(
+      stm::BxCan::bit_timing(16000000u, 1000000u, t) && t.brp == 1u && t.ts1 == 13u && t.ts2 == 2u,
+      "CAN bit timing at 16 MHz (BRP 1, 1+13+2 tq)");
   check(stm::Tim1Pwm::dead_time_code(51u) == 51u && stm::Tim1Pwm::dead_time_code(200u) == 0xA4u,
         "TIM1 dead-time encoding");
   check(g_board.pwm.auto_reload() == f.tim_apb2_hz / 40000u, "TIM1 ARR for 20 kHz centre-aligned");
@@ -236,9 +246,9 @@ int smoke_main() {
   const bool erased = g_board.storage.erase();
   const std::uint8_t pattern[4] = {0x12u, 0x34u, 0x56u, 0x78u};
   const bool written = g_board.storage.write(16u, pattern, sizeof pattern);
-  Line().text("motor_driver_smoke: flash sector 11 erase/program ")
-      .text(erased && written ? "ok"
-                              : "not effective (QEMU does not model the flash interface)")
+  Line()
+      .text("motor_driver_smoke: flash sector 11 erase/program ")
+      .text(erased && written ? "ok" : "not effective (QEMU does not model the flash interface)")
       .print();
 
   g_board.pwm.set_update_handler(&on_pwm_period, nullptr);
@@ -294,12 +304,27 @@ int smoke_main() {
   check(same, "ISR duties equal a direct on_pwm_period run");
 
   Line()
-      .text("motor_driver_smoke: ").num(g_periods).text(" PWM periods in the TIM1 ISR, state ")
-      .num(static_cast<unsigned>(st.state)).text(", faults ").num(st.latched_faults)
-      .text(", position ").milli(st.position_rad).text(" rad, iq ").milli(st.iq_A)
-      .text(" A, duty ").milli(c.duty[0]).text("/").milli(c.duty[1]).text("/").milli(c.duty[2])
-      .text(", ADC time-outs ").num(g_board.adc.timeouts())
-      .text(", TIM2 ").num(elapsed_us).text(" us (scaled for the clock the RCC reported)")
+      .text("motor_driver_smoke: ")
+      .num(g_periods)
+      .text(" PWM periods in the TIM1 ISR, state ")
+      .num(static_cast<unsigned>(st.state))
+      .text(", faults ")
+      .num(st.latched_faults)
+      .text(", position ")
+      .milli(st.position_rad)
+      .text(" rad, iq ")
+      .milli(st.iq_A)
+      .text(" A, duty ")
+      .milli(c.duty[0])
+      .text("/")
+      .milli(c.duty[1])
+      .text("/")
+      .milli(c.duty[2])
+      .text(", ADC time-outs ")
+      .num(g_board.adc.timeouts())
+      .text(", TIM2 ")
+      .num(elapsed_us)
+      .text(" us (scaled for the clock the RCC reported)")
       .print();
   Line().text("motor_driver_smoke: ").text(g_failures == 0 ? "PASS" : "FAIL").print();
   return g_failures == 0 ? 0 : 1;

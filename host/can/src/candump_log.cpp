@@ -43,7 +43,8 @@ bool parse_data(std::string_view text, std::size_t max_bytes, Frame& frame, std:
       error = "more than " + std::to_string(max_bytes) + " data bytes";
       return false;
     }
-    frame.data[count++] = static_cast<std::uint8_t>(hex_value(text[i]) * 16 + hex_value(text[i + 1]));
+    frame.data[count++] =
+        static_cast<std::uint8_t>(hex_value(text[i]) * 16 + hex_value(text[i + 1]));
     i += 2;
   }
   frame.length = static_cast<std::uint8_t>(count);
@@ -52,7 +53,8 @@ bool parse_data(std::string_view text, std::size_t max_bytes, Frame& frame, std:
 
 bool parse_id(std::string_view text, std::uint32_t& id, std::string& error) {
   if (text.size() != 3 && text.size() != 8) {
-    error = "CAN id must have 3 (standard) or 8 (extended/error) hex digits, got '" + std::string(text) + "'";
+    error = "CAN id must have 3 (standard) or 8 (extended/error) hex digits, got '" +
+            std::string(text) + "'";
     return false;
   }
   std::uint32_t value = 0;
@@ -124,7 +126,8 @@ bool parse_frame(std::string_view text, TimedFrame& timed, std::string& error) {
 
 bool parse_timestamp(std::string_view text, std::int64_t& ns, std::string& error) {
   const std::size_t dot = text.find('.');
-  if (dot == std::string_view::npos || dot == 0 || dot + 1 >= text.size() || text.size() - dot - 1 > 9) {
+  if (dot == std::string_view::npos || dot == 0 || dot + 1 >= text.size() ||
+      text.size() - dot - 1 > 9) {
     error = "bad timestamp '(" + std::string(text) + ")'";
     return false;
   }
@@ -149,8 +152,8 @@ std::string format_log_line(const LogRecord& record) {
   const Frame& frame = timed.frame;
   std::array<char, 32> stamp{};
   const std::int64_t us = timed.timestamp_ns / 1000;
-  std::snprintf(stamp.data(), stamp.size(), "(%010lld.%06lld) ", static_cast<long long>(us / 1'000'000),
-                static_cast<long long>(us % 1'000'000));
+  std::snprintf(stamp.data(), stamp.size(), "(%010lld.%06lld) ",
+                static_cast<long long>(us / 1'000'000), static_cast<long long>(us % 1'000'000));
   std::string line(stamp.data());
   line += record.interface_name;
   line += ' ';
@@ -189,7 +192,8 @@ std::optional<LogRecord> parse_log_line(std::string_view line, std::string& erro
     return std::nullopt;
   }
   LogRecord record;
-  if (!parse_timestamp(line.substr(1, close - 1), record.frame.timestamp_ns, error)) return std::nullopt;
+  if (!parse_timestamp(line.substr(1, close - 1), record.frame.timestamp_ns, error))
+    return std::nullopt;
   const std::string_view rest = line.substr(close + 2);
   const std::size_t space = rest.find(' ');
   if (space == 0 || space == std::string_view::npos) {
@@ -241,7 +245,9 @@ LogReadResult read_log_file(const std::string& path) {
   return read_log_text(text);
 }
 
-LogWriter::~LogWriter() { close(); }
+LogWriter::~LogWriter() {
+  close();
+}
 
 bool LogWriter::open(const std::string& path) {
   close();
@@ -252,7 +258,8 @@ bool LogWriter::open(const std::string& path) {
 bool LogWriter::write(const LogRecord& record) {
   if (file_ == nullptr) return false;
   const std::string line = format_log_line(record);
-  const bool ok = std::fwrite(line.data(), 1, line.size(), file_) == line.size() && std::fputc('\n', file_) != EOF;
+  const bool ok = std::fwrite(line.data(), 1, line.size(), file_) == line.size() &&
+                  std::fputc('\n', file_) != EOF;
   if (ok) ++lines_;
   return ok;
 }
@@ -261,7 +268,9 @@ bool LogWriter::write(const TimedFrame& frame, std::string_view interface_name) 
   return write(LogRecord{frame, std::string(interface_name)});
 }
 
-bool LogWriter::flush() { return file_ != nullptr && std::fflush(file_) == 0; }
+bool LogWriter::flush() {
+  return file_ != nullptr && std::fflush(file_) == 0;
+}
 
 void LogWriter::close() {
   if (file_ != nullptr) std::fclose(file_);

@@ -7,10 +7,14 @@ namespace plantar::can {
 
 std::string_view to_string(BusState state) noexcept {
   switch (state) {
-    case BusState::kErrorActive: return "error_active";
-    case BusState::kErrorWarning: return "error_warning";
-    case BusState::kErrorPassive: return "error_passive";
-    case BusState::kBusOff: return "bus_off";
+    case BusState::kErrorActive:
+      return "error_active";
+    case BusState::kErrorWarning:
+      return "error_warning";
+    case BusState::kErrorPassive:
+      return "error_passive";
+    case BusState::kBusOff:
+      return "bus_off";
   }
   return "?";
 }

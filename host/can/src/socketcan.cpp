@@ -18,9 +18,12 @@ namespace plantar::can {
 
 std::string_view to_string(LinkState state) noexcept {
   switch (state) {
-    case LinkState::kUp: return "up";
-    case LinkState::kDown: return "down";
-    case LinkState::kGone: return "gone";
+    case LinkState::kUp:
+      return "up";
+    case LinkState::kDown:
+      return "down";
+    case LinkState::kGone:
+      return "gone";
   }
   return "?";
 }
@@ -32,7 +35,9 @@ void TxBackoff::on_congestion(Clock::time_point now) noexcept {
 
 namespace {
 
-std::error_code last_error() { return {errno, std::generic_category()}; }
+std::error_code last_error() {
+  return {errno, std::generic_category()};
+}
 
 template <typename T>
 bool set_option(int fd, int level, int name, const T& value) {
@@ -83,7 +88,9 @@ SocketCanBus::SocketCanBus(std::string interface_name, SocketCanOptions options)
       options_(std::move(options)),
       tx_ring_(std::max<std::size_t>(options_.tx_queue_capacity, 1)) {}
 
-SocketCanBus::~SocketCanBus() { close(); }
+SocketCanBus::~SocketCanBus() {
+  close();
+}
 
 void SocketCanBus::close() noexcept {
   if (fd_ >= 0) ::close(fd_);
@@ -109,7 +116,8 @@ std::error_code SocketCanBus::open_socket() {
             set_option(fd_, SOL_SOCKET, SO_TIMESTAMPNS, on) &&
             set_option(fd_, SOL_SOCKET, SO_RXQ_OVFL, on);
   if (options_.fd_frames) ok = ok && set_option(fd_, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, on);
-  if (options_.receive_own_messages) ok = ok && set_option(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, on);
+  if (options_.receive_own_messages)
+    ok = ok && set_option(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, on);
   // SO_RCVBUFFORCE passes rmem_max when privileged; fall back to the capped SO_RCVBUF.
   if (!set_option(fd_, SOL_SOCKET, SO_RCVBUFFORCE, options_.receive_buffer_bytes)) {
     (void)set_option(fd_, SOL_SOCKET, SO_RCVBUF, options_.receive_buffer_bytes);
@@ -261,7 +269,8 @@ bool SocketCanBus::flush() {
 std::size_t SocketCanBus::receive_all() {
   // recvmmsg: up to kBatch frames per syscall, each with its own timestamp / drop counter.
   constexpr std::size_t kBatch = 32;
-  constexpr std::size_t kControlBytes = CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
+  constexpr std::size_t kControlBytes =
+      CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
   std::array<canfd_frame, kBatch> linux_frames;
   std::array<iovec, kBatch> io{};
   std::array<mmsghdr, kBatch> messages{};
@@ -286,7 +295,8 @@ std::size_t SocketCanBus::receive_all() {
       const auto index = static_cast<std::size_t>(i);
       const std::size_t bytes = messages[index].msg_len;
       if (bytes != CAN_MTU && bytes != CANFD_MTU) continue;  // not a CAN frame: ignore
-      handle_received(from_linux(linux_frames[index], bytes == CANFD_MTU, read_control(messages[index].msg_hdr)));
+      handle_received(from_linux(linux_frames[index], bytes == CANFD_MTU,
+                                 read_control(messages[index].msg_hdr)));
       ++received;
     }
     if (count > 0 && link_ != LinkState::kUp) set_link(LinkState::kUp);
@@ -353,7 +363,8 @@ void SocketCanBus::check_link() {
   const int probe = fd_ >= 0 ? fd_ : ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (probe < 0) return;
   const bool exists = ::ioctl(probe, SIOCGIFFLAGS, &request) == 0;
-  const bool up = exists && (request.ifr_flags & IFF_UP) != 0 && (request.ifr_flags & IFF_RUNNING) != 0;
+  const bool up =
+      exists && (request.ifr_flags & IFF_UP) != 0 && (request.ifr_flags & IFF_RUNNING) != 0;
   if (exists && ::ioctl(probe, SIOCGIFMTU, &request) == 0) mtu_ = request.ifr_mtu;
   if (probe != fd_) ::close(probe);
   if (!exists) {
@@ -391,7 +402,8 @@ std::size_t CanEventLoop::run_once(std::chrono::milliseconds max_wait) {
   for (SocketCanBus* bus : buses_) {
     if (bus->has_pending_tx()) deadline = std::min(deadline, bus->next_retry());
   }
-  const auto wait = std::chrono::ceil<std::chrono::milliseconds>(std::max(deadline - now, Clock::duration::zero()));
+  const auto wait = std::chrono::ceil<std::chrono::milliseconds>(
+      std::max(deadline - now, Clock::duration::zero()));
   std::array<epoll_event, 8> events{};
   const int ready = ::epoll_wait(epoll_fd_, events.data(), static_cast<int>(events.size()),
                                  static_cast<int>(wait.count()));
@@ -409,7 +421,8 @@ std::size_t CanEventLoop::run_once(std::chrono::milliseconds max_wait) {
       if (bus->fd() != old_fd && bus->fd() >= 0) {  // re-opened: register the new socket
         epoll_event event{};
         event.events = EPOLLIN;
-        event.data.u64 = static_cast<std::uint64_t>(std::find(buses_.begin(), buses_.end(), bus) - buses_.begin());
+        event.data.u64 = static_cast<std::uint64_t>(std::find(buses_.begin(), buses_.end(), bus) -
+                                                    buses_.begin());
         ::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, bus->fd(), &event);
       }
     }

@@ -26,9 +26,9 @@ inline constexpr LoadEntry kLegBus[] = {
 };
 
 inline constexpr LoadEntry kFootBus[] = {
-    {&ImuQuatA::kInfo, kImuBoards},      {&ImuQuatB::kInfo, kImuBoards},
-    {&ImuQuatC::kInfo, kImuBoards},      {&ImuBoardStatus::kInfo, kImuBoards},
-    {&Heartbeat::kInfo, kImuBoards},     {&TimeSync::kInfo, 1},
+    {&ImuQuatA::kInfo, kImuBoards},  {&ImuQuatB::kInfo, kImuBoards},
+    {&ImuQuatC::kInfo, kImuBoards},  {&ImuBoardStatus::kInfo, kImuBoards},
+    {&Heartbeat::kInfo, kImuBoards}, {&TimeSync::kInfo, 1},
 };
 
 // Alternative A: one MotorCommand per driver instead of the group frame.
@@ -42,10 +42,14 @@ inline constexpr LoadEntry kLegBusPerNodeCommands[] = {
 
 // Alternative B: two buses only, each leg bus also carries its foot's IMU board.
 inline constexpr LoadEntry kLegBusWithImuBoard[] = {
-    {&JointCommandGroup::kInfo, 1},  {&MotorFeedback::kInfo, kDriversPerLegBus},
-    {&MotorStatus::kInfo, kDriversPerLegBus}, {&Heartbeat::kInfo, kDriversPerLegBus + 1},
-    {&TimeSync::kInfo, 1},           {&ImuQuatA::kInfo, 1},
-    {&ImuQuatB::kInfo, 1},           {&ImuQuatC::kInfo, 1},
+    {&JointCommandGroup::kInfo, 1},
+    {&MotorFeedback::kInfo, kDriversPerLegBus},
+    {&MotorStatus::kInfo, kDriversPerLegBus},
+    {&Heartbeat::kInfo, kDriversPerLegBus + 1},
+    {&TimeSync::kInfo, 1},
+    {&ImuQuatA::kInfo, 1},
+    {&ImuQuatB::kInfo, 1},
+    {&ImuQuatC::kInfo, 1},
     {&ImuBoardStatus::kInfo, 1},
 };
 

@@ -45,7 +45,8 @@ constexpr FdFrameBits fd_frame_bits(std::uint32_t payload_bytes) noexcept {
   constexpr std::uint32_t kArbitrationStuff = (kArbitrationBits - 1U) / 4U;
   constexpr std::uint32_t kTailBits = 13;
   const std::uint32_t data_field_bits = 5U + 8U * payload_bytes;  // ESI + DLC + data
-  const std::uint32_t dynamic_stuff = (kArbitrationBits + data_field_bits - 1U) / 4U - kArbitrationStuff;
+  const std::uint32_t dynamic_stuff =
+      (kArbitrationBits + data_field_bits - 1U) / 4U - kArbitrationStuff;
   const std::uint32_t crc_bits = payload_bytes <= 16 ? 17U : 21U;
   const std::uint32_t fixed_stuff = (4U + crc_bits + 3U) / 4U;
   return {kArbitrationBits + kArbitrationStuff + kTailBits,
@@ -90,7 +91,8 @@ constexpr double bus_load(const LoadEntry (&entries)[N], const BusConfig& bus) n
   for (const LoadEntry& entry : entries) {
     if (entry.message->cycle_time_ms == 0) continue;
     const double per_second = 1000.0 / static_cast<double>(entry.message->cycle_time_ms);
-    busy_ns_per_s += static_cast<double>(entry.instances) * per_second * frame_time_ns(*entry.message, bus);
+    busy_ns_per_s +=
+        static_cast<double>(entry.instances) * per_second * frame_time_ns(*entry.message, bus);
   }
   return busy_ns_per_s / 1e9;
 }

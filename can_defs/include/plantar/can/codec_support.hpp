@@ -24,13 +24,20 @@ inline constexpr std::size_t kErrorCount = 7;
 
 constexpr std::string_view to_string(Error e) noexcept {
   switch (e) {
-    case Error::kOk: return "ok";
-    case Error::kUnknownId: return "unknown_id";
-    case Error::kWrongLength: return "wrong_length";
-    case Error::kWrongFormat: return "wrong_format";
-    case Error::kBadNodeId: return "bad_node_id";
-    case Error::kOutOfRange: return "out_of_range";
-    case Error::kCrcError: return "crc_error";
+    case Error::kOk:
+      return "ok";
+    case Error::kUnknownId:
+      return "unknown_id";
+    case Error::kWrongLength:
+      return "wrong_length";
+    case Error::kWrongFormat:
+      return "wrong_format";
+    case Error::kBadNodeId:
+      return "bad_node_id";
+    case Error::kOutOfRange:
+      return "out_of_range";
+    case Error::kCrcError:
+      return "crc_error";
   }
   return "?";
 }

@@ -18,8 +18,8 @@ constexpr std::uint8_t alive_counter_of(const Frame& frame) noexcept {
 }
 
 constexpr bool e2e_crc_ok(const Frame& frame) noexcept {
-  return frame.length >= 2 &&
-         frame.data[0] == e2e_crc(static_cast<std::uint16_t>(frame.id), frame.data.data(), frame.length);
+  return frame.length >= 2 && frame.data[0] == e2e_crc(static_cast<std::uint16_t>(frame.id),
+                                                       frame.data.data(), frame.length);
 }
 
 // Sender side: the counter to put in the next frame.
@@ -46,7 +46,7 @@ enum class E2eStatus : std::uint8_t {
 
 struct E2eConfig {
   std::uint8_t max_delta_counter = 2;  // tolerated jump (1 = no loss tolerated)
-  std::uint32_t timeout_us = 3000;      // e.g. 3 cycles of a 1 kHz message
+  std::uint32_t timeout_us = 3000;     // e.g. 3 cycles of a 1 kHz message
 };
 
 struct E2eCounters {
@@ -105,7 +105,8 @@ class E2eReceiver {
 
  private:
   constexpr std::uint8_t delta_to(std::uint8_t counter) const noexcept {
-    return static_cast<std::uint8_t>((counter + kAliveCounterModulo - last_counter_) % kAliveCounterModulo);
+    return static_cast<std::uint8_t>((counter + kAliveCounterModulo - last_counter_) %
+                                     kAliveCounterModulo);
   }
 
   constexpr E2eStatus classify(std::uint8_t counter) const noexcept {
@@ -119,18 +120,23 @@ class E2eReceiver {
 
   constexpr void count(E2eStatus status, std::uint8_t counter) noexcept {
     switch (status) {
-      case E2eStatus::kOk: ++counters_.ok; break;
+      case E2eStatus::kOk:
+        ++counters_.ok;
+        break;
       case E2eStatus::kOkSomeLost:
         ++counters_.ok_some_lost;
         counters_.lost_frames += static_cast<std::uint32_t>(delta_to(counter) - 1U);
         break;
-      case E2eStatus::kRepeated: ++counters_.repeated; break;
+      case E2eStatus::kRepeated:
+        ++counters_.repeated;
+        break;
       case E2eStatus::kWrongSequence:
         ++counters_.wrong_sequence;
         counters_.lost_frames += static_cast<std::uint32_t>(delta_to(counter) - 1U);
         break;
       case E2eStatus::kCrcError:
-      case E2eStatus::kTimeout: break;
+      case E2eStatus::kTimeout:
+        break;
     }
   }
 

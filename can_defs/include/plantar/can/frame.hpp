@@ -11,9 +11,9 @@ inline constexpr std::uint8_t kFdMaxLength = 64;
 inline constexpr std::uint32_t kStandardIdMask = 0x7FFU;
 
 struct Frame {
-  std::uint32_t id = 0;  // 11-bit standard identifier (the protocol uses no extended ids)
-  std::uint8_t length = 0;  // payload bytes: 0..8 classic, 0..8/12/16/20/24/32/48/64 FD
-  bool fd = false;          // FD frame format (FDF)
+  std::uint32_t id = 0;          // 11-bit standard identifier (the protocol uses no extended ids)
+  std::uint8_t length = 0;       // payload bytes: 0..8 classic, 0..8/12/16/20/24/32/48/64 FD
+  bool fd = false;               // FD frame format (FDF)
   bool bit_rate_switch = false;  // BRS, FD only
   std::array<std::uint8_t, kFdMaxLength> data{};
 };
@@ -34,7 +34,8 @@ constexpr std::uint8_t dlc_from_length(std::uint8_t length) noexcept {
 }
 
 constexpr std::uint8_t length_from_dlc(std::uint8_t dlc) noexcept {
-  constexpr std::array<std::uint8_t, 16> kLengths{0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+  constexpr std::array<std::uint8_t, 16> kLengths{0, 1,  2,  3,  4,  5,  6,  7,
+                                                  8, 12, 16, 20, 24, 32, 48, 64};
   return kLengths[dlc & 0x0FU];
 }
 

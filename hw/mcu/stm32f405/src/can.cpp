@@ -70,8 +70,8 @@ bool BxCan::send(const CanFrame& frame) {
     return false;  // all three mailboxes pending
   }
   const unsigned box = can::tsr_code(tsr);  // CODE: the next empty mailbox (§32.9.2 CAN_TSR)
-  const std::uint32_t id = frame.extended ? (field(frame.id, 3, 29) | can::kIde)
-                                          : field(frame.id, 21, 11);
+  const std::uint32_t id =
+      frame.extended ? (field(frame.id, 3, 29) | can::kIde) : field(frame.id, 21, 11);
   std::uint32_t low = 0u, high = 0u;
   for (unsigned k = 0; k < 4u; ++k) {
     low |= static_cast<std::uint32_t>(frame.data[k]) << (8u * k);

@@ -17,7 +17,8 @@ static_assert(kSysclkHz == 168000000u);
 
 // CFGR prescalers (§6.3.3): HPRE /1, PPRE1 /4 (APB1 <= 42 MHz), PPRE2 /2 (APB2 <= 84 MHz).
 constexpr std::uint32_t kPrescalerMask = field_mask(4, 4) | field_mask(10, 3) | field_mask(13, 3);
-constexpr std::uint32_t kPrescalers168 = field(rcc::kPpreDiv4, 10, 3) | field(rcc::kPpreDiv2, 13, 3);
+constexpr std::uint32_t kPrescalers168 =
+    field(rcc::kPpreDiv4, 10, 3) | field(rcc::kPpreDiv2, 13, 3);
 
 ClockFrequencies hsi_frequencies() {
   return {kHsiHz, kHsiHz, kHsiHz, kHsiHz, kHsiHz};

@@ -54,7 +54,7 @@ void Tim1Pwm::init(std::uint32_t timer_clock_hz, std::uint32_t pwm_hz, std::uint
     gpio_alternate(gpio::Port::kB, pin, gpio::kAf1);
   }
 
-  tim1::kCr1.write(0u);  // stopped while configuring
+  tim1::kCr1.write(0u);   // stopped while configuring
   tim1::kBdtr.write(0u);  // MOE = 0: outputs off
   // Centre-aligned: the counter runs 0 -> ARR -> 0, one PWM period = 2 ARR timer clocks.
   arr_ = timer_clock_hz / (2u * pwm_hz);

@@ -8,8 +8,7 @@ void SpiEncoderBase::init_spi(std::uint32_t cr1_mode_and_baud) {
   gpio_output(port_.cs_port, port_.cs_pin, true);  // CS idle high
   spi::cr1(port_.base).write(0u);
   // Master, software NSS held high (SSM + SSI, else MODF: §28.3.10), 16-bit frames.
-  spi::cr1(port_.base).write(cr1_mode_and_baud | spi::kMstr | spi::kSsm | spi::kSsi |
-                             spi::kDff16);
+  spi::cr1(port_.base).write(cr1_mode_and_baud | spi::kMstr | spi::kSsm | spi::kSsi | spi::kDff16);
   spi::cr2(port_.base).write(0u);
   spi::cr1(port_.base).set(spi::kSpe);
 }

@@ -58,14 +58,14 @@ static_assert(sizeof(Vector) * kVectors <= 512);
 constexpr VectorTable make_table() {
   VectorTable t{};
   t.entries[1] = plantar_reset_handler;
-  t.entries[2] = plantar_default_handler;    // NMI
+  t.entries[2] = plantar_default_handler;      // NMI
   t.entries[3] = plantar_stm32_fault_handler;  // HardFault
   t.entries[4] = plantar_stm32_fault_handler;  // MemManage
   t.entries[5] = plantar_stm32_fault_handler;  // BusFault
   t.entries[6] = plantar_stm32_fault_handler;  // UsageFault
-  t.entries[11] = plantar_default_handler;   // SVCall
-  t.entries[12] = plantar_default_handler;   // DebugMonitor
-  t.entries[14] = plantar_default_handler;   // PendSV
+  t.entries[11] = plantar_default_handler;     // SVCall
+  t.entries[12] = plantar_default_handler;     // DebugMonitor
+  t.entries[14] = plantar_default_handler;     // PendSV
   t.entries[15] = plantar_systick_handler;
   for (unsigned i = kCoreVectors; i < kVectors; ++i) {
     t.entries[i] = plantar_stm32_unused_irq;
@@ -90,7 +90,8 @@ constexpr Register nvic_word(std::uintptr_t bank, unsigned irq) {
 
 void install_vector_table() {
   asm volatile("cpsid i" ::: "memory");
-  Register(base::kScbVtor).write(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&kTable)));
+  Register(base::kScbVtor)
+      .write(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&kTable)));
   asm volatile("dsb\n\tisb\n\tcpsie i" ::: "memory");
 }
 

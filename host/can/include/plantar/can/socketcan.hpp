@@ -19,16 +19,16 @@
 namespace plantar::can {
 
 struct RxFilter {
-  std::uint32_t id;    // as can_id (may carry kEffFlag)
-  std::uint32_t mask;  // as can_mask
-  bool invert = false; // CAN_INV_FILTER: pass what does not match
+  std::uint32_t id;     // as can_id (may carry kEffFlag)
+  std::uint32_t mask;   // as can_mask
+  bool invert = false;  // CAN_INV_FILTER: pass what does not match
 };
 
 struct SocketCanOptions {
-  bool fd_frames = true;             // CAN_RAW_FD_FRAMES (needs MTU 72 to send FD)
-  bool error_frames = true;          // CAN_RAW_ERR_FILTER = all error classes
-  bool receive_own_messages = false; // CAN_RAW_RECV_OWN_MSGS
-  std::vector<RxFilter> filters;     // empty: receive everything
+  bool fd_frames = true;              // CAN_RAW_FD_FRAMES (needs MTU 72 to send FD)
+  bool error_frames = true;           // CAN_RAW_ERR_FILTER = all error classes
+  bool receive_own_messages = false;  // CAN_RAW_RECV_OWN_MSGS
+  std::vector<RxFilter> filters;      // empty: receive everything
   int receive_buffer_bytes = 1 << 20;
   std::size_t tx_queue_capacity = 1024;
 };
@@ -49,7 +49,10 @@ class TxBackoff {
  public:
   using Clock = std::chrono::steady_clock;
   void on_congestion(Clock::time_point now) noexcept;
-  void on_success() noexcept { delay_ = kInitial; retry_at_ = {}; }
+  void on_success() noexcept {
+    delay_ = kInitial;
+    retry_at_ = {};
+  }
   bool ready(Clock::time_point now) const noexcept { return now >= retry_at_; }
   Clock::time_point retry_at() const noexcept { return retry_at_; }
   std::chrono::microseconds delay() const noexcept { return delay_; }
@@ -67,7 +70,7 @@ struct BusStats {
   std::uint64_t rx_error_frames = 0;
   std::uint64_t rx_kernel_drops = 0;  // SO_RXQ_OVFL: frames the socket queue overflowed
   std::uint64_t tx_frames = 0;
-  std::uint64_t tx_congestion = 0;    // ENOBUFS / EAGAIN events
+  std::uint64_t tx_congestion = 0;  // ENOBUFS / EAGAIN events
   std::uint64_t tx_dropped_queue_full = 0;
   std::uint64_t tx_dropped_link_down = 0;
   std::uint64_t tx_invalid = 0;
@@ -157,7 +160,8 @@ class CanEventLoop {
   // One iteration; returns the number of frames received.
   std::size_t run_once(std::chrono::milliseconds max_wait);
   // Runs until `until()` returns true (checked after each iteration).
-  void run(const std::function<bool()>& until, std::chrono::milliseconds max_wait = std::chrono::milliseconds{10});
+  void run(const std::function<bool()>& until,
+           std::chrono::milliseconds max_wait = std::chrono::milliseconds{10});
 
   static constexpr std::chrono::milliseconds kLinkCheckPeriod{20};
 

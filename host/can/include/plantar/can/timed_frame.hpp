@@ -19,8 +19,8 @@ inline constexpr std::uint8_t kFdFlagEsi = 0x02;
 inline constexpr std::uint8_t kFdFlagFdf = 0x04;
 
 struct TimedFrame {
-  Frame frame;                  // frame.id carries the flag bits above, as Linux's can_id
-  std::uint8_t fd_flags = 0;    // BRS/ESI/FDF as received (FD frames only)
+  Frame frame;                    // frame.id carries the flag bits above, as Linux's can_id
+  std::uint8_t fd_flags = 0;      // BRS/ESI/FDF as received (FD frames only)
   std::int64_t timestamp_ns = 0;  // kernel receive time (CLOCK_REALTIME), or the log's time
 
   bool is_error_frame() const noexcept { return (frame.id & kErrFlag) != 0; }

@@ -35,10 +35,10 @@ struct StaticStorageOnly {
 // ---- clock tree (RM0090 §6.2) ------------------------------------------------------------
 struct ClockFrequencies {
   std::uint32_t sysclk_hz;
-  std::uint32_t pclk1_hz;      // APB1: CAN, SPI3, TIM2 bus clock
-  std::uint32_t pclk2_hz;      // APB2: SPI1, ADC, TIM1 bus clock
-  std::uint32_t tim_apb1_hz;   // timer kernel clocks: x2 when the APB prescaler is not 1
-  std::uint32_t tim_apb2_hz;   // (§6.2, "timer clock frequencies")
+  std::uint32_t pclk1_hz;     // APB1: CAN, SPI3, TIM2 bus clock
+  std::uint32_t pclk2_hz;     // APB2: SPI1, ADC, TIM1 bus clock
+  std::uint32_t tim_apb1_hz;  // timer kernel clocks: x2 when the APB prescaler is not 1
+  std::uint32_t tim_apb2_hz;  // (§6.2, "timer clock frequencies")
 };
 
 enum class ClockSource : std::uint8_t {
@@ -193,9 +193,9 @@ struct CanFrame {
 
 enum class CanInitResult : std::uint8_t {
   kOk = 0,
-  kNoBitTiming = 1,   // no BRP/TS1/TS2 fits this APB1 clock and bit rate
-  kNoInitAck = 2,     // INAK never set: the controller did not enter initialisation mode
-  kNoNormalAck = 3,   // INAK never cleared: no 11 recessive bits seen (no bus or transceiver)
+  kNoBitTiming = 1,  // no BRP/TS1/TS2 fits this APB1 clock and bit rate
+  kNoInitAck = 2,    // INAK never set: the controller did not enter initialisation mode
+  kNoNormalAck = 3,  // INAK never cleared: no 11 recessive bits seen (no bus or transceiver)
 };
 
 struct CanBitTiming {

@@ -42,7 +42,9 @@ constexpr std::uint32_t field_mask(unsigned shift, unsigned width) {
 constexpr std::uint32_t field(std::uint32_t value, unsigned shift, unsigned width) {
   return (value << shift) & field_mask(shift, width);
 }
-constexpr std::uint32_t bit(unsigned n) { return 1u << n; }
+constexpr std::uint32_t bit(unsigned n) {
+  return 1u << n;
+}
 
 // Polls until (register & mask) == expected or `polls` reads have been made; true on success.
 // One poll is a few cycles (~10 ns at 168 MHz): time-outs are given in polls.
@@ -57,18 +59,18 @@ inline bool wait_for(Register r, std::uint32_t mask, std::uint32_t expected, std
 
 // ---- memory map (RM0090 §2.3, Table 1) --------------------------------------------------
 namespace base {
-inline constexpr std::uintptr_t kTim2 = 0x40000000u;   // APB1
-inline constexpr std::uintptr_t kIwdg = 0x40003000u;   // APB1
-inline constexpr std::uintptr_t kSpi3 = 0x40003C00u;   // APB1
-inline constexpr std::uintptr_t kCan1 = 0x40006400u;   // APB1
-inline constexpr std::uintptr_t kPwr = 0x40007000u;    // APB1
-inline constexpr std::uintptr_t kTim1 = 0x40010000u;   // APB2
-inline constexpr std::uintptr_t kAdc1 = 0x40012000u;   // APB2
-inline constexpr std::uintptr_t kAdc2 = 0x40012100u;   // APB2
+inline constexpr std::uintptr_t kTim2 = 0x40000000u;  // APB1
+inline constexpr std::uintptr_t kIwdg = 0x40003000u;  // APB1
+inline constexpr std::uintptr_t kSpi3 = 0x40003C00u;  // APB1
+inline constexpr std::uintptr_t kCan1 = 0x40006400u;  // APB1
+inline constexpr std::uintptr_t kPwr = 0x40007000u;   // APB1
+inline constexpr std::uintptr_t kTim1 = 0x40010000u;  // APB2
+inline constexpr std::uintptr_t kAdc1 = 0x40012000u;  // APB2
+inline constexpr std::uintptr_t kAdc2 = 0x40012100u;  // APB2
 inline constexpr std::uintptr_t kAdcCommon = 0x40012300u;
-inline constexpr std::uintptr_t kSpi1 = 0x40013000u;   // APB2
-inline constexpr std::uintptr_t kGpioA = 0x40020000u;  // AHB1; ports are 0x400 apart
-inline constexpr std::uintptr_t kRcc = 0x40023800u;    // AHB1
+inline constexpr std::uintptr_t kSpi1 = 0x40013000u;     // APB2
+inline constexpr std::uintptr_t kGpioA = 0x40020000u;    // AHB1; ports are 0x400 apart
+inline constexpr std::uintptr_t kRcc = 0x40023800u;      // AHB1
 inline constexpr std::uintptr_t kFlashIf = 0x40023C00u;  // AHB1, flash interface registers
 inline constexpr std::uintptr_t kFlash = 0x08000000u;    // main memory (RM0090 §3.3, Table 5)
 // Cortex-M4 system control space (ARM v7-M ARM §B3.2; PM0214 §4)
@@ -126,14 +128,13 @@ inline constexpr Register kCr = reg(base::kFlashIf, 0x10);    // §3.9.5
 // ACR: LATENCY[2:0]; 5 wait states at 150-168 MHz, 2.7-3.6 V (§3.5.1, Table 10); PRFTEN 8,
 // ICEN 9, DCEN 10, ICRST 11, DCRST 12
 inline constexpr std::uint32_t kLatencyMask = field_mask(0, 3), kLatency5 = 5u;
-inline constexpr std::uint32_t kPrftEn = bit(8), kIcEn = bit(9), kDcEn = bit(10),
-                               kIcRst = bit(11), kDcRst = bit(12);
+inline constexpr std::uint32_t kPrftEn = bit(8), kIcEn = bit(9), kDcEn = bit(10), kIcRst = bit(11),
+                               kDcRst = bit(12);
 // KEYR unlock sequence (§3.5.1 "Unlocking the Flash control register")
 inline constexpr std::uint32_t kKey1 = 0x45670123u, kKey2 = 0xCDEF89ABu;
 // SR: EOP 0, OPERR 1, WRPERR 4, PGAERR 5, PGPERR 6, PGSERR 7, BSY 16
-inline constexpr std::uint32_t kEop = bit(0), kOpErr = bit(1), kWrpErr = bit(4),
-                               kPgaErr = bit(5), kPgpErr = bit(6), kPgsErr = bit(7),
-                               kBsy = bit(16);
+inline constexpr std::uint32_t kEop = bit(0), kOpErr = bit(1), kWrpErr = bit(4), kPgaErr = bit(5),
+                               kPgpErr = bit(6), kPgsErr = bit(7), kBsy = bit(16);
 inline constexpr std::uint32_t kErrors = kOpErr | kWrpErr | kPgaErr | kPgpErr | kPgsErr;
 // CR: PG 0, SER 1, SNB[6:3], PSIZE[9:8] (00 = x8), STRT 16, LOCK 31
 inline constexpr std::uint32_t kPg = bit(0), kSer = bit(1), kStrt = bit(16), kLock = bit(31);
@@ -149,12 +150,24 @@ enum class Port : std::uint8_t { kA = 0, kB = 1, kC = 2 };
 constexpr std::uintptr_t port_base(Port p) {
   return base::kGpioA + 0x400u * static_cast<std::uintptr_t>(p);
 }
-constexpr Register moder(Port p) { return reg(port_base(p), 0x00); }    // §8.4.1
-constexpr Register ospeedr(Port p) { return reg(port_base(p), 0x08); }  // §8.4.3
-constexpr Register pupdr(Port p) { return reg(port_base(p), 0x0C); }    // §8.4.4
-constexpr Register bsrr(Port p) { return reg(port_base(p), 0x18); }     // §8.4.7
-constexpr Register afrl(Port p) { return reg(port_base(p), 0x20); }     // §8.4.9
-constexpr Register afrh(Port p) { return reg(port_base(p), 0x24); }     // §8.4.10
+constexpr Register moder(Port p) {
+  return reg(port_base(p), 0x00);
+}  // §8.4.1
+constexpr Register ospeedr(Port p) {
+  return reg(port_base(p), 0x08);
+}  // §8.4.3
+constexpr Register pupdr(Port p) {
+  return reg(port_base(p), 0x0C);
+}  // §8.4.4
+constexpr Register bsrr(Port p) {
+  return reg(port_base(p), 0x18);
+}  // §8.4.7
+constexpr Register afrl(Port p) {
+  return reg(port_base(p), 0x20);
+}  // §8.4.9
+constexpr Register afrh(Port p) {
+  return reg(port_base(p), 0x24);
+}  // §8.4.10
 // MODER encodings (§8.4.1)
 inline constexpr std::uint32_t kInput = 0u, kOutput = 1u, kAlternate = 2u, kAnalog = 3u;
 // Alternate functions (datasheet DS8626 Table 9): AF1 TIM1/2, AF5 SPI1/2, AF6 SPI3, AF9 CAN1/2
@@ -179,7 +192,7 @@ inline constexpr Register kCcr1 = reg(base::kTim1, 0x34);   // §17.4.14-17
 inline constexpr Register kCcr2 = reg(base::kTim1, 0x38);
 inline constexpr Register kCcr3 = reg(base::kTim1, 0x3C);
 inline constexpr Register kCcr4 = reg(base::kTim1, 0x40);
-inline constexpr Register kBdtr = reg(base::kTim1, 0x44);   // §17.4.18
+inline constexpr Register kBdtr = reg(base::kTim1, 0x44);  // §17.4.18
 // CR1: CEN 0, DIR 4 (read-only in centre-aligned mode), CMS[6:5] (01 = centre-aligned 1),
 // ARPE 7
 inline constexpr std::uint32_t kCen = bit(0), kDir = bit(4), kCmsCentre1 = field(1u, 5, 2),
@@ -214,13 +227,25 @@ inline constexpr std::uint32_t kCen = bit(0), kUg = bit(0);
 
 // ---- ADC (RM0090 §13.13) ----------------------------------------------------------------
 namespace adc {
-constexpr Register sr(std::uintptr_t b) { return reg(b, 0x00); }     // §13.13.1
-constexpr Register cr1(std::uintptr_t b) { return reg(b, 0x04); }    // §13.13.2
-constexpr Register cr2(std::uintptr_t b) { return reg(b, 0x08); }    // §13.13.3
-constexpr Register smpr1(std::uintptr_t b) { return reg(b, 0x0C); }  // §13.13.4, ch 10-18
-constexpr Register smpr2(std::uintptr_t b) { return reg(b, 0x10); }  // §13.13.5, ch 0-9
-constexpr Register jsqr(std::uintptr_t b) { return reg(b, 0x38); }   // §13.13.11
-constexpr Register jdr(std::uintptr_t b, unsigned n) {               // §13.13.12, n = 1..4
+constexpr Register sr(std::uintptr_t b) {
+  return reg(b, 0x00);
+}  // §13.13.1
+constexpr Register cr1(std::uintptr_t b) {
+  return reg(b, 0x04);
+}  // §13.13.2
+constexpr Register cr2(std::uintptr_t b) {
+  return reg(b, 0x08);
+}  // §13.13.3
+constexpr Register smpr1(std::uintptr_t b) {
+  return reg(b, 0x0C);
+}  // §13.13.4, ch 10-18
+constexpr Register smpr2(std::uintptr_t b) {
+  return reg(b, 0x10);
+}  // §13.13.5, ch 0-9
+constexpr Register jsqr(std::uintptr_t b) {
+  return reg(b, 0x38);
+}  // §13.13.11
+constexpr Register jdr(std::uintptr_t b, unsigned n) {  // §13.13.12, n = 1..4
   return reg(b, 0x3Cu + 4u * (n - 1u));
 }
 inline constexpr Register kCcr = reg(base::kAdcCommon, 0x04);  // §13.13.16
@@ -251,32 +276,50 @@ inline constexpr std::uint32_t kSample15 = 1u;
 
 // ---- SPI (RM0090 §28.5) -----------------------------------------------------------------
 namespace spi {
-constexpr Register cr1(std::uintptr_t b) { return reg(b, 0x00); }  // §28.5.1
-constexpr Register cr2(std::uintptr_t b) { return reg(b, 0x04); }  // §28.5.2
-constexpr Register sr(std::uintptr_t b) { return reg(b, 0x08); }   // §28.5.3
-constexpr Register dr(std::uintptr_t b) { return reg(b, 0x0C); }   // §28.5.4
+constexpr Register cr1(std::uintptr_t b) {
+  return reg(b, 0x00);
+}  // §28.5.1
+constexpr Register cr2(std::uintptr_t b) {
+  return reg(b, 0x04);
+}  // §28.5.2
+constexpr Register sr(std::uintptr_t b) {
+  return reg(b, 0x08);
+}  // §28.5.3
+constexpr Register dr(std::uintptr_t b) {
+  return reg(b, 0x0C);
+}  // §28.5.4
 // CR1: CPHA 0, CPOL 1, MSTR 2, BR[5:3], SPE 6, SSI 8, SSM 9, DFF 11 (16-bit frames)
 inline constexpr std::uint32_t kCpha = bit(0), kCpol = bit(1), kMstr = bit(2), kSpe = bit(6),
                                kSsi = bit(8), kSsm = bit(9), kDff16 = bit(11);
-constexpr std::uint32_t baud_div(unsigned log2_div) { return field(log2_div - 1u, 3, 3); }
+constexpr std::uint32_t baud_div(unsigned log2_div) {
+  return field(log2_div - 1u, 3, 3);
+}
 // SR: RXNE 0, TXE 1, OVR 6, BSY 7
 inline constexpr std::uint32_t kRxne = bit(0), kTxe = bit(1), kBsy = bit(7);
 }  // namespace spi
 
 // ---- bxCAN (RM0090 §32.9) ---------------------------------------------------------------
 namespace can {
-inline constexpr Register kMcr = reg(base::kCan1, 0x000);   // §32.9.2
-inline constexpr Register kMsr = reg(base::kCan1, 0x004);   // §32.9.2
+inline constexpr Register kMcr = reg(base::kCan1, 0x000);  // §32.9.2
+inline constexpr Register kMsr = reg(base::kCan1, 0x004);  // §32.9.2
 inline constexpr Register kTsr = reg(base::kCan1, 0x008);
 inline constexpr Register kRf0r = reg(base::kCan1, 0x00C);
 inline constexpr Register kIer = reg(base::kCan1, 0x014);
 inline constexpr Register kEsr = reg(base::kCan1, 0x018);
 inline constexpr Register kBtr = reg(base::kCan1, 0x01C);
 // TX mailbox n (§32.9.3): TIxR 0x180 + 0x10 n, TDTxR +4, TDLxR +8, TDHxR +0xC
-constexpr Register tir(unsigned n) { return reg(base::kCan1, 0x180u + 0x10u * n); }
-constexpr Register tdtr(unsigned n) { return reg(base::kCan1, 0x184u + 0x10u * n); }
-constexpr Register tdlr(unsigned n) { return reg(base::kCan1, 0x188u + 0x10u * n); }
-constexpr Register tdhr(unsigned n) { return reg(base::kCan1, 0x18Cu + 0x10u * n); }
+constexpr Register tir(unsigned n) {
+  return reg(base::kCan1, 0x180u + 0x10u * n);
+}
+constexpr Register tdtr(unsigned n) {
+  return reg(base::kCan1, 0x184u + 0x10u * n);
+}
+constexpr Register tdlr(unsigned n) {
+  return reg(base::kCan1, 0x188u + 0x10u * n);
+}
+constexpr Register tdhr(unsigned n) {
+  return reg(base::kCan1, 0x18Cu + 0x10u * n);
+}
 // RX FIFO 0 (§32.9.3): RI0R 0x1B0, RDT0R 0x1B4, RDL0R 0x1B8, RDH0R 0x1BC
 inline constexpr Register kRi0r = reg(base::kCan1, 0x1B0);
 inline constexpr Register kRdt0r = reg(base::kCan1, 0x1B4);
@@ -289,15 +332,21 @@ inline constexpr Register kFm1r = reg(base::kCan1, 0x204);
 inline constexpr Register kFs1r = reg(base::kCan1, 0x20C);
 inline constexpr Register kFfa1r = reg(base::kCan1, 0x214);
 inline constexpr Register kFa1r = reg(base::kCan1, 0x21C);
-constexpr Register fr1(unsigned n) { return reg(base::kCan1, 0x240u + 8u * n); }
-constexpr Register fr2(unsigned n) { return reg(base::kCan1, 0x244u + 8u * n); }
+constexpr Register fr1(unsigned n) {
+  return reg(base::kCan1, 0x240u + 8u * n);
+}
+constexpr Register fr2(unsigned n) {
+  return reg(base::kCan1, 0x244u + 8u * n);
+}
 // MCR: INRQ 0, SLEEP 1, TXFP 2 (FIFO order), ABOM 6 (automatic bus-off recovery)
 inline constexpr std::uint32_t kInrq = bit(0), kSleep = bit(1), kTxfp = bit(2), kAbom = bit(6);
 // MSR: INAK 0, SLAK 1
 inline constexpr std::uint32_t kInak = bit(0), kSlak = bit(1);
 // TSR: CODE[25:24] (next free mailbox), TME0..2 bits 26..28
 inline constexpr std::uint32_t kTmeAny = bit(26) | bit(27) | bit(28);
-constexpr unsigned tsr_code(std::uint32_t tsr) { return (tsr >> 24) & 0x3u; }
+constexpr unsigned tsr_code(std::uint32_t tsr) {
+  return (tsr >> 24) & 0x3u;
+}
 // TIxR / RIxR: TXRQ 0, RTR 1, IDE 2, EXID[31:3] (extended), STID[31:21] (standard)
 inline constexpr std::uint32_t kTxrq = bit(0), kRtr = bit(1), kIde = bit(2);
 // RF0R: FMP0[1:0] (pending messages), FOVR0 4, RFOM0 5 (release)
