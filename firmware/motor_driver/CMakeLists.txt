@@ -23,3 +23,7 @@ target_include_directories(plantar_motor_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(plantar_motor_driver PUBLIC plantar::common plantar::hw)
 add_dependencies(plantar_motor_driver plantar_motor_driver_config)
 plantar_firmware_warnings(plantar_motor_driver)
+# No fused multiply-add contraction: the M4F image then rounds exactly like the host build, so
+# recorded sim data replays in QEMU to 1e-6 (tests/arm/test_motor_driver_replay.cpp); costs ~21
+# instructions per current-loop ISR (1456 -> 1477).
+target_compile_options(plantar_motor_driver PRIVATE -ffp-contract=off)

@@ -28,27 +28,15 @@ plantar_add_arm_bench(NAME bench_common_control SOURCES bench_common_control.cpp
 # Motor driver on recorded sim data (issue 5): replay_data.hpp comes from the host build
 # (tests/motor_driver/record_replay_data.cpp writes it to <host build>/mcu/replay/, the parent of
 # this MCU build's directory, before the MCU builds start). A standalone MCU build without it
-# skips these two ELFs.
+# skips the replay ELF and the bench.
 if(PLANTAR_MCU)
   get_filename_component(plantar_replay_dir ${CMAKE_BINARY_DIR}/../replay ABSOLUTE)
   if(EXISTS ${plantar_replay_dir}/replay_data.hpp)
-    # The driver's sources compiled in, without FMA contraction (rounded as on the host).
-    get_target_property(plantar_md_sources plantar_motor_driver SOURCES)
-    get_target_property(plantar_md_dir plantar_motor_driver SOURCE_DIR)
-    list(TRANSFORM plantar_md_sources PREPEND ${plantar_md_dir}/)
-    plantar_add_arm_test(NAME motor_driver_replay
-                         SOURCES test_motor_driver_replay.cpp ${plantar_md_sources}
-                         LIBS plantar::common plantar::hw plantar::test_support)
-    target_include_directories(motor_driver_replay PRIVATE ${plantar_replay_dir}
-      $<TARGET_PROPERTY:plantar_motor_driver,INTERFACE_INCLUDE_DIRECTORIES>)
-    target_compile_options(motor_driver_replay PRIVATE -ffp-contract=off)
-    add_dependencies(motor_driver_replay plantar_motor_driver_config)
-    # The library exactly as the image links it (FMA contraction on): looser bound, see the source.
-    plantar_add_arm_test(NAME motor_driver_replay_image_flags SOURCES test_motor_driver_replay.cpp
+    # The library exactly as the image links it (built with -ffp-contract=off, so it rounds
+    # as the host build does).
+    plantar_add_arm_test(NAME motor_driver_replay SOURCES test_motor_driver_replay.cpp
                          LIBS plantar::motor_driver plantar::test_support)
-    target_include_directories(motor_driver_replay_image_flags PRIVATE ${plantar_replay_dir})
-    target_compile_definitions(motor_driver_replay_image_flags PRIVATE
-                               PLANTAR_REPLAY_RELATIVE=1e-3f PLANTAR_REPLAY_ABSOLUTE=1e-4f)
+    target_include_directories(motor_driver_replay PRIVATE ${plantar_replay_dir})
     plantar_add_arm_bench(NAME bench_motor_driver SOURCES bench_motor_driver.cpp
                           LIBS plantar::motor_driver plantar::test_support)
     target_include_directories(bench_motor_driver PRIVATE ${plantar_replay_dir})
@@ -58,6 +46,5 @@ if(PLANTAR_MCU)
   endif()
 else()
   plantar_add_arm_test(NAME motor_driver_replay SOURCES test_motor_driver_replay.cpp)
-  plantar_add_arm_test(NAME motor_driver_replay_image_flags SOURCES test_motor_driver_replay.cpp)
   plantar_add_arm_bench(NAME bench_motor_driver SOURCES bench_motor_driver.cpp)
 endif()

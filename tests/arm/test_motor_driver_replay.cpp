@@ -8,14 +8,9 @@
 // absolute (whichever is larger), the bridge state and command results exactly. Prints the
 // worst deviations; exit code 0 on a match, 1 otherwise.
 //
-// Built twice (tests/arm/CMakeLists.txt):
-//  - motor_driver_replay: the motor-driver sources compiled into this ELF with the image's
-//    flags plus -ffp-contract=off, i.e. every float operation rounded as on the host (x86-64
-//    SSE has no FMA): must match to 1e-5 / 1e-6;
-//  - motor_driver_replay_image_flags: linked with plantar::motor_driver exactly as the image
-//    is (GCC contracts a*b+c into vfma on the M4F): FMA's different rounding, amplified by the
-//    driver's integrators and high-gain joint law, gives ~1e-4 relative here, so this run is
-//    held to PLANTAR_REPLAY_RELATIVE / _ABSOLUTE = 1e-3 / 1e-4 and prints its deviation.
+// It links plantar::motor_driver exactly as the image does. That library is compiled with
+// -ffp-contract=off: otherwise GCC contracts a*b+c into vfma on the M4F, whose different
+// rounding, amplified by the integrators and the high-gain joint law, reached ~1e-4 relative.
 #include <cstdint>
 
 #include "motor_replay.hpp"
