@@ -11,18 +11,6 @@ namespace {
 
 constexpr std::uint32_t kCalls = 4000;
 
-template <typename Fn>
-void measure(const char* name, Fn&& fn) {
-  using plantar::hw::mcu::InstructionCounter;
-  InstructionCounter::start();
-  const std::uint64_t before = InstructionCounter::instructions();
-  for (std::uint32_t i = 0; i < kCalls; ++i) {
-    fn(i);
-  }
-  const std::uint64_t total = InstructionCounter::instructions() - before;
-  plantar::hw::mcu::report_instructions(name, total / kCalls);
-}
-
 // Varied inputs (cycled) so no call is constant-folded.
 float varied(std::uint32_t i, float scale) {
   return scale * static_cast<float>(i & 15u) / 16.0f;
@@ -33,12 +21,12 @@ float varied(std::uint32_t i, float scale) {
 int main() {
   volatile float sink = 0.0f;
   plantar::Madgwickf six(plantar::MadgwickSettings<float>{0.1f, 1000.0f});
-  measure("madgwick_6axis_float", [&](std::uint32_t i) {
+  plantar::hw::mcu::measure_instructions("madgwick_6axis_float", kCalls, [&](std::uint32_t i) {
     six.update_imu({0.1f + varied(i, 1.0f), -0.2f, 0.05f}, {varied(i, 0.3f), -0.1f, 9.81f});
     sink = six.quaternion().w;
   });
   plantar::Madgwickf nine(plantar::MadgwickSettings<float>{0.1f, 1000.0f});
-  measure("madgwick_9axis_float", [&](std::uint32_t i) {
+  plantar::hw::mcu::measure_instructions("madgwick_9axis_float", kCalls, [&](std::uint32_t i) {
     nine.update_marg({0.1f + varied(i, 1.0f), -0.2f, 0.05f}, {varied(i, 0.3f), -0.1f, 9.81f},
                      {20.0f, varied(i, 3.0f), -40.0f});
     sink = nine.quaternion().w;
@@ -57,14 +45,16 @@ int main() {
     sink = plantar::svpwm(plantar::inverse_park(v, sc), 48.0f).duty_a;
   };
   const plantar::SinCos<float> fixed = plantar::SinCos<float>::of(0.7f);
-  measure("foc_chain_float_precomputed_sincos", [&](std::uint32_t i) { foc(i, fixed); });
-  measure("foc_chain_float_with_sincosf",
-          [&](std::uint32_t i) { foc(i, plantar::SinCos<float>::of(varied(i, 6.0f) - 3.0f)); });
+  plantar::hw::mcu::measure_instructions("foc_chain_float_precomputed_sincos", kCalls,
+                                         [&](std::uint32_t i) { foc(i, fixed); });
+  plantar::hw::mcu::measure_instructions(
+      "foc_chain_float_with_sincosf", kCalls,
+      [&](std::uint32_t i) { foc(i, plantar::SinCos<float>::of(varied(i, 6.0f) - 3.0f)); });
 
   const plantar::UkJointController<float> law(5.0f, plantar::UkGains<float>{20.0f, 0.5f, -0.23f});
   plantar::UkJointInput<float> in;
   in.inertia_nominal_kgm2 = 0.79f;
-  measure("uk_joint_float", [&](std::uint32_t i) {
+  plantar::hw::mcu::measure_instructions("uk_joint_float", kCalls, [&](std::uint32_t i) {
     in.position_rad = varied(i, 0.1f);
     in.rho_rad_s2 = 8.0f + varied(i, 1.0f);
     sink = law.update(in).tau_Nm;

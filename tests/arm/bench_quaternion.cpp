@@ -8,30 +8,18 @@ namespace {
 
 constexpr std::uint32_t kCalls = 10000;
 
-template <typename Fn>
-void measure(const char* name, Fn&& fn) {
-  using plantar::hw::mcu::InstructionCounter;
-  InstructionCounter::start();
-  const std::uint64_t before = InstructionCounter::instructions();
-  for (std::uint32_t i = 0; i < kCalls; ++i) {
-    fn();
-  }
-  const std::uint64_t total = InstructionCounter::instructions() - before;
-  plantar::hw::mcu::report_instructions(name, total / kCalls);
-}
-
 }  // namespace
 
 int main() {
   volatile float sink = 0.0f;
   plantar::Quaternionf a{0.9f, 0.1f, -0.3f, 0.2f};
   const plantar::Quaternionf b = plantar::Quaternionf{0.7f, -0.2f, 0.5f, 0.1f}.normalized();
-  measure("quaternion_product_float", [&] {
+  plantar::hw::mcu::measure_instructions("quaternion_product_float", kCalls, [&](std::uint32_t) {
     a = a * b;
     sink = a.w;
   });
   Eigen::Vector3f v(0.3f, -1.0f, 2.0f);
-  measure("quaternion_rotate_float", [&] {
+  plantar::hw::mcu::measure_instructions("quaternion_rotate_float", kCalls, [&](std::uint32_t) {
     v = b.rotate(v);
     sink = v.x();
   });

@@ -25,4 +25,17 @@ class InstructionCounter {
 // the record `./plantar bench` collects into out/bench/.
 void report_instructions(const char* name, std::uint64_t instructions_per_call);
 
+// Calls fn(i) for i = 0 .. calls - 1 and reports the mean instructions per call (the loop's own
+// few instructions included).
+template <typename Fn>
+void measure_instructions(const char* name, std::uint32_t calls, Fn&& fn) {
+  InstructionCounter::start();
+  const std::uint64_t before = InstructionCounter::instructions();
+  for (std::uint32_t i = 0; i < calls; ++i) {
+    fn(i);
+  }
+  const std::uint64_t total = InstructionCounter::instructions() - before;
+  report_instructions(name, total / calls);
+}
+
 }  // namespace plantar::hw::mcu
