@@ -10,6 +10,7 @@
 
 #include "plantar/common/kinematics.hpp"
 #include "plantar_test.hpp"
+#include "test_rng.hpp"
 
 namespace {
 
@@ -22,16 +23,7 @@ using V3 = Eigen::Vector3d;
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Rng {
-  std::uint64_t state;
-  double uniform(double lo, double hi) {
-    state ^= state >> 12;
-    state ^= state << 25;
-    state ^= state >> 27;
-    const std::uint64_t r = state * 2685821657736338717ULL;
-    return lo + (hi - lo) * static_cast<double>(r >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
+using Rng = plantar::test::XorShift64Star;
 
 Pose rot_x(double a) {
   return Pose(Eigen::AngleAxisd(a, V3::UnitX()));

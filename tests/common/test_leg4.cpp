@@ -6,6 +6,7 @@
 
 #include "plantar/common/leg4.hpp"
 #include "plantar_test.hpp"
+#include "test_rng.hpp"
 
 namespace {
 
@@ -13,16 +14,7 @@ using V3 = Eigen::Vector3d;
 using V4 = Eigen::Vector4d;
 using plantar::KneeBranch;
 
-struct Rng {
-  std::uint64_t state;
-  double uniform(double lo, double hi) {
-    state ^= state >> 12;
-    state ^= state << 25;
-    state ^= state >> 27;
-    const std::uint64_t r = state * 2685821657736338717ULL;
-    return lo + (hi - lo) * static_cast<double>(r >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
+using Rng = plantar::test::XorShift64Star;
 
 const V3 kTarget(0.3, 0.0, -0.8);  // seed 003 §2.4, m
 

@@ -6,22 +6,14 @@
 
 #include "plantar/common/rls.hpp"
 #include "plantar_test.hpp"
+#include "test_rng.hpp"
 
 namespace {
 
 using Vec2 = Eigen::Matrix<double, 2, 1>;
 
 // xorshift64*: deterministic, no std::random on the MCU.
-struct Rng {
-  std::uint64_t state;
-  double uniform(double lo, double hi) {
-    state ^= state >> 12;
-    state ^= state << 25;
-    state ^= state >> 27;
-    const std::uint64_t r = state * 2685821657736338717ULL;
-    return lo + (hi - lo) * static_cast<double>(r >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
+using Rng = plantar::test::XorShift64Star;
 
 constexpr double kAlpha = 2000.0;  // N/m
 constexpr double kBeta = 15.0;     // N s/m

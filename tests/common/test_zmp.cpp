@@ -8,22 +8,14 @@
 
 #include "plantar/common/zmp.hpp"
 #include "plantar_test.hpp"
+#include "test_rng.hpp"
 
 namespace {
 
 using V2 = Eigen::Vector2d;
 using V3 = Eigen::Vector3d;
 
-struct Rng {
-  std::uint64_t state;
-  double uniform(double lo, double hi) {
-    state ^= state >> 12;
-    state ^= state << 25;
-    state ^= state >> 27;
-    const std::uint64_t r = state * 2685821657736338717ULL;
-    return lo + (hi - lo) * static_cast<double>(r >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
+using Rng = plantar::test::XorShift64Star;
 
 using Poly = plantar::ConvexPolygon<double, 16>;
 

@@ -33,4 +33,18 @@ class XorShift32 {
   std::uint32_t state_;
 };
 
+// xorshift64* (Vigna 2016) with 53-bit doubles: for double-precision tests that want full-
+// resolution uniforms. The state is the seed (must be non-zero).
+struct XorShift64Star {
+  std::uint64_t state;
+
+  double uniform(double lo, double hi) {
+    state ^= state >> 12;
+    state ^= state << 25;
+    state ^= state >> 27;
+    const std::uint64_t r = state * 2685821657736338717ULL;
+    return lo + (hi - lo) * static_cast<double>(r >> 11) * (1.0 / 9007199254740992.0);
+  }
+};
+
 }  // namespace plantar::test
