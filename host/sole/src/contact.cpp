@@ -258,7 +258,7 @@ const char* to_string(ContactState state) {
 }
 
 ContactSolver::ContactSolver(const CondensedSole& sole, ContactOptions options)
-    : compliance_(sole.compliance()), stiffness_(sole.surface_stiffness()), options_(options) {
+    : sole_(sole), options_(options) {
   for (const int n : sole.contact_nodes()) {
     free_positions_.push_back(sole.mesh().nodes_m[static_cast<std::size_t>(n)]);
   }
@@ -266,8 +266,8 @@ ContactSolver::ContactSolver(const CondensedSole& sole, ContactOptions options)
 
 double ContactSolver::residual(const ContactProblem& problem, const Eigen::VectorXd& force) const {
   check_problem(problem, contact_count(), force);
-  const Frame fr = make_frame(problem, free_positions_, compliance_);
-  return natural_map_residual(fr, force, sole_displacements(compliance_, fr.r, force),
+  const Frame fr = make_frame(problem, free_positions_, sole_.compliance());
+  return natural_map_residual(fr, force, sole_displacements(sole_.compliance(), fr.r, force),
                               problem.friction_coefficient);
 }
 
@@ -276,11 +276,11 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
   check_problem(problem, contact_count(), warm);
   if (!(tolerance > 0)) tolerance = options_.relative_tolerance;
   const std::size_t m = contact_count();
-  const Frame fr = make_frame(problem, free_positions_, compliance_);
+  const Frame fr = make_frame(problem, free_positions_, sole_.compliance());
   const double mu = problem.friction_coefficient;
   ContactSolution s;
   s.force_N = warm.size() == 0 ? Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(m)) : warm;
-  Eigen::VectorXd u = sole_displacements(compliance_, fr.r, s.force_N);
+  Eigen::VectorXd u = sole_displacements(sole_.compliance(), fr.r, s.force_N);
   s.residual = natural_map_residual(fr, s.force_N, u, mu);
   if (s.residual > tolerance && mu > 0 && options_.active_set_iterations > 0) {
     std::vector<ContactState> guess(m);
@@ -293,8 +293,8 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
     Eigen::VectorXd f;
     for (int k = 0; k < options_.active_set_iterations; ++k) {
       ++s.active_set_solves;
-      if (!solve_stuck_or_open(fr, stiffness_, guess, f)) break;
-      const Eigen::VectorXd uf = sole_displacements(compliance_, fr.r, f);
+      if (!solve_stuck_or_open(fr, sole_.surface_stiffness(), guess, f)) break;
+      const Eigen::VectorXd uf = sole_displacements(sole_.compliance(), fr.r, f);
       const double r = natural_map_residual(fr, f, uf, mu);
       if (r <= tolerance || r < s.residual) {
         s.force_N = f;
@@ -309,7 +309,7 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
     }
     if (!s.direct) {  // stage 2 starts from the admissible part of the best guess
       s.force_N = admissible(s.force_N, mu);
-      u = sole_displacements(compliance_, fr.r, s.force_N);
+      u = sole_displacements(sole_.compliance(), fr.r, s.force_N);
       s.residual = natural_map_residual(fr, s.force_N, u, mu);
     }
   }
@@ -326,11 +326,11 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
       const Eigen::Vector3d change = next.force - old;
       if (change.isZero(0.0)) continue;
       s.force_N.segment<3>(i) = next.force;
-      u.noalias() += compliance_.middleCols<3>(i) * (fr.r.transpose() * change);
+      u.noalias() += sole_.compliance().middleCols<3>(i) * (fr.r.transpose() * change);
     }
     s.residual = natural_map_residual(fr, s.force_N, u, mu);
     if (s.residual <= tolerance) {  // confirm without the round-off of the running updates
-      u = sole_displacements(compliance_, fr.r, s.force_N);
+      u = sole_displacements(sole_.compliance(), fr.r, s.force_N);
       s.residual = natural_map_residual(fr, s.force_N, u, mu);
     }
   }

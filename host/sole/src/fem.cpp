@@ -237,9 +237,9 @@ CondensedSole CondensedSole::compute(const TetMesh& mesh, const IsotropicMateria
       << max_condition << ")";
     throw FactorizationError(s.str());
   }
-  out.compliance_ = llt.solve(Eigen::MatrixXd::Identity(ns, ns));
-  out.compliance_ = 0.5 * (out.compliance_ + out.compliance_.transpose()).eval();
-  out.stiffness_ = std::move(k_s);
+  Eigen::MatrixXd c_s = llt.solve(Eigen::MatrixXd::Identity(ns, ns));
+  c_s = 0.5 * (c_s + c_s.transpose()).eval();
+  out.matrices_ = std::make_shared<const Matrices>(Matrices{std::move(c_s), std::move(k_s)});
   std::call_once(out.lazy_->once, [&] { out.lazy_->recovery = rec; });
   return out;
 }
@@ -264,21 +264,21 @@ CondensedSole CondensedSole::from_matrices(const TetMesh& mesh, const IsotropicM
   const auto n = 3 * static_cast<Eigen::Index>(out.contact_nodes_.size());
   require_symmetric_finite(compliance, n, "stored C_S");
   require_symmetric_finite(stiffness, n, "stored K_S");
-  out.compliance_ = std::move(compliance);
-  out.stiffness_ = std::move(stiffness);
+  out.matrices_ =
+      std::make_shared<const Matrices>(Matrices{std::move(compliance), std::move(stiffness)});
   return out;
 }
 
 std::vector<Eigen::Vector3d> CondensedSole::displacements(const Eigen::VectorXd& forces) const {
-  if (forces.size() != compliance_.rows() || !forces.allFinite()) {
-    throw SoleError("displacements: need " + std::to_string(compliance_.rows()) +
+  if (forces.size() != compliance().rows() || !forces.allFinite()) {
+    throw SoleError("displacements: need " + std::to_string(compliance().rows()) +
                     " finite contact forces");
   }
   std::call_once(lazy_->once,
                  [&] { lazy_->recovery = build_recovery(*mesh_, material_, solver_); });
   const auto& rec = lazy_->recovery;
   const Partition& p = rec->partition;
-  const Eigen::VectorXd u_s = compliance_ * forces;
+  const Eigen::VectorXd u_s = compliance() * forces;
   Eigen::VectorXd reduced(p.interior_dofs() + p.contact_dofs());
   reduced.tail(p.contact_dofs()) = u_s;
   if (p.interior_dofs() > 0) {

@@ -14,8 +14,6 @@
 namespace plantar::sole {
 namespace {
 
-constexpr int kHullCapacity = 1024;
-
 FootPose to_pose(const Eigen::Matrix<double, 6, 1>& x) {
   FootPose p;
   p.origin_m = x.head<3>();
@@ -50,8 +48,8 @@ std::vector<double> node_areas(const CondensedSole& sole) {
   return area;
 }
 
-// Convex hull (sole frame x, y) of the bottom surface: of the nodes on its boundary edges.
-std::vector<Eigen::Vector2d> footprint(const CondensedSole& sole) {
+// Boundary-edge nodes of the bottom surface (its convex hull is the footprint).
+std::vector<Eigen::Vector2d> bottom_rim(const CondensedSole& sole) {
   std::map<std::pair<int, int>, int> edge_use;
   for (const auto& f : bottom_faces(sole.mesh())) {
     for (int k = 0; k < 3; ++k) {
@@ -67,13 +65,10 @@ std::vector<Eigen::Vector2d> footprint(const CondensedSole& sole) {
   std::sort(rim.begin(), rim.end());
   rim.erase(std::unique(rim.begin(), rim.end()), rim.end());
   std::vector<Eigen::Vector2d> points;
-  for (const int n : rim)
+  for (const int n : rim) {
     points.push_back(sole.mesh().nodes_m[static_cast<std::size_t>(n)].head<2>());
-  ConvexPolygon<double, kHullCapacity> hull;
-  if (convex_hull<double, kHullCapacity>(points, hull) != HullStatus::kOk) {
-    throw SoleError("sole pose: the bottom surface has no proper footprint polygon");
   }
-  return {hull.vertices.begin(), hull.vertices.begin() + hull.count};
+  return points;
 }
 
 }  // namespace
@@ -90,7 +85,13 @@ PoseEstimator::PoseEstimator(const CondensedSole& sole, double friction_coeffici
     fail(PoseErrorKind::kInvalidTarget, "friction coefficient must be >= 0, ankle finite");
   }
   node_area_m2_ = node_areas(sole);
-  footprint_m_ = footprint(sole);
+  auto hull = std::make_shared<Footprint>();
+  const auto rim = bottom_rim(sole);
+  if (convex_hull<double, kFootprintCapacity>(rim, *hull) != HullStatus::kOk) {
+    throw SoleError("sole pose: the bottom surface has no proper footprint polygon (or more than " +
+                    std::to_string(kFootprintCapacity) + " rim nodes)");
+  }
+  footprint_ = std::move(hull);
   double lo = 1e300, hi = -1e300;
   for (const auto& p : sole.mesh().nodes_m) {
     lo = std::min(lo, p.z());
@@ -149,11 +150,8 @@ void PoseEstimator::check_target(const StanceTarget& t, const State& s) const {
   const FootPose estimate = to_pose(s.pose);
   const Eigen::Vector3d zmp(t.zmp_m.x(), t.zmp_m.y(), 0.0);
   const Eigen::Vector3d local = estimate.rotation().transpose() * (zmp - estimate.origin_m);
-  ConvexPolygon<double, kHullCapacity> hull;
-  hull.count = static_cast<int>(footprint_m_.size());
-  std::copy(footprint_m_.begin(), footprint_m_.end(), hull.vertices.begin());
   const Eigen::Vector2d local_xy = local.head<2>();
-  const double margin = stability_margin(hull, local_xy).margin_m;
+  const double margin = stability_margin(*footprint_, local_xy).margin_m;
   if (!(margin >= options_.zmp_margin_m)) {
     fail(PoseErrorKind::kZmpOutsideSole,
          "desired ZMP (" + str(t.zmp_m.x()) + ", " + str(t.zmp_m.y()) + ") m is " +
@@ -201,10 +199,10 @@ PoseEstimator::Vector6d PoseEstimator::residual_of(const ContactSolution& c,
 
 PoseEstimator::Evaluation PoseEstimator::evaluate(const State& s, const StanceTarget& t,
                                                   const Vector6d& x, const Eigen::VectorXd& warm,
-                                                  double tolerance, int& solves) const {
+                                                  double tolerance, Counters& counters) const {
   Evaluation e{Vector6d::Zero(), solver_.solve(problem(s, x), warm, tolerance), tolerance};
-  ++solves;
-  sweeps_ += e.contact.sweeps;
+  ++counters.solves;
+  counters.sweeps += e.contact.sweeps;
   e.residual = residual_of(e.contact, t);
   return e;
 }
@@ -219,15 +217,17 @@ PoseEstimator::Matrix6d PoseEstimator::finite_difference_jacobian(const State& s
                                                                   const StanceTarget& t,
                                                                   const Vector6d& x,
                                                                   const Eigen::VectorXd& warm,
-                                                                  int& solves) const {
+                                                                  Counters& counters) const {
   const double tol = options_.jacobian_contact_tolerance;
-  const Evaluation base = evaluate(s, t, x, warm, tol, solves);
+  const Evaluation base = evaluate(s, t, x, warm, tol, counters);
+  ++counters.jacobians;
   Matrix6d j;
   for (int c = 0; c < 6; ++c) {
     const double h = c < 3 ? options_.fd_step_m : options_.fd_step_rad;
     Vector6d xh = x;
     xh(c) += h;
-    j.col(c) = (evaluate(s, t, xh, base.contact.force_N, tol, solves).residual - base.residual) / h;
+    j.col(c) =
+        (evaluate(s, t, xh, base.contact.force_N, tol, counters).residual - base.residual) / h;
   }
   return j;
 }
@@ -276,7 +276,7 @@ double PoseEstimator::contact_tolerance(double error) const {
 
 // One damped quasi-Newton step from (x, cur); updates the Jacobian (Broyden) when it succeeds.
 bool PoseEstimator::newton_step(State& s, const StanceTarget& t, Vector6d& x, Evaluation& cur,
-                                double error, int& solves) const {
+                                double error, Counters& counters) const {
   const Eigen::FullPivLU<Matrix6d> lu(s.jacobian);
   if (lu.rank() < 6) return false;
   const Vector6d dx = -lu.solve(cur.residual);
@@ -286,7 +286,7 @@ bool PoseEstimator::newton_step(State& s, const StanceTarget& t, Vector6d& x, Ev
     Evaluation trial;
     try {
       // Newton usually gains orders of magnitude: solve the trial for the error expected.
-      trial = evaluate(s, t, xt, cur.contact.force_N, contact_tolerance(1e-2 * error), solves);
+      trial = evaluate(s, t, xt, cur.contact.force_N, contact_tolerance(1e-2 * error), counters);
     } catch (const ContactError&) {
       continue;
     }
@@ -304,31 +304,31 @@ bool PoseEstimator::newton_step(State& s, const StanceTarget& t, Vector6d& x, Ev
 
 PoseEstimator::NewtonResult PoseEstimator::newton(State& s, const StanceTarget& t) const {
   const double final_tol = solver_.options().relative_tolerance;
-  NewtonResult n{s.pose, {}, 0, 0, 0};
+  NewtonResult n{s.pose, {}, {}};
+  Counters& c = n.counters;
   // Within a stance the last contact solution still solves the contact problem at the last pose
   // (its deformed positions are the new references): the residual for the new target needs no
   // solve.
   n.e = s.last ? Evaluation{residual_of(s.last->contact, t), s.last->contact, final_tol}
-               : evaluate(s, t, n.x, s.forces_N, options_.loose_contact_tolerance, n.solves);
+               : evaluate(s, t, n.x, s.forces_N, options_.loose_contact_tolerance, c);
   bool fresh_jacobian = false;
   if (!s.jacobian_valid) {
-    s.jacobian = finite_difference_jacobian(s, t, n.x, n.e.contact.force_N, n.solves);
+    s.jacobian = finite_difference_jacobian(s, t, n.x, n.e.contact.force_N, c);
     s.jacobian_valid = fresh_jacobian = true;
-    ++n.jacobians;
   }
   while (true) {
     const double error = scaled_error(n.e.residual, t);
     if (error <= 1 && n.e.tolerance <= final_tol) return n;
     if (n.e.tolerance > contact_tolerance(error)) {  // sharpen the contact before judging
-      n.e = evaluate(s, t, n.x, n.e.contact.force_N, contact_tolerance(error), n.solves);
+      n.e = evaluate(s, t, n.x, n.e.contact.force_N, contact_tolerance(error), c);
       continue;
     }
-    if (n.iterations++ >= options_.max_iterations) {
+    if (c.iterations++ >= options_.max_iterations) {
       fail_not_converged(t, n.x, n.e,
                          "no convergence in " + std::to_string(options_.max_iterations) +
                              " Newton steps (scaled residual " + str(error) + ")");
     }
-    if (newton_step(s, t, n.x, n.e, error, n.solves)) {
+    if (newton_step(s, t, n.x, n.e, error, c)) {
       fresh_jacobian = false;
       continue;
     }
@@ -338,8 +338,7 @@ PoseEstimator::NewtonResult PoseEstimator::newton(State& s, const StanceTarget& 
                          "Jacobian (scaled residual " +
                              str(error) + ")");
     }
-    s.jacobian = finite_difference_jacobian(s, t, n.x, n.e.contact.force_N, n.solves);
-    ++n.jacobians;
+    s.jacobian = finite_difference_jacobian(s, t, n.x, n.e.contact.force_N, c);
     fresh_jacobian = true;
   }
 }
@@ -350,14 +349,13 @@ const PoseSolution& PoseEstimator::step(const StanceTarget& target) {
   if (s.first_step) {  // flat rigid-sole guess: sinks by F^d_n over the bonded stiffness
     s.pose(2) = -target.force_N.z() / bonded_stiffness_N_per_m_;
   }
-  sweeps_ = 0;
   const NewtonResult n = newton(s, target);
   PoseSolution out = finish(target, n.x, n.e);
   check_compression(out);
-  out.iterations = n.iterations;
-  out.contact_solves = n.solves;
-  out.jacobian_evaluations = n.jacobians;
-  out.contact_sweeps = sweeps_;
+  out.iterations = n.counters.iterations;
+  out.contact_solves = n.counters.solves;
+  out.jacobian_evaluations = n.counters.jacobians;
+  out.contact_sweeps = n.counters.sweeps;
   s.pose = n.x;
   s.forces_N = n.e.contact.force_N;
   s.references_m.clear();

@@ -90,9 +90,7 @@ class ContactSolver {
   double residual(const ContactProblem& problem, const Eigen::VectorXd& force_N) const;
 
  private:
-  // C_S and K_S (copies: the solver does not depend on the sole's life).
-  Eigen::MatrixXd compliance_;
-  Eigen::MatrixXd stiffness_;
+  CondensedSole sole_;  // a shared handle: C_S and K_S
   std::vector<Eigen::Vector3d> free_positions_;
   ContactOptions options_;
 };

@@ -50,6 +50,7 @@ PrescribedSolution solve_with_prescribed(const SparseMatrix& stiffness,
 // E and nu (the cache key).
 std::uint64_t condensation_key(const TetMesh& mesh, const IsotropicMaterial& material);
 
+// A cheap-to-copy handle: copies share the mesh, the matrices and the lazy recovery.
 class CondensedSole {
  public:
   // Validates the mesh and the material, assembles, condenses. Throws MeshError,
@@ -68,8 +69,8 @@ class CondensedSole {
   const std::vector<int>& contact_nodes() const { return contact_nodes_; }
   std::size_t contact_count() const { return contact_nodes_.size(); }
   // C_S (3m x 3m, m/N) and K_S = C_S^-1 (N/m), contact-node-major, sole frame.
-  const Eigen::MatrixXd& compliance() const { return compliance_; }
-  const Eigen::MatrixXd& surface_stiffness() const { return stiffness_; }
+  const Eigen::MatrixXd& compliance() const { return matrices_->compliance; }
+  const Eigen::MatrixXd& surface_stiffness() const { return matrices_->stiffness; }
   std::uint64_t key() const { return key_; }
 
   // Displacements of every node (sole frame) under contact forces f_S (3m, sole frame): U_S =
@@ -89,8 +90,11 @@ class CondensedSole {
   std::shared_ptr<const TetMesh> mesh_;
   IsotropicMaterial material_;
   std::vector<int> contact_nodes_;
-  Eigen::MatrixXd compliance_;
-  Eigen::MatrixXd stiffness_;
+  struct Matrices {
+    Eigen::MatrixXd compliance;
+    Eigen::MatrixXd stiffness;
+  };
+  std::shared_ptr<const Matrices> matrices_;  // shared: copies of a sole are cheap handles
   std::uint64_t key_ = 0;
   SparseSolverKind solver_ = SparseSolverKind::kEigenSimplicial;
   std::shared_ptr<LazyRecovery> lazy_;  // K_II factor for displacements(), built on first use

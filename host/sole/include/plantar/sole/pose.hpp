@@ -21,6 +21,7 @@
 // the state exactly as it was.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "plantar/common/rotations.hpp"
+#include "plantar/common/zmp.hpp"
 #include "plantar/sole/contact.hpp"
 #include "plantar/sole/fem.hpp"
 
@@ -133,13 +135,21 @@ class PoseEstimator {
     double tolerance;
   };
 
+  struct Counters {
+    int iterations = 0;
+    int solves = 0;
+    int sweeps = 0;
+    int jacobians = 0;
+  };
+
   struct NewtonResult {
     Vector6d x;
     Evaluation e;
-    int iterations;
-    int solves;
-    int jacobians;
+    Counters counters;
   };
+
+  static constexpr int kFootprintCapacity = 1024;
+  using Footprint = ConvexPolygon<double, kFootprintCapacity>;
 
   void check_target(const StanceTarget& target, const State& state) const;
   void check_compression(const PoseSolution& solution) const;
@@ -148,14 +158,14 @@ class PoseEstimator {
   double contact_tolerance(double scaled_error) const;
   NewtonResult newton(State& state, const StanceTarget& target) const;
   bool newton_step(State& state, const StanceTarget& target, Vector6d& pose, Evaluation& current,
-                   double error, int& solves) const;
+                   double error, Counters& counters) const;
   ContactProblem problem(const State& state, const Vector6d& pose) const;
   static Vector6d residual_of(const ContactSolution& contact, const StanceTarget& target);
   Evaluation evaluate(const State& state, const StanceTarget& target, const Vector6d& pose,
-                      const Eigen::VectorXd& warm, double tolerance, int& solves) const;
+                      const Eigen::VectorXd& warm, double tolerance, Counters& counters) const;
   Matrix6d finite_difference_jacobian(const State& state, const StanceTarget& target,
                                       const Vector6d& pose, const Eigen::VectorXd& warm,
-                                      int& solves) const;
+                                      Counters& counters) const;
   double scaled_error(const Vector6d& residual, const StanceTarget& target) const;
   PoseSolution finish(const StanceTarget& target, const Vector6d& pose, const Evaluation& e) const;
 
@@ -164,13 +174,12 @@ class PoseEstimator {
   double mu_;
   Eigen::Vector3d ankle_in_sole_m_;
   PoseOptions options_;
-  std::vector<double> node_area_m2_;          // tributary bottom area per contact node
-  std::vector<Eigen::Vector2d> footprint_m_;  // convex hull of the contact nodes, sole frame
+  std::vector<double> node_area_m2_;            // tributary bottom area per contact node
+  std::shared_ptr<const Footprint> footprint_;  // convex hull of the bottom, sole frame
   double thickness_m_ = 0;
   double bonded_stiffness_N_per_m_ = 0;
   double capacity_N_ = 0;
   State state_;
-  mutable int sweeps_ = 0;  // of the step in progress (diagnostics)
 };
 
 }  // namespace plantar::sole
