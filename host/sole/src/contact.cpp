@@ -181,7 +181,8 @@ Eigen::VectorXd sole_displacements(const Eigen::MatrixXd& c, const Eigen::Matrix
 // Stuck: u_K = g_K = -R^T delta_free_K (sole frame), so f_K = (C_KK)^-1 g_K with
 // (C_KK)^-1 = K_KK - K_KO K_OO^-1 K_OK. Returns false if the open block cannot be factored.
 bool solve_stuck_or_open(const Frame& fr, const Eigen::MatrixXd& k,
-                         const std::vector<ContactState>& guess, Eigen::VectorXd& forces) {
+                         const std::vector<ContactState>& guess, detail::OpenBlockFactor& k_oo,
+                         Eigen::VectorXd& forces) {
   const auto n = k.rows();
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
   std::vector<int> open;
@@ -195,12 +196,10 @@ bool solve_stuck_or_open(const Frame& fr, const Eigen::MatrixXd& k,
   }
   Eigen::VectorXd f = k * g;  // K_KK g_K on K, K_OK g_K on O
   if (!open.empty()) {
-    const Eigen::MatrixXd k_oo = k(open, open);
-    const Eigen::LLT<Eigen::MatrixXd> llt(k_oo);
-    if (llt.info() != Eigen::Success) return false;
     const Eigen::VectorXd y_o = f(open);
+    Eigen::VectorXd z_o;
+    if (!k_oo.solve(k, open, y_o, z_o)) return false;
     Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
-    const Eigen::VectorXd z_o = llt.solve(y_o);
     z(open) = z_o;
     f -= k * z;  // - K_KO K_OO^-1 K_OK g_K on K
     f(open).setZero();
@@ -244,6 +243,20 @@ Eigen::VectorXd admissible(Eigen::VectorXd forces, double mu) {
 }
 
 }  // namespace
+
+bool detail::OpenBlockFactor::solve(const Eigen::MatrixXd& k, const std::vector<int>& open,
+                                    const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!valid_ || open != open_) {
+    const Eigen::MatrixXd block = k(open, open);
+    llt_.compute(block);
+    open_ = open;
+    valid_ = llt_.info() == Eigen::Success;
+    if (!valid_) return false;
+  }
+  x = llt_.solve(rhs);
+  return true;
+}
 
 const char* to_string(ContactState state) {
   switch (state) {
@@ -293,7 +306,7 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
     Eigen::VectorXd f;
     for (int k = 0; k < options_.active_set_iterations; ++k) {
       ++s.active_set_solves;
-      if (!solve_stuck_or_open(fr, sole_.surface_stiffness(), guess, f)) break;
+      if (!solve_stuck_or_open(fr, sole_.surface_stiffness(), guess, open_block_, f)) break;
       const Eigen::VectorXd uf = sole_displacements(sole_.compliance(), fr.r, f);
       const double r = natural_map_residual(fr, f, uf, mu);
       if (r <= tolerance || r < s.residual) {

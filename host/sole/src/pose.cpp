@@ -117,7 +117,6 @@ void PoseEstimator::begin_stance(const Eigen::Vector2d& origin_ini_m, double yaw
   s.yaw_ini_rad = yaw_ini_rad;
   s.pose << origin_ini_m, 0.0, 0.0, 0.0, yaw_ini_rad;
   s.forces_N = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(solver_.contact_count()));
-  s.jacobian = state_.jacobian;  // a Jacobian of the last stance still beats none
   s.jacobian_valid = false;
   state_ = std::move(s);
 }

@@ -29,8 +29,10 @@
 #pragma once
 
 #include <cstdint>
+#include <mutex>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "plantar/sole/fem.hpp"
@@ -71,6 +73,30 @@ struct ContactSolution {
   int local_failures = 0;     // local Newton solves that hit max_local_iterations
 };
 
+namespace detail {
+
+// Stage 1's factorisation of K_S restricted to the open contacts, kept while the open set stays
+// the same (it does across the Newton iterations of a pose step and mostly across steps).
+// Thread-safe; a copy starts empty.
+class OpenBlockFactor {
+ public:
+  OpenBlockFactor() = default;
+  OpenBlockFactor(const OpenBlockFactor&) {}
+  OpenBlockFactor& operator=(const OpenBlockFactor&) { return *this; }
+
+  // x = K(open, open)^-1 rhs; false if that block is not positive definite.
+  bool solve(const Eigen::MatrixXd& k, const std::vector<int>& open, const Eigen::VectorXd& rhs,
+             Eigen::VectorXd& x);
+
+ private:
+  std::mutex mutex_;
+  std::vector<int> open_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  bool valid_ = false;
+};
+
+}  // namespace detail
+
 class ContactSolver {
  public:
   ContactSolver(const CondensedSole& sole, ContactOptions options = {});
@@ -91,6 +117,7 @@ class ContactSolver {
 
  private:
   CondensedSole sole_;  // a shared handle: C_S and K_S
+  mutable detail::OpenBlockFactor open_block_;
   std::vector<Eigen::Vector3d> free_positions_;
   ContactOptions options_;
 };
