@@ -57,7 +57,9 @@ struct Stance {
   Stance(const TetMesh& m, const IsotropicMaterial& mat, double mu)
       : sole(CondensedSole::compute(m, mat)), estimator(sole, mu, kAnkle) {
     estimator.begin_stance(Eigen::Vector2d::Zero(), 0.0);
-    for (int i = 1; i <= 20; ++i) estimator.step(target(i / 20.0));
+    for (int i = 1; i <= 20; ++i) {
+      estimator.step(target(i / 20.0));
+    }
   }
 
   StanceTarget target(double load_share) {
@@ -96,7 +98,7 @@ void BM_ContactColdGaussSeidel(benchmark::State& state) {
   problem.pose = {p.pose.origin_m, p.pose.rotation()};
   problem.friction_coefficient = 0.8;
   for (Eigen::Index i = 0; i < p.contact.position_m.size(); i += 3) {
-    problem.reference_m.push_back(p.contact.position_m.segment<2>(i));
+    problem.reference_m.emplace_back(p.contact.position_m.segment<2>(i));
   }
   int sweeps = 0;
   for (auto _ : state) {

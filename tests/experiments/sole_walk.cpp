@@ -130,7 +130,9 @@ MaterialRun run_material(const SoleConfig& config, const std::string& name) {
         Eigen::AngleAxisd(step.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     for (double t = step.land_s; t <= step.takeoff_s; t += dt) {
       const auto target = walk.target(step, t);
-      if (!target) continue;
+      if (!target) {
+        continue;
+      }
       const auto t0 = Clock::now();
       const PoseSolution& p = estimator.step(*target);
       const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -173,7 +175,9 @@ void write_right_ankle(const fs::path& path, const MaterialRun& run, const WalkP
   f << "t_s,phase,ankle_x_m,ankle_z_m,pitch_deg\n";
   std::vector<std::pair<std::size_t, std::size_t>> stances;  // sample ranges of right steps
   for (std::size_t i = 0; i < run.samples.size(); ++i) {
-    if (run.samples[i].foot != Foot::kRight) continue;
+    if (run.samples[i].foot != Foot::kRight) {
+      continue;
+    }
     if (stances.empty() || run.samples[i].step != run.samples[stances.back().second - 1].step) {
       stances.emplace_back(i, i + 1);
     } else {
@@ -189,9 +193,13 @@ void write_right_ankle(const fs::path& path, const MaterialRun& run, const WalkP
         << s.solution.ankle_position_m.z() << ','
         << s.solution.pose.orientation.pitch_rad * kRadToDeg << '\n';
     }
-    if (k + 1 == stances.size() || b - a < 3) continue;
+    if (k + 1 == stances.size() || b - a < 3) {
+      continue;
+    }
     const auto [c, d] = stances[k + 1];
-    if (d - c < 3) continue;
+    if (d - c < 3) {
+      continue;
+    }
     const auto& s = run.samples;
     const AnkleState off = ankle_state(s[b - 3], s[b - 2], s[b - 1], dt);
     const AnkleState on = ankle_state(s[c + 2], s[c + 1], s[c], -dt);
@@ -263,9 +271,9 @@ nlohmann::json material_summary(const MaterialRun& run, const SoleMaterial& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const plantar::test::ExperimentArgs args = plantar::test::parse_experiment_args(argc, argv);
-  fs::create_directories(args.out_dir);
   try {
+    const plantar::test::ExperimentArgs args = plantar::test::parse_experiment_args(argc, argv);
+    fs::create_directories(args.out_dir);
     const SoleConfig config = load_sole_config(default_sole_config_path());
     std::ofstream table(args.out_dir / "table.txt");
     const auto print = [&](const std::string& line) {
@@ -329,10 +337,10 @@ int main(int argc, char** argv) {
             ", condensation cache " + j["cache"].get<std::string>());
     }
     std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
-  } catch (const SoleError& e) {
+    plantar::test::plot(args, "plot_sole_walk.py");
+  } catch (const std::exception& e) {  // SoleError and its kin: no figures
     std::cerr << "sole-walk: " << e.what() << '\n';
     return 1;
   }
-  plantar::test::plot(args, "plot_sole_walk.py");
   return 0;
 }

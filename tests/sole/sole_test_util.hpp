@@ -11,12 +11,20 @@
 
 namespace plantar::sole::test {
 
+// Index of component c of node (or contact) n in a node-major 3-per-node vector.
+template <typename Int>
+Eigen::Index dof(Int n, int c = 0) {
+  return 3 * static_cast<Eigen::Index>(n) + c;
+}
+
 inline std::vector<int> boundary_nodes(const TetMesh& m) {
   std::vector<int> out;
   for (const auto& f : boundary_faces(m)) {
     out.insert(out.end(), f.corners.begin(), f.corners.end());
     for (const int n : f.midpoints) {
-      if (n >= 0) out.push_back(n);
+      if (n >= 0) {
+        out.push_back(n);
+      }
     }
   }
   std::sort(out.begin(), out.end());
@@ -51,7 +59,9 @@ inline double bonded_compression_stiffness(const TetMesh& m, const IsotropicMate
     return p.z() > 0 ? Eigen::Vector3d::Zero().eval() : Eigen::Vector3d(0, 0, d);
   });
   double force = 0;
-  for (const int n : m.bottom_nodes) force += s.reaction_N(3 * n + 2);
+  for (const int n : m.bottom_nodes) {
+    force += s.reaction_N(3 * n + 2);
+  }
   return force / d;
 }
 

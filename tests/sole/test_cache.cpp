@@ -45,7 +45,9 @@ TEST_F(CacheTest, StoresThenLoadsTheSameMatrices) {
   const Eigen::VectorXd f = Eigen::VectorXd::LinSpaced(a.compliance().rows(), -5, 7);
   const auto ua = a.displacements(f);
   const auto ub = b.displacements(f);
-  for (std::size_t n = 0; n < ua.size(); ++n) EXPECT_LT((ua[n] - ub[n]).norm(), 1e-15);
+  for (std::size_t n = 0; n < ua.size(); ++n) {
+    EXPECT_LT((ua[n] - ub[n]).norm(), 1e-15);
+  }
 }
 
 TEST_F(CacheTest, DisabledWithoutDirectory) {

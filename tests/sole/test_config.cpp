@@ -26,7 +26,9 @@ std::string variant(const std::string& from, const std::string& to) {
   std::string text = shipped_text();
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
+  if (at != std::string::npos) {
+    text.replace(at, from.size(), to);
+  }
   const auto path =
       fs::temp_directory_path() / ("plantar_sole_config_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << text;

@@ -29,8 +29,8 @@ ContactProblem problem(const ContactSolver& solver, const ContactPose& pose, dou
   p.pose = pose;
   p.friction_coefficient = mu;
   for (const auto& x : solver.free_positions()) {
-    p.reference_m.push_back((reference_pose.origin_m + reference_pose.rotation * x).head<2>() +
-                            shift);
+    p.reference_m.emplace_back((reference_pose.origin_m + reference_pose.rotation * x).head<2>() +
+                               shift);
   }
   return p;
 }
@@ -64,7 +64,10 @@ Dense dense(const CondensedSole& sole, const ContactSolver& solver, const Contac
 
 std::vector<int> normal_dofs(Eigen::Index contacts) {
   std::vector<int> out;
-  for (int a = 0; a < contacts; ++a) out.push_back(3 * a + 2);
+  out.reserve(static_cast<std::size_t>(contacts));
+  for (int a = 0; a < contacts; ++a) {
+    out.push_back(3 * a + 2);
+  }
   return out;
 }
 
@@ -108,7 +111,9 @@ TEST(Contact, FullStickMatchesBilateralSolveInAllDirections) {
     }
     const ContactSolution s = solver.solve(p, {}, 1e-12);
     EXPECT_LT((s.force_N - expected).norm(), 1e-9 * expected.norm());
-    for (const auto state : s.state) EXPECT_EQ(state, ContactState::kStick);
+    for (const auto state : s.state) {
+      EXPECT_EQ(state, ContactState::kStick);
+    }
     EXPECT_LT(s.delta_m.cwiseAbs().maxCoeff(), 1e-11 * depth);
   }
 }
@@ -118,12 +123,16 @@ TEST(Contact, FullStickMatchesBilateralSolveInAllDirections) {
 Eigen::VectorXd active_set_lcp(const Eigen::MatrixXd& w, const Eigen::VectorXd& q) {
   const auto n = q.size();
   std::vector<bool> active(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) active[i] = q(i) < 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    active[i] = q(i) < 0;
+  }
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
   for (int iteration = 0; iteration < 200; ++iteration) {
     std::vector<int> idx;
     for (Eigen::Index i = 0; i < n; ++i) {
-      if (active[i]) idx.push_back(static_cast<int>(i));
+      if (active[i]) {
+        idx.push_back(static_cast<int>(i));
+      }
     }
     f.setZero();
     const Eigen::MatrixXd w_a = w(idx, idx);
@@ -137,7 +146,9 @@ Eigen::VectorXd active_set_lcp(const Eigen::MatrixXd& w, const Eigen::VectorXd& 
       changed = changed || want != active[i];
       active[i] = want;
     }
-    if (!changed) return f;
+    if (!changed) {
+      return f;
+    }
   }
   ADD_FAILURE() << "active-set LCP did not settle";
   return f;
@@ -172,8 +183,9 @@ TEST(Contact, LawsHoldAtEveryContact) {
   std::array<int, 3> count{};
   const double f_scale = s.force_N.cwiseAbs().maxCoeff();
   for (std::size_t a = 0; a < solver.contact_count(); ++a) {
-    const Eigen::Vector3d f = s.force_N.segment<3>(3 * a);
-    const Eigen::Vector3d delta = s.delta_m.segment<3>(3 * a);
+    const auto i = 3 * static_cast<Eigen::Index>(a);
+    const Eigen::Vector3d f = s.force_N.segment<3>(i);
+    const Eigen::Vector3d delta = s.delta_m.segment<3>(i);
     ++count[static_cast<int>(s.state[a])];
     EXPECT_GE(f.z(), 0);
     EXPECT_GE(delta.z(), -1e-14);
@@ -210,8 +222,9 @@ TEST(Contact, LargeDragMakesEveryContactSlipAtTheConeEdge) {
   Eigen::Vector3d total = Eigen::Vector3d::Zero();
   for (std::size_t a = 0; a < solver.contact_count(); ++a) {
     EXPECT_EQ(s.state[a], ContactState::kSlip);
-    const Eigen::Vector3d f = s.force_N.segment<3>(3 * a);
-    const Eigen::Vector2d slip = s.delta_m.segment<2>(3 * a);
+    const auto i = 3 * static_cast<Eigen::Index>(a);
+    const Eigen::Vector3d f = s.force_N.segment<3>(i);
+    const Eigen::Vector2d slip = s.delta_m.segment<2>(i);
     EXPECT_LT((f.head<2>() + mu * f.z() * slip.normalized()).norm(), 1e-9 * f.z());
     EXPECT_NEAR(f.x(), -mu * f.z(), 1e-4 * f.z()) << "opposes the +x drag";
     total += f;
@@ -269,7 +282,9 @@ TEST(Contact, ForcesTurnWithTheFoot) {
   ContactProblem b = a;
   b.pose.origin_m = yaw * a.pose.origin_m;
   b.pose.rotation = yaw * a.pose.rotation;
-  for (auto& q : b.reference_m) q = yaw.topLeftCorner<2, 2>() * q;
+  for (auto& q : b.reference_m) {
+    q = yaw.topLeftCorner<2, 2>() * q;
+  }
   const ContactSolution sa = solver.solve(a, {}, 1e-12);
   const ContactSolution sb = solver.solve(b, {}, 1e-12);
   for (std::size_t k = 0; k < solver.contact_count(); ++k) {
@@ -284,7 +299,9 @@ TEST(Contact, NoTouchNoForce) {
   const ContactSolution s = solver.solve(pressed(solver, -1e-3, 0.5));
   EXPECT_EQ(s.force_N.norm(), 0.0);
   EXPECT_EQ(s.sweeps, 0);
-  for (const auto state : s.state) EXPECT_EQ(state, ContactState::kOpen);
+  for (const auto state : s.state) {
+    EXPECT_EQ(state, ContactState::kOpen);
+  }
 }
 
 TEST(Contact, BadInputIsAContactError) {

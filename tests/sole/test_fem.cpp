@@ -18,6 +18,7 @@ namespace {
 using namespace plantar::sole;
 using plantar::sole::test::bonded_compression_stiffness;
 using plantar::sole::test::boundary_nodes;
+using plantar::sole::test::dof;
 using plantar::sole::test::prescribe;
 
 const IsotropicMaterial kFoam{0.24e6, 0.31};
@@ -34,7 +35,9 @@ TetMesh distorted_box(int cx, int cy, int cz) {
   const Eigen::Vector3d cell(0.2 / cx, 0.1 / cy, 0.02 / cz);
   for (std::size_t n = 0; n < m.nodes_m.size(); ++n) {
     if (!std::binary_search(boundary.begin(), boundary.end(), static_cast<int>(n))) {
-      for (int c = 0; c < 3; ++c) m.nodes_m[n](c) += 0.2 * cell(c) * rng.uniform(-1, 1);
+      for (int c = 0; c < 3; ++c) {
+        m.nodes_m[n](c) += 0.2 * cell(c) * rng.uniform(-1, 1);
+      }
     }
   }
   validate(m);
@@ -48,12 +51,13 @@ TEST(Element, RigidMotionsCostNoEnergyAndStiffnessIsSymmetricPsd) {
       const Eigen::MatrixXd k = element_stiffness(m, e, d);
       const int n = m.element_nodes();
       EXPECT_LT((k - k.transpose()).norm(), 1e-12 * k.norm());
-      Eigen::MatrixXd rigid(3 * n, 6);
+      Eigen::MatrixXd rigid(3 * static_cast<Eigen::Index>(n), 6);
       for (int a = 0; a < n; ++a) {
         const Eigen::Vector3d x = m.nodes_m[m.element(e)[a]];
-        rigid.block<3, 3>(3 * a, 0).setIdentity();
+        const auto i = 3 * static_cast<Eigen::Index>(a);
+        rigid.block<3, 3>(i, 0).setIdentity();
         for (int r = 0; r < 3; ++r) {
-          rigid.block<3, 1>(3 * a, 3 + r) = Eigen::Vector3d::Unit(r).cross(x);
+          rigid.block<3, 1>(i, 3 + r) = Eigen::Vector3d::Unit(r).cross(x);
         }
       }
       EXPECT_LT((k * rigid).norm(), 1e-12 * k.norm() * rigid.norm());
@@ -80,15 +84,17 @@ TEST(PatchTest, UniformCompressionIsExactToRoundOff) {
       const auto s = prescribe(assemble_stiffness(m, mat), m, boundary_nodes(m), field);
       double worst = 0;
       for (std::size_t n = 0; n < m.nodes_m.size(); ++n) {
-        worst = std::max(worst, (s.displacement_m.segment<3>(3 * n) - field(m.nodes_m[n])).norm());
+        worst = std::max(worst, (s.displacement_m.segment<3>(dof(n)) - field(m.nodes_m[n])).norm());
       }
       EXPECT_LT(worst, 1e-13) << "max |u - u_exact| [m] with |u| ~ 2e-4";
       double top_force = 0, side_force = 0;
       for (std::size_t n = 0; n < m.nodes_m.size(); ++n) {
         const double z = m.nodes_m[n].z();
-        if (std::abs(z - kThickness_m) < 1e-12) top_force += s.reaction_N(3 * n + 2);
+        if (std::abs(z - kThickness_m) < 1e-12) {
+          top_force += s.reaction_N(dof(n, 2));
+        }
         if (z > 1e-12 && z < kThickness_m - 1e-12) {
-          side_force = std::max(side_force, s.reaction_N.segment<3>(3 * n).norm());
+          side_force = std::max(side_force, s.reaction_N.segment<3>(dof(n)).norm());
         }
       }
       const double expected = -mat.young_modulus_Pa * e * kArea_m2;
@@ -115,7 +121,7 @@ TEST(Condensation, SurfaceStiffnessColumnsMatchPrescribedSolves) {
     });
     for (Eigen::Index i = 0; i < ns; ++i) {
       const int ni = sole.contact_nodes()[static_cast<std::size_t>(i / 3)];
-      EXPECT_NEAR(sole.surface_stiffness()(i, j), s.reaction_N(3 * ni + i % 3),
+      EXPECT_NEAR(sole.surface_stiffness()(i, j), s.reaction_N(dof(ni, static_cast<int>(i % 3))),
                   1e-9 * sole.surface_stiffness().diagonal().maxCoeff());
     }
   }
@@ -131,27 +137,43 @@ TEST(Condensation, RecoveredFieldIsInEquilibrium) {
     const CondensedSole sole = CondensedSole::compute(m, kPvc);
     plantar::test::XorShift64Star rng{3};
     Eigen::VectorXd f(sole.compliance().rows());
-    for (Eigen::Index i = 0; i < f.size(); ++i) f(i) = rng.uniform(-10, 10);
+    for (Eigen::Index i = 0; i < f.size(); ++i) {
+      f(i) = rng.uniform(-10, 10);
+    }
     const auto u = sole.displacements(f);
     Eigen::VectorXd flat(3 * static_cast<Eigen::Index>(u.size()));
-    for (std::size_t n = 0; n < u.size(); ++n) flat.segment<3>(3 * n) = u[n];
+    for (std::size_t n = 0; n < u.size(); ++n) {
+      flat.segment<3>(dof(n)) = u[n];
+    }
     const Eigen::VectorXd r = assemble_stiffness(m, kPvc) * flat;
-    for (const int n : m.top_nodes) EXPECT_EQ(u[n].norm(), 0.0);
+    for (const int n : m.top_nodes) {
+      EXPECT_EQ(u[n].norm(), 0.0);
+    }
     std::vector<bool> loaded(m.nodes_m.size(), false);
-    for (const int n : m.top_nodes) loaded[n] = true;
-    for (const int n : m.bottom_nodes) loaded[n] = true;
+    for (const int n : m.top_nodes) {
+      loaded[n] = true;
+    }
+    for (const int n : m.bottom_nodes) {
+      loaded[n] = true;
+    }
     double inside = 0;
     for (std::size_t n = 0; n < m.nodes_m.size(); ++n) {
-      if (!loaded[n]) inside = std::max(inside, r.segment<3>(3 * n).norm());
+      if (!loaded[n]) {
+        inside = std::max(inside, r.segment<3>(dof(n)).norm());
+      }
     }
     EXPECT_LT(inside, 1e-8 * f.norm());
     Eigen::Vector3d applied = Eigen::Vector3d::Zero(), carried = Eigen::Vector3d::Zero();
-    for (std::size_t k = 0; k < sole.contact_count(); ++k) applied += f.segment<3>(3 * k);
-    for (const int n : m.bottom_nodes) carried += r.segment<3>(3 * n);
+    for (std::size_t k = 0; k < sole.contact_count(); ++k) {
+      applied += f.segment<3>(dof(k));
+    }
+    for (const int n : m.bottom_nodes) {
+      carried += r.segment<3>(dof(n));
+    }
     EXPECT_LT((applied - carried).norm(), 1e-9 * f.norm());
     if (!quadratic) {
       for (std::size_t k = 0; k < sole.contact_count(); ++k) {
-        EXPECT_LT((r.segment<3>(3 * sole.contact_nodes()[k]) - f.segment<3>(3 * k)).norm(),
+        EXPECT_LT((r.segment<3>(dof(sole.contact_nodes()[k])) - f.segment<3>(dof(k))).norm(),
                   1e-9 * f.norm());
       }
     }
@@ -191,7 +213,9 @@ TEST(BondedCompression, LiesBetweenLubricatedAndConfinedBounds) {
       EXPECT_LT(k, confined);
       const CondensedSole sole = CondensedSole::compute(m, mat);
       Eigen::VectorXd lift = Eigen::VectorXd::Zero(sole.compliance().rows());
-      for (Eigen::Index i = 2; i < lift.size(); i += 3) lift(i) = 1.0;
+      for (Eigen::Index i = 2; i < lift.size(); i += 3) {
+        lift(i) = 1.0;
+      }
       EXPECT_NEAR(lift.dot(sole.surface_stiffness() * lift), k, 1e-8 * k);
     }
   }
@@ -201,7 +225,9 @@ TEST(BondedCompression, LiesBetweenLubricatedAndConfinedBounds) {
 // for the locking test (a different, much finer discretisation of the same problem).
 double reference_bonded_stiffness(const IsotropicMaterial& mat, int cx, int cy, int cz) {
   TetMesh m = to_quadratic(make_box_mesh({0.1, 0.05, 0.02, cx, cy, cz}));
-  for (auto& p : m.nodes_m) p += Eigen::Vector3d(0.05, 0.025, 0);
+  for (auto& p : m.nodes_m) {
+    p += Eigen::Vector3d(0.05, 0.025, 0);
+  }
   const SparseMatrix k = assemble_stiffness(m, mat);
   std::vector<int> dofs;
   std::vector<double> values;
@@ -222,8 +248,9 @@ double reference_bonded_stiffness(const IsotropicMaterial& mat, int cx, int cy, 
       Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size())));
   double force = 0;
   for (std::size_t n = 0; n < m.nodes_m.size(); ++n) {
-    if (std::abs(m.nodes_m[n].z()) < 1e-12)
+    if (std::abs(m.nodes_m[n].z()) < 1e-12) {
       force += s.reaction_N(3 * static_cast<Eigen::Index>(n) + 2);
+    }
   }
   return 4 * force / 1e-4;
 }

@@ -55,8 +55,12 @@ TEST(BoxMesh, DefaultSoleHasTheSeedsSizeAndExactVolume) {
   EXPECT_GT(s.min_quality, 0.1);
   EXPECT_EQ(m.top_nodes.size(), 13u * 8u);
   EXPECT_EQ(m.bottom_nodes.size(), 13u * 8u);
-  for (const int n : m.top_nodes) EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.02);
-  for (const int n : m.bottom_nodes) EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.0);
+  for (const int n : m.top_nodes) {
+    EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.02);
+  }
+  for (const int n : m.bottom_nodes) {
+    EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.0);
+  }
   // Boundary of a 12 x 7 x 3 box: 2 triangles per cell face.
   EXPECT_EQ(s.boundary_faces, 2u * 2u * (12u * 7u + 12u * 3u + 7u * 3u));
 }
@@ -104,8 +108,12 @@ void expect_block(const TetMesh& m, ElementOrder order) {
   const std::size_t plane_nodes = order == ElementOrder::kLinear ? 6u : 15u;
   ASSERT_EQ(m.top_nodes.size(), plane_nodes);
   ASSERT_EQ(m.bottom_nodes.size(), plane_nodes);
-  for (const int n : m.top_nodes) EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.02);
-  for (const int n : m.bottom_nodes) EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.0);
+  for (const int n : m.top_nodes) {
+    EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.02);
+  }
+  for (const int n : m.bottom_nodes) {
+    EXPECT_DOUBLE_EQ(m.nodes_m[n].z(), 0.0);
+  }
 }
 
 TEST(GmshReader, Version22WithPhysicalGroups) {
@@ -122,7 +130,9 @@ TEST(GmshReader, Version41WithEntitiesAndPhysicalGroups) {
   EXPECT_EQ(a.connectivity, b.connectivity);
   EXPECT_EQ(a.top_nodes, b.top_nodes);
   EXPECT_EQ(a.bottom_nodes, b.bottom_nodes);
-  for (std::size_t n = 0; n < a.nodes_m.size(); ++n) EXPECT_EQ(a.nodes_m[n], b.nodes_m[n]);
+  for (std::size_t n = 0; n < a.nodes_m.size(); ++n) {
+    EXPECT_EQ(a.nodes_m[n], b.nodes_m[n]);
+  }
 }
 
 TEST(GmshReader, QuadraticTet10MarkedByHeight) {
@@ -192,7 +202,7 @@ TEST(Validation, GeometricAndTopologicalDefects) {
   {
     TetMesh flat = small_box();  // a corner moved into the plane of the element's others
     const auto c = flat.element(0);
-    flat.nodes_m.push_back((flat.nodes_m[c[0]] + flat.nodes_m[c[1]] + flat.nodes_m[c[2]]) / 3.0);
+    flat.nodes_m.emplace_back((flat.nodes_m[c[0]] + flat.nodes_m[c[1]] + flat.nodes_m[c[2]]) / 3.0);
     flat.connectivity[3] = static_cast<int>(flat.nodes_m.size()) - 1;
     expect_kind([&] { validate(flat); }, MeshErrorKind::kDegenerateElement);
   }
@@ -210,8 +220,12 @@ TEST(Validation, GeometricAndTopologicalDefects) {
     TetMesh m = small_box();  // a copy shifted away: two pieces
     const TetMesh copy = m;
     const int offset = static_cast<int>(m.nodes_m.size());
-    for (const auto& p : copy.nodes_m) m.nodes_m.push_back(p + Eigen::Vector3d(1, 0, 0));
-    for (const int n : copy.connectivity) m.connectivity.push_back(n + offset);
+    for (const auto& p : copy.nodes_m) {
+      m.nodes_m.emplace_back(p + Eigen::Vector3d(1, 0, 0));
+    }
+    for (const int n : copy.connectivity) {
+      m.connectivity.push_back(n + offset);
+    }
     expect_kind([&] { validate(m); }, MeshErrorKind::kDisconnected);
   }
   {

@@ -105,7 +105,9 @@ TEST(Pose, CentredLoadSinksTheFootByTheBondedCompression) {
   double bonded = 0;  // N per metre of uniform lift of every contact node
   const auto& k = foam_sole().surface_stiffness();
   for (Eigen::Index i = 2; i < k.rows(); i += 3) {
-    for (Eigen::Index j = 2; j < k.cols(); j += 3) bonded += k(i, j);
+    for (Eigen::Index j = 2; j < k.cols(); j += 3) {
+      bonded += k(i, j);
+    }
   }
   EXPECT_NEAR(-p.pose.origin_m.z(), kWeight_N / bonded, 0.01 * kWeight_N / bonded);
   EXPECT_LT(std::abs(p.pose.orientation.roll_rad) + std::abs(p.pose.orientation.pitch_rad), 1e-3);
@@ -175,8 +177,8 @@ TEST(PoseBadInput, TypedErrorsLeaveTheStateUntouched) {
       {{Eigen::Vector3d(0, 0, 3000), Eigen::Vector2d(-0.09, 0.0)},
        PoseErrorKind::kForceBeyondCapacity},
   };
-  for (const auto& [target, kind] : bad) {
-    EXPECT_EQ(kind_of([&] { est.step(target); }), kind);
+  for (const auto& item : bad) {
+    EXPECT_EQ(kind_of([&] { est.step(item.first); }), item.second);
     EXPECT_EQ(est.last()->pose.origin_m, before.pose.origin_m);
     EXPECT_EQ(est.last()->contact.force_N, before.contact.force_N);
   }

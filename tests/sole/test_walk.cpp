@@ -84,7 +84,9 @@ TEST(Swing, MatchesTakeOffAndLandingAndClearsTheGround) {
   EXPECT_NEAR(swing.at(0.3).velocity_mps.z(), 0.0, 1e-12);
   // C2 at the apex: both pieces meet at rest with zero acceleration.
   EXPECT_NEAR(swing.at(0.3 - 1e-7).velocity_mps.z(), swing.at(0.3 + 1e-7).velocity_mps.z(), 1e-6);
-  for (double t = 0; t <= 0.6; t += 0.01) EXPECT_GT(swing.at(t).position_m.z(), 0.088);
+  for (double t = 0; t <= 0.6; t += 0.01) {
+    EXPECT_GT(swing.at(t).position_m.z(), 0.088);
+  }
   EXPECT_THROW(SwingTrajectory(a, b, 0.0, 0.05), SoleError);
   EXPECT_THROW(SwingTrajectory(a, b, 0.6, -0.01), SoleError);
 }

@@ -22,7 +22,9 @@ constexpr std::uint32_t kVersion = 1;
 
 std::uint64_t fnv1a(const std::string& bytes) {
   std::uint64_t h = 14695981039346656037ull;
-  for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  for (const char c : bytes) {
+    h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  }
   return h;
 }
 
@@ -33,7 +35,9 @@ void put(std::string& out, const T& v) {
 
 template <typename T>
 bool take(const std::string& in, std::size_t& at, T& v) {
-  if (at + sizeof v > in.size()) return false;
+  if (at + sizeof v > in.size()) {
+    return false;
+  }
   std::memcpy(&v, in.data() + at, sizeof v);
   at += sizeof v;
   return true;
@@ -45,7 +49,9 @@ std::string serialise(const CondensedSole& sole) {
   put(out, std::uint32_t{0});
   put(out, sole.key());
   put(out, static_cast<std::uint64_t>(sole.contact_count()));
-  for (const int n : sole.contact_nodes()) put(out, static_cast<std::int32_t>(n));
+  for (const int n : sole.contact_nodes()) {
+    put(out, static_cast<std::int32_t>(n));
+  }
   for (const Eigen::MatrixXd* m : {&sole.compliance(), &sole.surface_stiffness()}) {
     out.append(reinterpret_cast<const char*>(m->data()),
                static_cast<std::size_t>(m->size()) * sizeof(double));
@@ -114,7 +120,9 @@ bool is_inside(const std::filesystem::path& dir, const std::filesystem::path& ro
 std::string store(const std::filesystem::path& file, const std::string& bytes) {
   std::error_code ec;
   std::filesystem::create_directories(file.parent_path(), ec);
-  if (ec) return "cannot create " + file.parent_path().string() + ": " + ec.message();
+  if (ec) {
+    return "cannot create " + file.parent_path().string() + ": " + ec.message();
+  }
   const auto tmp = file.string() + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);

@@ -23,40 +23,52 @@ class Keys {
 
   toml::node_view<const toml::node> at(std::string_view key) const {
     const auto node = root_.at_path(key);
-    if (!node) fail(key, "is missing");
+    if (!node) {
+      fail(key, "is missing");
+    }
     return node;
   }
 
   double real(std::string_view key) const {
     const auto v = at(key).value<double>();
-    if (!v || !std::isfinite(*v)) fail(key, "must be a finite number");
+    if (!v || !std::isfinite(*v)) {
+      fail(key, "must be a finite number");
+    }
     return *v;
   }
 
   double positive(std::string_view key) const {
     const double v = real(key);
-    if (!(v > 0)) fail(key, "must be > 0");
+    if (!(v > 0)) {
+      fail(key, "must be > 0");
+    }
     return v;
   }
 
   bool boolean(std::string_view key) const {
     const auto v = at(key).value<bool>();
-    if (!v) fail(key, "must be true or false");
+    if (!v) {
+      fail(key, "must be true or false");
+    }
     return *v;
   }
 
   std::string text(std::string_view key) const {
     const auto v = at(key).value<std::string>();
-    if (!v) fail(key, "must be a string");
+    if (!v) {
+      fail(key, "must be a string");
+    }
     return *v;
   }
 
   // One of `choices` (listed in the message when it is not).
   std::string choice(std::string_view key, std::initializer_list<std::string_view> choices) const {
-    const std::string v = text(key);
+    std::string v = text(key);
     std::string list;
     for (const auto c : choices) {
-      if (v == c) return v;
+      if (v == c) {
+        return v;
+      }
       list += (list.empty() ? "\"" : ", \"") + std::string(c) + "\"";
     }
     fail(key, "must be one of " + list + ", not \"" + v + "\"");
@@ -65,11 +77,15 @@ class Keys {
   template <int N>
   Eigen::Matrix<double, N, 1> vector(std::string_view key) const {
     const toml::array* a = at(key).as_array();
-    if (a == nullptr || a->size() != N) fail(key, "must be an array of " + std::to_string(N));
+    if (a == nullptr || a->size() != N) {
+      fail(key, "must be an array of " + std::to_string(N));
+    }
     Eigen::Matrix<double, N, 1> out;
     for (int k = 0; k < N; ++k) {
       const auto v = (*a)[static_cast<std::size_t>(k)].value<double>();
-      if (!v || !std::isfinite(*v)) fail(key, "must hold finite numbers");
+      if (!v || !std::isfinite(*v)) {
+        fail(key, "must hold finite numbers");
+      }
       out(k) = *v;
     }
     return out;
@@ -97,7 +113,9 @@ class Keys {
 
   const toml::table& table(std::string_view key) const {
     const toml::table* t = at(key).as_table();
-    if (t == nullptr) fail(key, "must be a table");
+    if (t == nullptr) {
+      fail(key, "must be a table");
+    }
     return *t;
   }
 
@@ -143,13 +161,17 @@ void read_mesh(const Keys& k, SoleConfig& c) {
                                                               : c.file.parent_path() / source;
   }
   const Eigen::Vector3d size = k.vector<3>("mesh.box_size_m");
-  if (!(size.minCoeff() > 0)) k.fail("mesh.box_size_m", "must be > 0");
+  if (!(size.minCoeff() > 0)) {
+    k.fail("mesh.box_size_m", "must be > 0");
+  }
   const auto cells = k.counts("mesh.box_cells");
   c.box = {size.x(), size.y(), size.z(), cells[0], cells[1], cells[2]};
 }
 
 void read_cache(const Keys& k, SoleConfig& c) {
-  if (!k.boolean("cache.enabled")) return;
+  if (!k.boolean("cache.enabled")) {
+    return;
+  }
   const std::string dir = k.text("cache.dir");
   c.cache_dir = dir.empty() ? default_cache_dir() : std::filesystem::path(dir);
   try {
@@ -184,7 +206,9 @@ PoseOptions read_pose(const Keys& k) {
     k.fail("pose.friction_margin", "must lie in [0, 1)");
   }
   p.zmp_margin_m = k.real("pose.zmp_margin_m");
-  if (p.max_compression_ratio >= 1) k.fail("pose.max_compression_ratio", "must be < 1");
+  if (p.max_compression_ratio >= 1) {
+    k.fail("pose.max_compression_ratio", "must be < 1");
+  }
   return p;
 }
 

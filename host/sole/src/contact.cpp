@@ -38,7 +38,9 @@ struct Local {
     const Eigen::Vector3d y = f - rho * (b + w * f);
     const double radius = mu * std::max(0.0, y.z());
     Eigen::Matrix3d dpi = Eigen::Matrix3d::Zero();
-    if (y.z() > 0) dpi(2, 2) = 1;
+    if (y.z() > 0) {
+      dpi(2, 2) = 1;
+    }
     const Eigen::Vector2d yt = y.head<2>();
     const double t = yt.norm();
     if (t <= radius) {
@@ -47,7 +49,9 @@ struct Local {
       const Eigen::Vector2d dir = yt / t;
       dpi.topLeftCorner<2, 2>() =
           (radius / t) * (Eigen::Matrix2d::Identity() - dir * dir.transpose());
-      if (y.z() > 0) dpi.topRightCorner<2, 1>() = mu * dir;
+      if (y.z() > 0) {
+        dpi.topRightCorner<2, 1>() = mu * dir;
+      }
     }
     return Eigen::Matrix3d::Identity() - dpi * (Eigen::Matrix3d::Identity() - rho * w);
   }
@@ -66,7 +70,9 @@ LocalResult slip_newton(const Local& p, Eigen::Vector3d f, int max_iterations) {
   Eigen::Vector3d phi = p.ac(f);
   for (int k = 0; k < max_iterations; ++k) {
     const double norm = phi.norm();
-    if (norm <= 1e-14 * scale) return {f, true};
+    if (norm <= 1e-14 * scale) {
+      return {f, true};
+    }
     const Eigen::Vector3d step = p.ac_jacobian(f).fullPivLu().solve(-phi);
     double alpha = 1;
     Eigen::Vector3d trial = f + step, trial_phi = p.ac(trial);
@@ -95,21 +101,29 @@ LocalResult solve_local(const Local& p, const Eigen::Matrix3d& w_inverse,
   Eigen::Vector3d start = previous;
   if (!(start.z() > 0)) {
     start = project_onto_laws(stick, p.mu * std::max(stick.z(), 0.0));
-    if (!(start.z() > 0)) start.z() = -p.b.z() / p.w(2, 2);
+    if (!(start.z() > 0)) {
+      start.z() = -p.b.z() / p.w(2, 2);
+    }
   }
   return slip_newton(p, start, max_iterations);
 }
 
 ContactState classify(const Eigen::Vector3d& f, double mu) {
-  if (!(f.z() > 0)) return ContactState::kOpen;
+  if (!(f.z() > 0)) {
+    return ContactState::kOpen;
+  }
   return f.head<2>().norm() >= (1 - 1e-9) * mu * f.z() ? ContactState::kSlip : ContactState::kStick;
 }
 
 void check_problem(const ContactProblem& p, std::size_t count, const Eigen::VectorXd& forces) {
   const bool finite = p.pose.origin_m.allFinite() && p.pose.rotation.allFinite() &&
                       std::isfinite(p.friction_coefficient);
-  if (!finite) throw ContactError("contact: non-finite pose or friction coefficient");
-  if (p.friction_coefficient < 0) throw ContactError("contact: friction coefficient < 0");
+  if (!finite) {
+    throw ContactError("contact: non-finite pose or friction coefficient");
+  }
+  if (p.friction_coefficient < 0) {
+    throw ContactError("contact: friction coefficient < 0");
+  }
   const double orthogonality =
       (p.pose.rotation.transpose() * p.pose.rotation - Eigen::Matrix3d::Identity()).norm();
   if (orthogonality > 1e-9 || p.pose.rotation.determinant() < 0) {
@@ -120,7 +134,9 @@ void check_problem(const ContactProblem& p, std::size_t count, const Eigen::Vect
                        " reference points for " + std::to_string(count) + " contacts");
   }
   for (const auto& q : p.reference_m) {
-    if (!q.allFinite()) throw ContactError("contact: non-finite reference point");
+    if (!q.allFinite()) {
+      throw ContactError("contact: non-finite reference point");
+    }
   }
   if (forces.size() != 0 &&
       (forces.size() != 3 * static_cast<Eigen::Index>(count) || !forces.allFinite())) {
@@ -144,10 +160,10 @@ Frame make_frame(const ContactProblem& p, const std::vector<Eigen::Vector3d>& fr
   for (std::size_t a = 0; a < free.size(); ++a) {
     const auto i = 3 * static_cast<Eigen::Index>(a);
     Eigen::Vector3d q(p.reference_m[a].x(), p.reference_m[a].y(), 0.0);
-    fr.free_delta.push_back(p.pose.origin_m + fr.r * free[a] - q);
+    fr.free_delta.emplace_back(p.pose.origin_m + fr.r * free[a] - q);
     const Eigen::Matrix3d w = fr.r * c.block<3, 3>(i, i) * fr.r.transpose();
     fr.w.push_back(w);
-    fr.w_inverse.push_back(w.llt().solve(Eigen::Matrix3d::Identity()));
+    fr.w_inverse.emplace_back(w.llt().solve(Eigen::Matrix3d::Identity()));
     fr.rho.push_back(3.0 / w.trace());
   }
   return fr;
@@ -191,21 +207,27 @@ bool solve_stuck_or_open(const Frame& fr, const Eigen::MatrixXd& k,
     if (guess[a] == ContactState::kStick) {
       g.segment<3>(i) = -(fr.r.transpose() * fr.free_delta[a]);
     } else {
-      for (int c = 0; c < 3; ++c) open.push_back(static_cast<int>(i) + c);
+      for (int c = 0; c < 3; ++c) {
+        open.push_back(static_cast<int>(i) + c);
+      }
     }
   }
   Eigen::VectorXd f = k * g;  // K_KK g_K on K, K_OK g_K on O
   if (!open.empty()) {
     const Eigen::VectorXd y_o = f(open);
     Eigen::VectorXd z_o;
-    if (!k_oo.solve(k, open, y_o, z_o)) return false;
+    if (!k_oo.solve(k, open, y_o, z_o)) {
+      return false;
+    }
     Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
     z(open) = z_o;
     f -= k * z;  // - K_KO K_OO^-1 K_OK g_K on K
     f(open).setZero();
   }
   forces.resize(n);
-  for (Eigen::Index i = 0; i < n; i += 3) forces.segment<3>(i) = fr.r * f.segment<3>(i);
+  for (Eigen::Index i = 0; i < n; i += 3) {
+    forces.segment<3>(i) = fr.r * f.segment<3>(i);
+  }
   return forces.allFinite();
 }
 
@@ -252,7 +274,9 @@ bool detail::OpenBlockFactor::solve(const Eigen::MatrixXd& k, const std::vector<
     llt_.compute(block);
     open_ = open;
     valid_ = llt_.info() == Eigen::Success;
-    if (!valid_) return false;
+    if (!valid_) {
+      return false;
+    }
   }
   x = llt_.solve(rhs);
   return true;
@@ -287,7 +311,9 @@ double ContactSolver::residual(const ContactProblem& problem, const Eigen::Vecto
 ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen::VectorXd& warm,
                                      double tolerance) const {
   check_problem(problem, contact_count(), warm);
-  if (!(tolerance > 0)) tolerance = options_.relative_tolerance;
+  if (!(tolerance > 0)) {
+    tolerance = options_.relative_tolerance;
+  }
   const std::size_t m = contact_count();
   const Frame fr = make_frame(problem, free_positions_, sole_.compliance());
   const double mu = problem.friction_coefficient;
@@ -306,7 +332,9 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
     Eigen::VectorXd f;
     for (int k = 0; k < options_.active_set_iterations; ++k) {
       ++s.active_set_solves;
-      if (!solve_stuck_or_open(fr, sole_.surface_stiffness(), guess, open_block_, f)) break;
+      if (!solve_stuck_or_open(fr, sole_.surface_stiffness(), guess, open_block_, f)) {
+        break;
+      }
       const Eigen::VectorXd uf = sole_displacements(sole_.compliance(), fr.r, f);
       const double r = natural_map_residual(fr, f, uf, mu);
       if (r <= tolerance || r < s.residual) {
@@ -318,7 +346,9 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
         s.direct = true;
         break;
       }
-      if (!next_guess(f, fr, uf, mu, guess)) break;
+      if (!next_guess(f, fr, uf, mu, guess)) {
+        break;
+      }
     }
     if (!s.direct) {  // stage 2 starts from the admissible part of the best guess
       s.force_N = admissible(s.force_N, mu);
@@ -337,7 +367,9 @@ ContactSolution ContactSolver::solve(const ContactProblem& problem, const Eigen:
           solve_local(local, fr.w_inverse[a], old, options_.max_local_iterations);
       s.local_failures += next.converged ? 0 : 1;
       const Eigen::Vector3d change = next.force - old;
-      if (change.isZero(0.0)) continue;
+      if (change.isZero(0.0)) {
+        continue;
+      }
       s.force_N.segment<3>(i) = next.force;
       u.noalias() += sole_.compliance().middleCols<3>(i) * (fr.r.transpose() * change);
     }

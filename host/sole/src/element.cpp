@@ -101,7 +101,9 @@ Eigen::MatrixXd stiffness_kernel(const TetMesh& mesh, std::size_t e,
                                  const Eigen::Matrix<double, 6, 6>& d) {
   Eigen::Matrix<double, 3, N> x;
   const auto nodes = mesh.element(e);
-  for (int a = 0; a < N; ++a) x.col(a) = mesh.nodes_m[static_cast<std::size_t>(nodes[a])];
+  for (int a = 0; a < N; ++a) {
+    x.col(a) = mesh.nodes_m[static_cast<std::size_t>(nodes[a])];
+  }
   Eigen::Matrix<double, 3 * N, 3 * N> k = Eigen::Matrix<double, 3 * N, 3 * N>::Zero();
   Eigen::Matrix<double, 6, 3 * N> b = Eigen::Matrix<double, 6, 3 * N>::Zero();
   const auto accumulate = [&](const Eigen::Vector3d& xi, double weight) {
@@ -128,7 +130,9 @@ Eigen::MatrixXd stiffness_kernel(const TetMesh& mesh, std::size_t e,
   if constexpr (N == 4) {
     accumulate(Eigen::Vector3d(0.25, 0.25, 0.25), 1.0 / 6.0);  // B is constant
   } else {
-    for (const auto& q : tet_quadrature_degree2()) accumulate(q.xi, q.weight);
+    for (const auto& q : tet_quadrature_degree2()) {
+      accumulate(q.xi, q.weight);
+    }
   }
   return k;
 }

@@ -45,16 +45,28 @@ Partition partition(const TetMesh& mesh) {
   p.contact = contact_nodes(mesh);
   p.tied = bottom_midpoints(mesh);
   std::vector<char> kind(mesh.nodes_m.size(), 'I');
-  for (const int n : mesh.top_nodes) kind[static_cast<std::size_t>(n)] = 'D';
-  for (const int n : p.contact) kind[static_cast<std::size_t>(n)] = 'S';
-  for (const auto& m : p.tied) kind[static_cast<std::size_t>(m.node)] = 'M';
+  for (const int n : mesh.top_nodes) {
+    kind[static_cast<std::size_t>(n)] = 'D';
+  }
+  for (const int n : p.contact) {
+    kind[static_cast<std::size_t>(n)] = 'S';
+  }
+  for (const auto& m : p.tied) {
+    kind[static_cast<std::size_t>(m.node)] = 'M';
+  }
   for (std::size_t n = 0; n < kind.size(); ++n) {
-    if (kind[n] == 'I') p.interior.push_back(static_cast<int>(n));
+    if (kind[n] == 'I') {
+      p.interior.push_back(static_cast<int>(n));
+    }
   }
   p.reduced.assign(mesh.nodes_m.size(), -1);
   int r = 0;
-  for (const int n : p.interior) p.reduced[static_cast<std::size_t>(n)] = r++;
-  for (const int n : p.contact) p.reduced[static_cast<std::size_t>(n)] = r++;
+  for (const int n : p.interior) {
+    p.reduced[static_cast<std::size_t>(n)] = r++;
+  }
+  for (const int n : p.contact) {
+    p.reduced[static_cast<std::size_t>(n)] = r++;
+  }
   return p;
 }
 
@@ -64,13 +76,19 @@ SparseMatrix tie_matrix(const Partition& p, std::size_t node_count) {
   std::vector<Triplet> t;
   for (std::size_t n = 0; n < node_count; ++n) {
     const int r = p.reduced[n];
-    if (r < 0) continue;
-    for (int c = 0; c < 3; ++c) t.emplace_back(3 * static_cast<int>(n) + c, 3 * r + c, 1.0);
+    if (r < 0) {
+      continue;
+    }
+    for (int c = 0; c < 3; ++c) {
+      t.emplace_back(3 * static_cast<int>(n) + c, 3 * r + c, 1.0);
+    }
   }
   for (const auto& m : p.tied) {
     for (const int corner : m.corners) {
       const int r = p.reduced[static_cast<std::size_t>(corner)];
-      for (int c = 0; c < 3; ++c) t.emplace_back(3 * m.node + c, 3 * r + c, 0.5);
+      for (int c = 0; c < 3; ++c) {
+        t.emplace_back(3 * m.node + c, 3 * r + c, 0.5);
+      }
     }
   }
   SparseMatrix tm(3 * static_cast<Eigen::Index>(node_count), p.interior_dofs() + p.contact_dofs());
@@ -144,10 +162,14 @@ PrescribedSolution solve_with_prescribed(const SparseMatrix& k, const std::vecto
     throw FactorizationError("prescribed displacements: sizes differ or values are not finite");
   }
   std::vector<char> is_fixed(static_cast<std::size_t>(k.rows()), 0);
-  for (const int dof : fixed) is_fixed[static_cast<std::size_t>(dof)] = 1;
+  for (const int dof : fixed) {
+    is_fixed[static_cast<std::size_t>(dof)] = 1;
+  }
   std::vector<int> free;
   for (int dof = 0; dof < k.rows(); ++dof) {
-    if (is_fixed[static_cast<std::size_t>(dof)] == 0) free.push_back(dof);
+    if (is_fixed[static_cast<std::size_t>(dof)] == 0) {
+      free.push_back(dof);
+    }
   }
   const SparseMatrix pf = selection(free, k.rows());
   const SparseMatrix pp = selection(fixed, k.rows());
@@ -168,7 +190,9 @@ std::uint64_t condensation_key(const TetMesh& mesh, const IsotropicMaterial& mat
   h.bytes(tag, sizeof tag);
   h.value(static_cast<int>(mesh.order));
   h.value(mesh.nodes_m.size());
-  for (const auto& p : mesh.nodes_m) h.bytes(p.data(), 3 * sizeof(double));
+  for (const auto& p : mesh.nodes_m) {
+    h.bytes(p.data(), 3 * sizeof(double));
+  }
   h.range(mesh.connectivity);
   h.range(mesh.top_nodes);
   h.range(mesh.bottom_nodes);

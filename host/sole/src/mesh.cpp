@@ -286,9 +286,13 @@ void check_marking(const TetMesh& mesh, const std::vector<BoundaryFace>& faces) 
   }
   std::vector<bool> on_boundary(mesh.nodes_m.size(), false);
   for (const auto& f : faces) {
-    for (const int n : f.corners) on_boundary[static_cast<std::size_t>(n)] = true;
+    for (const int n : f.corners) {
+      on_boundary[static_cast<std::size_t>(n)] = true;
+    }
     for (const int n : f.midpoints) {
-      if (n >= 0) on_boundary[static_cast<std::size_t>(n)] = true;
+      if (n >= 0) {
+        on_boundary[static_cast<std::size_t>(n)] = true;
+      }
     }
   }
   for (const auto* set : {&mesh.top_nodes, &mesh.bottom_nodes}) {
@@ -401,12 +405,18 @@ void mark_surfaces_by_height(TetMesh& mesh) {
                          [&](int c) { return std::abs(node(mesh, c).z() - z) <= tol; });
     };
     std::vector<int>* target = nullptr;
-    if (nz > 1 - 1e-9 && all_at(z_hi)) target = &top;
-    if (nz < -1 + 1e-9 && all_at(z_lo)) target = &bottom;
+    if (nz > 1 - 1e-9 && all_at(z_hi)) {
+      target = &top;
+    }
+    if (nz < -1 + 1e-9 && all_at(z_lo)) {
+      target = &bottom;
+    }
     if (target != nullptr) {
       target->insert(target->end(), f.corners.begin(), f.corners.end());
       for (const int m : f.midpoints) {
-        if (m >= 0) target->push_back(m);
+        if (m >= 0) {
+          target->push_back(m);
+        }
       }
     }
   }
@@ -435,7 +445,7 @@ TetMesh to_quadratic(const TetMesh& linear) {
       return it->second;
     }
     const int n = static_cast<int>(q.nodes_m.size());
-    q.nodes_m.push_back(0.5 * (node(linear, a) + node(linear, b)));
+    q.nodes_m.emplace_back(0.5 * (node(linear, a) + node(linear, b)));
     edge_nodes.insert(it, {key, n});
     return n;
   };
@@ -530,7 +540,9 @@ namespace {
 std::vector<bool> corner_mask(const TetMesh& mesh) {
   std::vector<bool> is_corner(mesh.nodes_m.size(), false);
   for (std::size_t e = 0; e < mesh.element_count(); ++e) {
-    for (int c = 0; c < 4; ++c) is_corner[static_cast<std::size_t>(corner(mesh, e, c))] = true;
+    for (int c = 0; c < 4; ++c) {
+      is_corner[static_cast<std::size_t>(corner(mesh, e, c))] = true;
+    }
   }
   return is_corner;
 }
@@ -541,7 +553,9 @@ std::vector<int> contact_nodes(const TetMesh& mesh) {
   const auto is_corner = corner_mask(mesh);
   std::vector<int> out;
   for (const int n : mesh.bottom_nodes) {
-    if (is_corner[static_cast<std::size_t>(n)]) out.push_back(n);
+    if (is_corner[static_cast<std::size_t>(n)]) {
+      out.push_back(n);
+    }
   }
   return out;
 }
@@ -574,7 +588,9 @@ std::vector<BoundaryFace> bottom_faces(const TetMesh& mesh) {
     return std::binary_search(mesh.bottom_nodes.begin(), mesh.bottom_nodes.end(), n);
   };
   for (const auto& f : boundary_faces(mesh)) {
-    if (in(f.corners[0]) && in(f.corners[1]) && in(f.corners[2])) out.push_back(f);
+    if (in(f.corners[0]) && in(f.corners[1]) && in(f.corners[2])) {
+      out.push_back(f);
+    }
   }
   return out;
 }

@@ -98,10 +98,16 @@ class LineReader {
     std::vector<std::string_view> out;
     std::size_t k = 0;
     while (k < s.size()) {
-      while (k < s.size() && std::isspace(static_cast<unsigned char>(s[k]))) ++k;
+      while (k < s.size() && (std::isspace(static_cast<unsigned char>(s[k])) != 0)) {
+        ++k;
+      }
       const std::size_t start = k;
-      while (k < s.size() && !std::isspace(static_cast<unsigned char>(s[k]))) ++k;
-      if (k > start) out.emplace_back(s.data() + start, k - start);
+      while (k < s.size() && (std::isspace(static_cast<unsigned char>(s[k])) == 0)) {
+        ++k;
+      }
+      if (k > start) {
+        out.emplace_back(s.data() + start, k - start);
+      }
     }
     return out;
   }
@@ -164,7 +170,9 @@ void expect_end(LineReader& r, const std::string& section) {
 void skip_section(LineReader& r, const std::string& section) {
   std::vector<std::string_view> t;
   while (r.next(t)) {
-    if (t[0] == "$End" + section) return;
+    if (t[0] == "$End" + section) {
+      return;
+    }
   }
   r.fail("section $" + section + " has no $End" + section);
 }
@@ -192,7 +200,9 @@ void read_physical_names(LineReader& r, GmshMesh& g) {
     const auto t = r.expect();
     r.need(t, 3);
     std::string name(t[2]);
-    for (std::size_t i = 3; i < t.size(); ++i) name += " " + std::string(t[i]);
+    for (std::size_t i = 3; i < t.size(); ++i) {
+      name += " " + std::string(t[i]);
+    }
     if (name.size() < 2 || name.front() != '"' || name.back() != '"') {
       r.fail("physical name must be quoted");
     }
@@ -216,7 +226,9 @@ void read_entities(LineReader& r, GmshMesh& g) {
       r.need(t, first + 1 + n_phys);
       if (dim == 2) {
         auto& tags = g.surface_physicals[r.integer(t[0])];
-        for (std::size_t i = 0; i < n_phys; ++i) tags.push_back(r.integer(t[first + 1 + i]));
+        for (std::size_t i = 0; i < n_phys; ++i) {
+          tags.push_back(r.integer(t[first + 1 + i]));
+        }
       }
     }
   }
@@ -265,8 +277,12 @@ void read_nodes(LineReader& r, GmshMesh& g) {
     for (std::size_t b = 0; b < blocks; ++b) {
       const Gmsh4Block block = read_block_header(r);
       std::vector<long long> tags;
-      for (std::size_t k = 0; k < block.count; ++k) tags.push_back(r.integer(r.expect()[0]));
-      for (std::size_t k = 0; k < block.count; ++k) add_node(r, g, tags[k], r.expect(), 0);
+      for (std::size_t k = 0; k < block.count; ++k) {
+        tags.push_back(r.integer(r.expect()[0]));
+      }
+      for (std::size_t k = 0; k < block.count; ++k) {
+        add_node(r, g, tags[k], r.expect(), 0);
+      }
     }
   }
   expect_end(r, "Nodes");
@@ -275,9 +291,15 @@ void read_nodes(LineReader& r, GmshMesh& g) {
 Surface surface_of(const GmshMesh& g, const std::vector<long long>& physical_tags) {
   for (const long long p : physical_tags) {
     const auto it = g.physical_names.find({2, p});
-    if (it == g.physical_names.end()) continue;
-    if (it->second == "S_D") return Surface::kTop;
-    if (it->second == "S_S") return Surface::kBottom;
+    if (it == g.physical_names.end()) {
+      continue;
+    }
+    if (it->second == "S_D") {
+      return Surface::kTop;
+    }
+    if (it->second == "S_S") {
+      return Surface::kBottom;
+    }
   }
   return Surface::kNone;
 }
@@ -291,7 +313,10 @@ void add_element(LineReader& r, GmshMesh& g, int type, const std::vector<std::st
   }
   r.need(t, first + static_cast<std::size_t>(n));
   std::vector<long long> nodes;
-  for (int k = 0; k < n; ++k) nodes.push_back(r.integer(t[first + static_cast<std::size_t>(k)]));
+  nodes.reserve(n);
+  for (int k = 0; k < n; ++k) {
+    nodes.push_back(r.integer(t[first + static_cast<std::size_t>(k)]));
+  }
   if (type == kGmshTet4 || type == kGmshTet10) {
     if (g.volume_type != 0 && g.volume_type != type) {
       r.unsupported("mixed tet4 and tet10 elements");
@@ -301,7 +326,9 @@ void add_element(LineReader& r, GmshMesh& g, int type, const std::vector<std::st
     g.volume_lines.push_back(r.line());
   } else if (type == kGmshTriangle3 || type == kGmshTriangle6) {
     const Surface s = surface_of(g, physical_tags);
-    if (s != Surface::kNone) g.marked_triangles.emplace_back(s, std::move(nodes));
+    if (s != Surface::kNone) {
+      g.marked_triangles.emplace_back(s, std::move(nodes));
+    }
   }
 }
 
@@ -315,7 +342,9 @@ void read_elements(LineReader& r, GmshMesh& g) {
       const std::size_t n_tags = r.count(t[2]);
       r.need(t, 3 + n_tags);
       std::vector<long long> physical;
-      if (n_tags > 0) physical.push_back(r.integer(t[3]));
+      if (n_tags > 0) {
+        physical.push_back(r.integer(t[3]));
+      }
       add_element(r, g, type, t, 3 + n_tags, physical);
     }
   } else {
@@ -396,7 +425,9 @@ TetgenNodes read_tetgen_nodes(const std::string& path) {
     r.need(t, 4);
     const long long index = r.integer(t[0]);
     if (k == 0) {
-      if (index != 0 && index != 1) r.fail("the first point must be numbered 0 or 1");
+      if (index != 0 && index != 1) {
+        r.fail("the first point must be numbered 0 or 1");
+      }
       out.first_index = index;
     } else if (index != out.first_index + static_cast<long long>(k)) {
       r.fail("points must be numbered consecutively");
@@ -455,10 +486,9 @@ TetMesh read_tetgen(const std::string& node_path, const std::string& ele_path) {
     for (int c = 1; c <= 4; ++c) {
       const long long index = r.integer(t[static_cast<std::size_t>(c)]) - nodes.first_index;
       if (index < 0 || index >= static_cast<long long>(nodes.points.size())) {
-        throw MeshError(MeshErrorKind::kBadIndex,
-                        ele_path + ":" + std::to_string(r.line()) + ": point " +
-                            std::string(t[static_cast<std::size_t>(c)]) + " is not in " + node_path,
-                        k, r.line());
+        std::string what = ele_path + ":" + std::to_string(r.line()) + ": point ";
+        what += std::string(t[static_cast<std::size_t>(c)]) + " is not in " + node_path;
+        throw MeshError(MeshErrorKind::kBadIndex, what, k, r.line());
       }
       mesh.connectivity.push_back(static_cast<int>(index));
     }

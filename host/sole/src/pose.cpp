@@ -35,7 +35,9 @@ std::string str(double v) {
 // Tributary area of each contact node: a third of every bottom face it is a corner of.
 std::vector<double> node_areas(const CondensedSole& sole) {
   std::map<int, std::size_t> index;
-  for (std::size_t a = 0; a < sole.contact_count(); ++a) index[sole.contact_nodes()[a]] = a;
+  for (std::size_t a = 0; a < sole.contact_count(); ++a) {
+    index[sole.contact_nodes()[a]] = a;
+  }
   std::vector<double> area(sole.contact_count(), 0.0);
   const auto& x = sole.mesh().nodes_m;
   for (const auto& f : bottom_faces(sole.mesh())) {
@@ -43,7 +45,9 @@ std::vector<double> node_areas(const CondensedSole& sole) {
     const auto& b = x[static_cast<std::size_t>(f.corners[1])];
     const auto& c = x[static_cast<std::size_t>(f.corners[2])];
     const double third = 0.5 * (b - a).cross(c - a).norm() / 3.0;
-    for (const int n : f.corners) area[index.at(n)] += third;
+    for (const int n : f.corners) {
+      area[index.at(n)] += third;
+    }
   }
   return area;
 }
@@ -60,13 +64,16 @@ std::vector<Eigen::Vector2d> bottom_rim(const CondensedSole& sole) {
   }
   std::vector<int> rim;
   for (const auto& [edge, uses] : edge_use) {
-    if (uses == 1) rim.insert(rim.end(), {edge.first, edge.second});
+    if (uses == 1) {
+      rim.insert(rim.end(), {edge.first, edge.second});
+    }
   }
   std::sort(rim.begin(), rim.end());
   rim.erase(std::unique(rim.begin(), rim.end()), rim.end());
   std::vector<Eigen::Vector2d> points;
+  points.reserve(rim.size());
   for (const int n : rim) {
-    points.push_back(sole.mesh().nodes_m[static_cast<std::size_t>(n)].head<2>());
+    points.emplace_back(sole.mesh().nodes_m[static_cast<std::size_t>(n)].head<2>());
   }
   return points;
 }
@@ -101,7 +108,9 @@ PoseEstimator::PoseEstimator(const CondensedSole& sole, double friction_coeffici
   // Force per metre of uniform vertical push of the glued, stuck sole: 1_z^T K_S 1_z.
   const auto& k = sole.surface_stiffness();
   for (Eigen::Index i = 2; i < k.rows(); i += 3) {
-    for (Eigen::Index j = 2; j < k.cols(); j += 3) bonded_stiffness_N_per_m_ += k(i, j);
+    for (Eigen::Index j = 2; j < k.cols(); j += 3) {
+      bonded_stiffness_N_per_m_ += k(i, j);
+    }
   }
   capacity_N_ = options_.max_compression_ratio * thickness_m_ * bonded_stiffness_N_per_m_;
 }
@@ -126,7 +135,9 @@ void PoseEstimator::end_stance() {
 }
 
 void PoseEstimator::check_target(const StanceTarget& t, const State& s) const {
-  if (!s.in_stance) fail(PoseErrorKind::kInvalidTarget, "not in stance: call begin_stance()");
+  if (!s.in_stance) {
+    fail(PoseErrorKind::kInvalidTarget, "not in stance: call begin_stance()");
+  }
   if (!t.force_N.allFinite() || !t.zmp_m.allFinite()) {
     fail(PoseErrorKind::kInvalidTarget, "non-finite desired force or ZMP");
   }
@@ -167,7 +178,7 @@ ContactProblem PoseEstimator::problem(const State& s, const Vector6d& x) const {
   if (s.first_step) {  // eq. 21: under the nodes at first contact, current roll and pitch
     const Eigen::Matrix3d r = rotation_from_rpy(RollPitchYaw<double>{x(3), x(4), s.yaw_ini_rad});
     for (const auto& free : solver_.free_positions()) {
-      p.reference_m.push_back(s.origin_ini_m + (r * free).head<2>());
+      p.reference_m.emplace_back(s.origin_ini_m + (r * free).head<2>());
     }
   } else {
     p.reference_m = s.references_m;
@@ -246,7 +257,9 @@ PoseSolution PoseEstimator::finish(const StanceTarget& t, const Vector6d& x,
         solver_.free_positions()[a];
     out.max_compression_m = std::max(out.max_compression_m, u.z());
     out.max_displacement_m = std::max(out.max_displacement_m, u.norm());
-    if (e.contact.state[a] != ContactState::kOpen) out.contact_area_m2 += node_area_m2_[a];
+    if (e.contact.state[a] != ContactState::kOpen) {
+      out.contact_area_m2 += node_area_m2_[a];
+    }
   }
   out.zmp_m = e.residual.segment<2>(3) + t.zmp_m;
   out.vertical_torque_Nm = e.residual(5);
@@ -277,7 +290,9 @@ double PoseEstimator::contact_tolerance(double error) const {
 bool PoseEstimator::newton_step(State& s, const StanceTarget& t, Vector6d& x, Evaluation& cur,
                                 double error, Counters& counters) const {
   const Eigen::FullPivLU<Matrix6d> lu(s.jacobian);
-  if (lu.rank() < 6) return false;
+  if (lu.rank() < 6) {
+    return false;
+  }
   const Vector6d dx = -lu.solve(cur.residual);
   double alpha = 1;
   for (int halving = 0; halving < 12; ++halving, alpha *= 0.5) {
@@ -317,7 +332,9 @@ PoseEstimator::NewtonResult PoseEstimator::newton(State& s, const StanceTarget& 
   }
   while (true) {
     const double error = scaled_error(n.e.residual, t);
-    if (error <= 1 && n.e.tolerance <= final_tol) return n;
+    if (error <= 1 && n.e.tolerance <= final_tol) {
+      return n;
+    }
     if (n.e.tolerance > contact_tolerance(error)) {  // sharpen the contact before judging
       n.e = evaluate(s, t, n.x, n.e.contact.force_N, contact_tolerance(error), c);
       continue;
@@ -359,7 +376,7 @@ const PoseSolution& PoseEstimator::step(const StanceTarget& target) {
   s.forces_N = n.e.contact.force_N;
   s.references_m.clear();
   for (Eigen::Index i = 0; i < n.e.contact.position_m.size(); i += 3) {
-    s.references_m.push_back(n.e.contact.position_m.segment<2>(i));
+    s.references_m.emplace_back(n.e.contact.position_m.segment<2>(i));
   }
   s.first_step = false;
   s.last = std::move(out);
@@ -368,7 +385,9 @@ const PoseSolution& PoseEstimator::step(const StanceTarget& target) {
 }
 
 std::vector<Eigen::Vector3d> PoseEstimator::deformed_mesh() const {
-  if (!state_.last) return {};
+  if (!state_.last) {
+    return {};
+  }
   const PoseSolution& p = *state_.last;
   const Eigen::Matrix3d r = p.pose.rotation();
   Eigen::VectorXd f_sole(p.contact.force_N.size());
@@ -379,7 +398,7 @@ std::vector<Eigen::Vector3d> PoseEstimator::deformed_mesh() const {
   std::vector<Eigen::Vector3d> out;
   out.reserve(u.size());
   for (std::size_t n = 0; n < u.size(); ++n) {
-    out.push_back(p.pose.origin_m + r * (sole_.mesh().nodes_m[n] + u[n]));
+    out.emplace_back(p.pose.origin_m + r * (sole_.mesh().nodes_m[n] + u[n]));
   }
   return out;
 }

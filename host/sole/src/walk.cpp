@@ -73,12 +73,16 @@ double HeelToToeWalk::duration_s() const {
 
 std::optional<StanceTarget> HeelToToeWalk::target(const Footstep& step, double t) const {
   const WalkParams& p = params_;
-  if (t < step.land_s || t > step.takeoff_s) return std::nullopt;
+  if (t < step.land_s || t > step.takeoff_s) {
+    return std::nullopt;
+  }
   const double since_land = t - step.land_s;
   const double until_off = step.takeoff_s - t;
   const double share = std::min(smoothstep5(since_land / p.double_support_s),
                                 smoothstep5(until_off / p.double_support_s));
-  if (share < p.min_force_ratio) return std::nullopt;
+  if (share < p.min_force_ratio) {
+    return std::nullopt;
+  }
   const double s = since_land / (step.takeoff_s - step.land_s);  // 0 .. 1 over the stance
   const double load = share * p.body_mass_kg * p.gravity_mps2;
   const Eigen::Rotation2Dd yaw(step.yaw_rad);
