@@ -230,6 +230,57 @@ TEST(QpLexicographic, WarmStartGivesTheSameSolutionWithFewerIterations) {
   EXPECT_LE(warm_steps, 50 * 3);  // the first step lands on the face, the second confirms
 }
 
+// Regression: an acceleration-force LP of the Panda (contact_bounds.cpp, eq. 11 in the null
+// space; variables [a1, a2, f], f scaled 100x the others). The proximal steps' c* came out
+// ~1e-12 below the true optimum, so the first face c^T x <= c* + delta was empty; the solver
+// must widen delta and still return the optimum.
+TEST(QpLexicographic, FaceEmptiedByRoundingIsWidenedNotReportedInfeasible) {
+  const double rows[14][5] = {
+      {0.079196640763729079, 0.66888496439858591, 0, -14.699999999558488, 14.700000000441511},
+      {0.63760540111591057, -0.075493109568191941, 0, -7.3500952706945366, 7.3499047293054627},
+      {-0.079278884907404645, -0.66957958821979358, 0, -9.80000000053791, 9.7999999994620914},
+      {-0.11499681782873888, 0.013615736871650805, 0, -12.250152658128812, 12.249847341871188},
+      {0.029180062548781915, 0.24645117346509141, 0, -14.70000000201421, 14.699999997985788},
+      {0.75260221894322188, -0.089108846451900009, 0, -19.599942612565727, 19.600057387434276},
+      {-0.020402422602472031, -0.17231632000414882, 0, -19.599999999076772, 19.600000000923231},
+      {0.00037789759001261394, 0.08755652628498288, 0, -85.259997322052811, 85.260002677947199},
+      {1.1098865253929948, -0.1332298318950334, 0.54999999960545209, -55.37891519497235,
+       115.14108480502766},
+      {-0.0068289317317492774, 0.044524850862788977, 1.0924415899602562e-11, -85.473143535907326,
+       85.046856464092684},
+      {-0.49538189489889217, 0.062029659649570829, -0.39583705110889361, -101.50820164673232,
+       69.011798353267693},
+      {-0.011807854618115647, 0.0024237580227650249, 3.0922983134494683e-15, -12.163023597117249,
+       11.356976402882751},
+      {-0.056971520311934642, 0.0067291347905889375, -0.087999999769618309, -13.453685885422777,
+       10.066314114577223},
+      {-2.383614789921995e-12, 2.8222227072688399e-13, -3.6382009146175998e-28, -11.76000000007086,
+       11.759999999929139}};
+  Problem p = make_problem({3, 0, 14});
+  for (int r = 0; r < 14; ++r) {
+    p.A.row(r) << rows[r][0], rows[r][1], rows[r][2];
+    p.lower[r] = rows[r][3];
+    p.upper[r] = rows[r][4];
+  }
+  p.x_lower[2] = 0.0;
+  Vector c(3);
+  c << -0.028576584625749833, 0.0033834958594184598, 0.0050000000000000044;
+  LexicographicSolver lex({3, 0, 14});
+  lex.set_hessian(Eigen::Vector3d(1.0, 1.0, 0.01).asDiagonal().toDenseMatrix());
+  // As ray shooting did: first the ray (0, 1) (maximum force), then this one, warm.
+  ASSERT_EQ(lex.solve(p, Eigen::Vector3d(0, 0, -0.01)).status, Status::kOptimal);
+  const LexicographicReport rep = lex.solve_warm(p, c);
+  ASSERT_EQ(rep.status, Status::kOptimal);
+  EXPECT_GE(rep.face_slack, 1e-9);  // widened at least once (from 1e-12)
+  EXPECT_LE(rep.primary_value, rep.primary_optimum + rep.face_slack + 1e-12);
+  // The second method: the exact-penalty QP with a large weight has the same primary value.
+  Problem weighted = p;
+  weighted.g = 1e4 * c;
+  const Solution s = solve(Eigen::Vector3d(1.0, 1.0, 0.01).asDiagonal().toDenseMatrix(), weighted);
+  ASSERT_EQ(s.report.status, Status::kOptimal);
+  EXPECT_NEAR(c.dot(s.x), rep.primary_value, 1e-7);
+}
+
 TEST(QpLexicographic, BadCostIsATypedError) {
   LexicographicSolver lex({2, 0, 0});
   lex.set_hessian(Matrix::Identity(2, 2));

@@ -158,34 +158,52 @@ double LexicographicSolver::face_slack(const Vector& c, double optimum) const {
 
 // Adds the face constraint c^T x <= c* + delta and solves the secondary objective,
 // warm-started from the previous secondary (warm) or from the last proximal step.
+// Puts the face constraint c^T x <= limit into the augmented problem (a tightened bound when
+// c has one non-zero entry, else the extra row) and returns its id.
+ConstraintId LexicographicSolver::set_face(const Problem& p, const Vector& c, double limit) {
+  const Index mi = dims_.inequalities;
+  const Index j = single_nonzero(c);
+  if (j < 0) {
+    aug_.A.row(mi) = c.transpose();
+    aug_.upper[mi] = limit;
+    return {ConstraintKind::kUpper, static_cast<std::int32_t>(mi)};
+  }
+  const bool has_bounds = p.x_lower.size() == dims_.variables;
+  const double bound = limit / c[j];
+  if (c[j] > 0) {
+    aug_.x_upper[j] = std::min(has_bounds ? p.x_upper[j] : kInf, bound);
+    return {ConstraintKind::kBoundUpper, static_cast<std::int32_t>(j)};
+  }
+  aug_.x_lower[j] = std::max(has_bounds ? p.x_lower[j] : -kInf, bound);
+  return {ConstraintKind::kBoundLower, static_cast<std::int32_t>(j)};
+}
+
+// Adds the face constraint c^T x <= c* + delta and solves the secondary objective,
+// warm-started from the previous secondary (warm) or from the last proximal step. c* carries
+// the rounding of the proximal iteration and of the QP tolerances: should the face come out
+// empty, delta grows by 1000 (up to three times) and the secondary is solved again.
 void LexicographicSolver::run_secondary(LexicographicReport& rep, const Problem& p, const Vector& c,
                                         bool warm, bool with_face) {
   const Index mi = dims_.inequalities;
   const Index j = single_nonzero(c);
   const ActiveSetBuffer& start = warm || !with_face ? secondary_set_ : primary_set_;
-  std::size_t warm_count = warm || with_face ? start.count : 0;
-  std::copy_n(start.ids.begin(), warm_count, warm_.begin());
-  if (with_face) {
-    const double limit = rep.primary_optimum + face_slack(c, rep.primary_optimum);
-    ConstraintId face{ConstraintKind::kUpper, static_cast<std::int32_t>(mi)};
-    if (j >= 0) {
-      const double bound = limit / c[j];
-      if (c[j] > 0) {
-        aug_.x_upper[j] = std::min(aug_.x_upper[j], bound);
-        face = {ConstraintKind::kBoundUpper, static_cast<std::int32_t>(j)};
-      } else {
-        aug_.x_lower[j] = std::max(aug_.x_lower[j], bound);
-        face = {ConstraintKind::kBoundLower, static_cast<std::int32_t>(j)};
-      }
-    } else {
-      aug_.A.row(mi) = c.transpose();
-      aug_.upper[mi] = limit;
-    }
-    warm_[warm_count++] = face;
-  }
+  const std::size_t start_count = warm || with_face ? start.count : 0;
   aug_.g = p.g;
-  rep.secondary = qp_.solve(aug_, {warm_.data(), warm_count});
-  rep.qp_iterations += rep.secondary.iterations;
+  double slack = with_face ? face_slack(c, rep.primary_optimum) : 0.0;
+  for (int attempt = 0;; ++attempt) {
+    std::copy_n(start.ids.begin(), start_count, warm_.begin());
+    std::size_t warm_count = start_count;
+    if (with_face) {
+      warm_[warm_count++] = set_face(p, c, rep.primary_optimum + slack);
+    }
+    rep.secondary = qp_.solve(aug_, {warm_.data(), warm_count});
+    rep.qp_iterations += rep.secondary.iterations;
+    if (!with_face || rep.secondary.status != Status::kInfeasible || attempt == 3) {
+      break;
+    }
+    slack *= 1000.0;
+  }
+  rep.face_slack = slack;
   rep.status = rep.secondary.status;
   rep.primary_value = c.dot(qp_.x());
   if (with_face) {

@@ -17,7 +17,9 @@
 //
 // The secondary then keeps the face by one extra constraint c^T x <= c* + delta, with
 // delta = face_tol max(1, |c*|, |c|_inf |x|_inf): a bound when c has one non-zero entry (the
-// MPC's "maximise z_dot_1"), otherwise an extra row. Its multiplier is the weight from which on
+// MPC's "maximise z_dot_1"), otherwise an extra row. c* carries rounding errors (of the
+// proximal steps, and x_K meets the constraints only to the QP's feasibility tolerance): if
+// the face comes out empty, delta grows by 1000 up to three times (the report says which). Its multiplier is the weight from which on
 // the weighted QP min w c^T x + 0.5 x^T H x + g^T x has the same solution (exact penalty).
 #pragma once
 
@@ -45,6 +47,7 @@ struct LexicographicReport {
   double primary_value = 0;    // c^T x at the returned x
   double lp_certificate = 0;   // final |dx|_H / (t |c|_{H^-1}): relative perturbation of c
   double face_multiplier = 0;  // multiplier of the face constraint in the secondary
+  double face_slack = 0;       // delta used (grown when the face came out empty by rounding)
 };
 
 class LexicographicSolver {
@@ -86,6 +89,7 @@ class LexicographicSolver {
   bool run_primary(LexicographicReport& rep, const Vector& c, bool warm);
   void run_secondary(LexicographicReport& rep, const Problem& p, const Vector& c, bool warm,
                      bool with_face);
+  ConstraintId set_face(const Problem& p, const Vector& c, double limit);
   void save_active_set(ActiveSetBuffer& out) const;
   double face_slack(const Vector& c, double optimum) const;
 
