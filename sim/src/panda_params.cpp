@@ -2,7 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "toml_reader.hpp"
+#include "plantar/sim/toml_reader.hpp"
 
 namespace plantar::sim {
 

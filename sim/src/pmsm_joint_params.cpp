@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "toml_reader.hpp"
+#include "plantar/sim/toml_reader.hpp"
 
 namespace plantar::sim {
 

@@ -31,3 +31,13 @@ plantar_add_experiment(NAME faults SOURCES faults.cpp TIMEOUT 600
 target_compile_definitions(experiment_faults PRIVATE
                            PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
+
+# Impact-aware MPC on the simulated Panda (issue 9, seed 002).
+find_package(tomlplusplus REQUIRED)
+plantar_add_experiment(NAME impact SOURCES impact.cpp TIMEOUT 600
+                       LIBS plantar::mpc plantar::sim plantar::test_support tomlplusplus::tomlplusplus
+                            nlohmann_json::nlohmann_json)
+target_compile_definitions(experiment_impact PRIVATE
+                           PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}"
+                           PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")

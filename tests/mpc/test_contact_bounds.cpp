@@ -12,7 +12,7 @@
 #include <plantar/qp/lexicographic.hpp>
 #include <plantar/qp/solver.hpp>
 
-#include "panda_fixture.hpp"
+#include "impact_loop.hpp"
 #include "test_rng.hpp"
 
 namespace plantar::mpc {
@@ -26,7 +26,7 @@ class ContactBoundsTest : public ::testing::Test {
 
   // Random states near the ready pose, moving.
   ArmState random_state() {
-    sim::PandaVector q = test::ready_pose();
+    sim::PandaVector q = sim::panda_ready_pose();
     sim::PandaVector qd;
     for (int i = 0; i < 7; ++i) {
       q(i) += rng.uniform(-0.3, 0.3);
@@ -178,7 +178,7 @@ TEST_F(ContactBoundsTest, SingularAndNonFiniteStatesAreReported) {
 TEST_F(ContactBoundsTest, EffectiveMassAtTheReadyPoseIsAFewKilograms) {
   ContactBoundsComputer computer(params.limits);
   const ContactBoundsResult& r =
-      computer.compute(test::arm_state(model, test::ready_pose(), sim::PandaVector::Zero()));
+      computer.compute(test::arm_state(model, sim::panda_ready_pose(), sim::PandaVector::Zero()));
   ASSERT_EQ(r.status, BoundsStatus::kOk);
   EXPECT_GT(r.effective_mass_kg, 1.0);
   EXPECT_LT(r.effective_mass_kg, 10.0);

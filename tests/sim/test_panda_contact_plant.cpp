@@ -10,11 +10,7 @@
 namespace plantar::sim {
 namespace {
 
-PandaVector ready_pose() {
-  PandaVector q;
-  q << 0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398;
-  return q;
-}
+PandaVector ready_pose() { return panda_ready_pose(); }
 
 class PandaPlantTest : public ::testing::Test {
  protected:

@@ -26,6 +26,14 @@ struct PandaParams {
   PandaDynamics dynamics() const;
 };
 
+// Franka's "ready" configuration: the tool 0.59 m above the base, 0.31 m in front of it,
+// pointing straight down.
+inline PandaVector panda_ready_pose() {
+  PandaVector q;
+  q << 0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398;
+  return q;
+}
+
 // Reads and validates every key (ConfigError names the file and the key). Masses must be
 // positive, inertia tensors positive definite and satisfy the triangle inequality, limits
 // positive and q_min < q_max.

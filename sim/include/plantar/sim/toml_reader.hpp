@@ -1,5 +1,5 @@
 // Reading the sim's TOML configuration files: every key required, every number finite, errors
-// as ConfigError naming the file and the key (internal to sim/).
+// as ConfigError naming the file and the key. Used by the sim loaders and the experiment configs.
 #pragma once
 
 #include <toml++/toml.h>
@@ -77,6 +77,18 @@ class TableReader {
       out[i] = *value;
     }
     return out;
+  }
+
+  bool boolean(std::string_view key) const {
+    const auto node = root_.at_path(key);
+    if (!node) {
+      fail(key, "is missing");
+    }
+    const auto value = node.value<bool>();
+    if (!value) {
+      fail(key, "must be true or false");
+    }
+    return *value;
   }
 
   int positive_integer(std::string_view key) const {
