@@ -6,3 +6,5 @@ plantar_add_benchmark(NAME can SOURCES bench_can.cpp LIBS plantar::can_defs)
 plantar_add_benchmark(NAME common_control SOURCES bench_common_control.cpp LIBS plantar::common)
 plantar_add_benchmark(NAME motor_driver SOURCES bench_motor_driver.cpp LIBS plantar::motor_driver plantar::hw_sim plantar::test_support)
 plantar_add_benchmark(NAME qp SOURCES bench_qp.cpp LIBS plantar::mpc plantar::qp)
+plantar_add_benchmark(NAME impact SOURCES bench_impact.cpp
+                      LIBS plantar::mpc plantar::sim plantar::test_support)
