@@ -1,5 +1,5 @@
 #include "plantar/sim/mpu9250_model.hpp"
-#include "toml_reader.hpp"
+#include "plantar/sim/toml_reader.hpp"
 
 namespace plantar::sim {
 

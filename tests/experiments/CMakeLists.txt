@@ -46,3 +46,12 @@ plantar_add_experiment(NAME imu-accuracy SOURCES imu_accuracy.cpp TIMEOUT 300
 target_compile_definitions(experiment_imu-accuracy PRIVATE
                            PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
+# Impact-aware MPC on the simulated Panda (issue 9, seed 002).
+find_package(tomlplusplus REQUIRED)
+plantar_add_experiment(NAME impact SOURCES impact.cpp TIMEOUT 600
+                       LIBS plantar::mpc plantar::sim plantar::test_support tomlplusplus::tomlplusplus
+                            nlohmann_json::nlohmann_json)
+target_compile_definitions(experiment_impact PRIVATE
+                           PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}"
+                           PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
