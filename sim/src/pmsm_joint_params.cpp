@@ -1,90 +1,14 @@
-#include <toml++/toml.h>
-#include <cmath>
-#include <string_view>
-
 #include "plantar/sim/pmsm_joint_params.hpp"
 
+#include <cmath>
+
+#include "toml_reader.hpp"
+
 namespace plantar::sim {
-namespace {
-
-class TableReader {
- public:
-  TableReader(const toml::table& root, std::string file) : root_(root), file_(std::move(file)) {}
-
-  double positive(std::string_view key) const {
-    const double v = number(key);
-    if (!(v > 0.0)) {
-      fail(key, "must be > 0");
-    }
-    return v;
-  }
-
-  double non_negative(std::string_view key) const {
-    const double v = number(key);
-    if (!(v >= 0.0)) {
-      fail(key, "must be >= 0");
-    }
-    return v;
-  }
-
-  double any_finite(std::string_view key) const { return number(key); }
-
-  std::string text(std::string_view key) const {
-    const auto node = root_.at_path(key);
-    if (!node) {
-      fail(key, "is missing");
-    }
-    const auto value = node.value<std::string>();
-    if (!value) {
-      fail(key, "must be a string");
-    }
-    return *value;
-  }
-
-  int positive_integer(std::string_view key) const {
-    const auto node = root_.at_path(key);
-    const auto value = node.value<std::int64_t>();
-    if (!node) {
-      fail(key, "is missing");
-    }
-    if (!value || *value <= 0 || *value > 1'000'000) {
-      fail(key, "must be a positive integer");
-    }
-    return static_cast<int>(*value);
-  }
-
- private:
-  double number(std::string_view key) const {
-    const auto node = root_.at_path(key);
-    if (!node) {
-      fail(key, "is missing");
-    }
-    const auto value = node.value<double>();  // integers convert too
-    if (!value || !std::isfinite(*value)) {
-      fail(key, "must be a finite number");
-    }
-    return *value;
-  }
-
-  [[noreturn]] void fail(std::string_view key, std::string_view what) const {
-    throw ConfigError(file_ + ": key '" + std::string(key) + "' " + std::string(what));
-  }
-
-  const toml::table& root_;
-  std::string file_;
-};
-
-}  // namespace
 
 PmsmJointParams load_pmsm_joint_params(const std::string& path) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(path + ": " + std::string(e.description()) + " at line " +
-                      std::to_string(e.source().begin.line));
-  }
-  const TableReader r(root, path);
+  const toml::table root = detail::parse_config_file(path);
+  const detail::TableReader r(root, path);
   PmsmJointParams p;
   p.motor.pole_pairs = r.positive_integer("motor.pole_pairs");
   p.motor.phase_resistance_ohm = r.positive("motor.phase_resistance_ohm");

@@ -1,2 +1,4 @@
 plantar_add_host_test(NAME sim_pmsm_joint_plant SOURCES test_pmsm_joint_plant.cpp
                       LIBS plantar::sim LABELS unit)
+plantar_add_host_test(NAME sim_softfoot_simulator SOURCES test_softfoot_simulator.cpp
+                      LIBS plantar::sim LABELS unit)

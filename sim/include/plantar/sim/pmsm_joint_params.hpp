@@ -2,8 +2,9 @@
 // from config/joint_m107.toml, the one file that holds them.
 #pragma once
 
-#include <stdexcept>
 #include <string>
+
+#include "plantar/sim/config_error.hpp"
 
 namespace plantar::sim {
 
@@ -87,12 +88,6 @@ struct PmsmJointParams {
   double output_inertia_kgm2() const {
     return motor.rotor_inertia_kgm2 * gear_ratio * gear_ratio + load.inertia_kgm2;
   }
-};
-
-// A configuration file that cannot be used: the message names the file and the key.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 // Reads and validates every key (all are required; values must be finite and physical).
