@@ -4,7 +4,7 @@ find_package(tomlplusplus REQUIRED)
 
 add_library(plantar_sim STATIC src/joint_sensors.cpp src/pmsm_joint_params.cpp
                                src/pmsm_joint_plant.cpp src/softfoot_params.cpp
-                               src/softfoot_simulator.cpp)
+                               src/softfoot_simulator.cpp src/softfoot_imu.cpp)
 add_library(plantar::sim ALIAS plantar_sim)
 target_include_directories(plantar_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(plantar_sim PUBLIC plantar::common

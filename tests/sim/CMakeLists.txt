@@ -2,3 +2,5 @@ plantar_add_host_test(NAME sim_pmsm_joint_plant SOURCES test_pmsm_joint_plant.cp
                       LIBS plantar::sim LABELS unit)
 plantar_add_host_test(NAME sim_softfoot_simulator SOURCES test_softfoot_simulator.cpp
                       LIBS plantar::sim LABELS unit)
+plantar_add_host_test(NAME sim_softfoot_imu SOURCES test_softfoot_imu.cpp LIBS plantar::sim
+                      LABELS unit)
