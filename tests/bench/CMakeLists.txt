@@ -5,3 +5,4 @@ plantar_add_benchmark(NAME sim_plant SOURCES bench_sim_plant.cpp
 plantar_add_benchmark(NAME can SOURCES bench_can.cpp LIBS plantar::can_defs)
 plantar_add_benchmark(NAME common_control SOURCES bench_common_control.cpp LIBS plantar::common)
 plantar_add_benchmark(NAME motor_driver SOURCES bench_motor_driver.cpp LIBS plantar::motor_driver plantar::hw_sim plantar::test_support)
+plantar_add_benchmark(NAME softfoot SOURCES bench_softfoot.cpp LIBS plantar::softfoot plantar::sim)

@@ -158,6 +158,28 @@ inline Vec2 world_point(const Pose2& pose, const Vec2& design_m) {
   return Vec2{pose.x_m, pose.y_m} + rotate(pose.angle_rad, design_m);
 }
 
+// A pose with its rotation evaluated once, for placing many points of one body.
+struct Placement {
+  Vec2 origin = Vec2::Zero();
+  double cos = 1;
+  double sin = 0;
+  Vec2 operator()(const Vec2& design_m) const {
+    return origin +
+           Vec2{cos * design_m.x() - sin * design_m.y(), sin * design_m.x() + cos * design_m.y()};
+  }
+};
+
+using Placements = std::array<Placement, kBodyCount>;
+
+inline Placements placements(const Poses& poses) {
+  Placements out{};
+  for (int b = 0; b < kBodyCount; ++b) {
+    out[b] = {Vec2{poses[b].x_m, poses[b].y_m}, std::cos(poses[b].angle_rad),
+              std::sin(poses[b].angle_rad)};
+  }
+  return out;
+}
+
 // The pose that puts the body's design point `design_m` at `world_m` with orientation angle.
 inline Pose2 pose_through(const Vec2& world_m, const Vec2& design_m, double angle_rad) {
   const Vec2 origin = world_m - rotate(angle_rad, design_m);
@@ -202,6 +224,13 @@ inline Vec2 pair_chain_centre_b(const RollingPair& pair, const Pose2& pose_a, do
 
 // Where the two rolling surfaces touch (the midpoint of the virtual link): the bodies exchange
 // their force there.
+inline Vec2 pair_contact_point(const RollingPair& pair, const Poses& poses,
+                               const Placements& placed) {
+  return placed[pair.body_a](pair.centre_a_m) +
+         pair.radius_m * direction(pair_link_angle_rad(pair, poses[pair.body_a].angle_rad,
+                                                       poses[pair.body_b].angle_rad));
+}
+
 inline Vec2 pair_contact_point(const RollingPair& pair, const Poses& poses) {
   const Pose2& a = poses[pair.body_a];
   return world_point(a, pair.centre_a_m) +
@@ -225,11 +254,11 @@ struct TendonGeometry {
   std::array<Vec2, kRoutePointCount> unit_force{};
 };
 
-inline TendonGeometry tendon_geometry(const SoftFootModel& model, const Poses& poses) {
+inline TendonGeometry tendon_geometry(const SoftFootModel& model, const Placements& placed) {
   TendonGeometry g;
   for (int k = 0; k < kRoutePointCount; ++k) {
     const RoutePoint& rp = model.tendon_route[k];
-    g.points_m[k] = world_point(poses[rp.body], rp.point_m);
+    g.points_m[k] = placed[rp.body](rp.point_m);
     g.unit_force[k] = Vec2::Zero();
   }
   for (int k = 0; k + 1 < kRoutePointCount; ++k) {
@@ -245,8 +274,10 @@ inline TendonGeometry tendon_geometry(const SoftFootModel& model, const Poses& p
   return g;
 }
 
-// T(s) for the stretch s = L - L0: 0 when slack, k s² / (2 s0) for s < s0, k (s - s0/2) beyond
-// (C¹: a Newton solver sees no kink where the tendon becomes taut).
+inline TendonGeometry tendon_geometry(const SoftFootModel& model, const Poses& poses) {
+  return tendon_geometry(model, placements(poses));
+}
+
 inline double tendon_tension_N(const SoftFootModel& model, double length_m) {
   const double s = length_m - model.tendon_rest_length_m;
   const double k = model.tendon_stiffness_N_per_m, s0 = model.tendon_slack_blend_m;

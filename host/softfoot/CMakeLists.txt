@@ -1,0 +1,7 @@
+# SoftFoot posture-to-force estimator (seed 001): IMU quaternions -> sagittal angles -> closed-chain
+# refinement -> A(Θ) f = b(Θ) -> contact forces.
+add_library(plantar_softfoot STATIC src/statics.cpp src/estimator.cpp src/imu_frame_can.cpp)
+add_library(plantar::softfoot ALIAS plantar_softfoot)
+target_include_directories(plantar_softfoot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(plantar_softfoot PUBLIC plantar::common plantar::can_defs)
+plantar_host_warnings(plantar_softfoot)

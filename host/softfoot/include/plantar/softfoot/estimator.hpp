@@ -1,0 +1,125 @@
+// SoftFoot posture-to-force estimator (seed 001 §III-IV, Fig. 4): 13 IMU quaternions -> sagittal
+// angle of every body -> closed-chain refinement -> A(Θ) f = b(Θ) -> contact force per body,
+// tendon tension, load, joint reactions and where the fascia touches.
+//
+//  1. Angles: each IMU's 3-D orientation is projected onto the joint plane (heading-free, see
+//     softfoot::imu_sagittal_angle), less its mounting angle (nominal + calibrated offset). A body
+//     with two IMUs (the frontal arch) takes their mean; virtual links follow from symmetric
+//     rolling.
+//  2. Closed-chain refinement (eq. 11-12): the loop h-p-a-m-fascia must close. The paper takes a
+//     few gradient steps on ||Θ - Θ*||² + ||l_a(Θ) - l_a||² (the horizontal closure only); here
+//     Gauss-Newton projects Θ* onto the closure manifold (both closure components, exactly: the
+//     eq. 12 penalty with infinite weight), min Σ w_i (Θ_i - Θ*_i)² s.t. c(Θ) = 0, w_i = the
+//     body's IMU count; 2-3 iterations to 1e-12 m.
+//  3. Statics (statics.hpp): A(Θ) f = b(Θ), 36 x 36, solved by LU with partial pivoting
+//     (StaticsLu); the reciprocal condition number (Hager's 1-norm estimate, rows scaled to
+//     newtons) must exceed settings.min_rcond.
+//
+// Bad input never yields NaN: a missing or invalid IMU, an out-of-plane IMU, a refinement that
+// fails or needs a correction beyond settings.max_closure_correction_rad, or an ill-conditioned A
+// makes the estimate invalid with the reason; it then carries the last valid forces, aged.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "plantar/common/softfoot_model.hpp"
+#include "plantar/softfoot/statics.hpp"
+
+namespace plantar::softfoot {
+
+enum class EstimateStatus : std::uint8_t {
+  kValid = 0,
+  kImuMissing,      // the frame marks an IMU invalid (board status not ok, or not received)
+  kImuInvalid,      // non-finite quaternion or norm far from 1
+  kImuOutOfPlane,   // the IMU's joint axis is far from horizontal: not the sagittal model
+  kClosureFailed,   // the angles cannot be made to close the loop with a small correction
+  kIllConditioned,  // A(Θ) is (nearly) singular at this posture
+  kNonFinite,       // the solve produced a non-finite number
+};
+
+const char* status_name(EstimateStatus status);
+
+struct SoftFootEstimatorSettings {
+  double min_rcond = 1e-9;
+  double max_quaternion_norm_error = 1e-3;  // Q15 rounding leaves < 1e-4
+  double min_in_plane_norm = 0.9;           // joint axis within ~25° of horizontal
+  double max_closure_correction_rad = 0.15;
+  int closure_iterations = 6;
+  double closure_tolerance_m = 1e-12;
+  double length_scale_m = 0.1;  // moment rows are divided by it
+};
+
+struct SoftFootForces {
+  std::array<double, kPadCount> contact_N{};  // heel, f1..f6, metacarpus, toe tip; vertical, up
+  double tendon_N = 0;
+  double load_N = 0;     // W, down on the ankle
+  double guide_x_N = 0;  // horizontal reaction at the ankle (~0 when the model holds)
+  std::array<Vec2, kPinCount> pin_N{};    // on body_b from body_a
+  std::array<Vec2, kPairCount> pair_N{};  // on body_b from body_a, at the rolling contact point
+  int contact_phalanx = 0;    // 1..6: the fascia phalanx with the largest force (seed 001 §V-A)
+  double fascia_cop_x_m = 0;  // centre of the positive fascia forces
+  double cop_x_m = 0;         // centre of pressure of all positive pad forces
+  BodyAngles angles_rad{};    // refined posture
+  Poses poses{};              // heel pin at its design place
+};
+
+struct SoftFootEstimate {
+  bool valid = false;
+  EstimateStatus status = EstimateStatus::kValid;
+  int bad_imu = -1;         // the offending IMU for the IMU statuses
+  bool has_forces = false;  // false until the first valid estimate
+  SoftFootForces forces;    // this sample's when valid, else the last valid one
+  double age_s = 0;         // time since the forces were computed
+  std::uint32_t samples_since_valid = 0;
+  double rcond = 0;                   // of this sample's A (0 if not reached)
+  double closure_correction_rad = 0;  // largest refinement change of an angle
+};
+
+class SoftFootEstimator {
+ public:
+  // Throws std::invalid_argument if a body carries no IMU or a setting is unusable.
+  SoftFootEstimator(const SoftFootModel& model, const SoftFootEstimatorSettings& settings = {});
+
+  // Mounting offsets from frames taken with the foot at rest in a known posture (e.g. unloaded
+  // on a jig): offset_i = mean(measured_i - reference angle of its body - nominal mounting).
+  // Throws std::invalid_argument (offsets unchanged) if no frame has every IMU usable.
+  void calibrate(std::span<const ImuFrame> frames, const BodyAngles& reference);
+  const std::array<double, kImuCount>& mounting_offsets_rad() const { return offsets_; }
+
+  SoftFootEstimate estimate(const ImuFrame& frame);
+
+  // The sagittal body angles of a frame (step 1), before refinement; false if an IMU is unusable.
+  bool body_angles(const ImuFrame& frame, BodyAngles& out, EstimateStatus& status,
+                   int& bad_imu) const;
+
+  const SoftFootModel& model() const { return model_; }
+
+ private:
+  struct LoopTerm {  // sign * R(Σ weight_k β_body_k) v
+    Vec2 design = Vec2::Zero();
+    std::array<int, 2> body{};
+    std::array<double, 2> weight{};
+    double sign = 1;
+  };
+  bool refine(BodyAngles& angles, double& correction) const;
+  SoftFootEstimate invalid(EstimateStatus status, int bad_imu, double time_s);
+  void fill_outputs(const StaticsVector& f, const BodyAngles& angles, const Poses& poses,
+                    SoftFootForces& out) const;
+
+  SoftFootModel model_;
+  SoftFootEstimatorSettings settings_;
+  std::array<Vec2, kBodyCount> references_{};
+  std::array<double, kBodyCount> imus_per_body_{};
+  std::array<LoopTerm, 3 + 2 * (kFasciaPhalanges + 1)> loop_{};  // arch p a m, fascia
+  std::array<double, kImuCount> offsets_{};
+  SoftFootForces last_{};
+  bool has_last_ = false;
+  double last_time_s_ = 0;
+  std::uint32_t since_valid_ = 0;
+  StaticsSystem system_{};
+  StaticsLu lu_{};
+};
+
+}  // namespace plantar::softfoot
