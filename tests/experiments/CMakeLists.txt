@@ -31,3 +31,11 @@ plantar_add_experiment(NAME faults SOURCES faults.cpp TIMEOUT 600
 target_compile_definitions(experiment_faults PRIVATE
                            PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
+
+# SoftFoot posture-to-force, seed 001 Table III / Fig. 6-7 (issue 7).
+plantar_add_experiment(NAME softfoot-table3 SOURCES softfoot_table3.cpp TIMEOUT 300
+                       LIBS plantar::softfoot plantar::sim plantar::test_support
+                            nlohmann_json::nlohmann_json)
+target_compile_definitions(experiment_softfoot-table3 PRIVATE
+                           PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
