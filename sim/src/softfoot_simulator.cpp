@@ -442,34 +442,32 @@ std::vector<double> solve_unloaded(Problem& pb, double tension_N) {
 }  // namespace
 
 // The rest length follows from the zero-load posture under the pretension, found with the
-// tension held constant; the elastic tendon then reproduces that posture and tension.
+// tension held constant; the elastic tendon then holds that posture and tension.
 SoftFootSimulator::SoftFootSimulator(const SoftFootParams& params) : params_(params) {
   const Terrain none;
   Problem pb = unloaded_problem(params_, none);
-  const std::vector<double> z = solve_unloaded(pb, params_.zero_load_tendon_tension_N);
+  std::vector<double> z = solve_unloaded(pb, params_.zero_load_tendon_tension_N);
   const double length = softfoot::tendon_geometry(params_.model, poses_of(z.data())).length_m;
   params_.model.tendon_rest_length_m =
       length - softfoot::tendon_stretch_for_m(params_.model, params_.zero_load_tendon_tension_N);
-}
-
-SoftFootEquilibrium SoftFootSimulator::zero_load() const {
-  const Terrain none;
-  Problem pb = unloaded_problem(params_, none);
-  std::vector<double> z = solve_unloaded(pb, params_.zero_load_tendon_tension_N);
-  pb.fixed_tension_N = -1;  // the elastic tendon holds the same posture
+  pb.fixed_tension_N = -1;
   int iterations = 0;
   KinsolRun run(pb.size());
   if (!run.solve(pb, z, iterations)) {
     throw std::runtime_error("SoftFootSimulator: the zero-load posture did not converge");
   }
-  return equilibrium_from(pb, z, iterations);
+  zero_load_ = equilibrium_from(pb, z, iterations);
+}
+
+SoftFootEquilibrium SoftFootSimulator::zero_load() const {
+  return zero_load_;
 }
 
 SoftFootEquilibrium SoftFootSimulator::solve(const Terrain& terrain, double load_N) const {
   if (!std::isfinite(load_N) || !(load_N > 0)) {
     throw std::invalid_argument("SoftFootSimulator::solve: the load must be finite and > 0 N");
   }
-  const SoftFootEquilibrium free = zero_load();
+  const SoftFootEquilibrium& free = zero_load_;
   // Homotopy in the terrain: every post starts at the lowest top (a level row of posts, on which
   // the foot settles flat under the full load), then the posts rise to their own heights.
   if (terrain.empty()) {

@@ -78,6 +78,11 @@ SoftFootEstimator::SoftFootEstimator(const SoftFootModel& model,
 }
 
 void SoftFootEstimator::calibrate(std::span<const ImuFrame> frames, const BodyAngles& reference) {
+  for (const double a : reference) {
+    if (!std::isfinite(a)) {
+      throw std::invalid_argument("SoftFootEstimator::calibrate: non-finite reference angle");
+    }
+  }
   std::array<double, kImuCount> sum{};
   int used = 0;
   for (const ImuFrame& frame : frames) {

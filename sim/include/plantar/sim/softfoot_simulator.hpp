@@ -65,6 +65,7 @@ struct SoftFootEquilibrium {
 
 class SoftFootSimulator {
  public:
+  // Solves the zero-load posture (throws std::runtime_error if it cannot).
   explicit SoftFootSimulator(const SoftFootParams& params);
 
   const SoftFootParams& params() const { return params_; }
@@ -83,6 +84,7 @@ class SoftFootSimulator {
 
  private:
   SoftFootParams params_;
+  SoftFootEquilibrium zero_load_;  // solved once, by the constructor
 };
 
 }  // namespace plantar::sim

@@ -42,7 +42,9 @@ enum class EstimateStatus : std::uint8_t {
 const char* status_name(EstimateStatus status);
 
 struct SoftFootEstimatorSettings {
-  double min_rcond = 1e-9;
+  // The experiment's postures have rcond 5e-4 .. 2e-3; below 1e-6 the IMU noise would be
+  // amplified some 1000 times more: the posture is treated as singular.
+  double min_rcond = 1e-6;
   double max_quaternion_norm_error = 1e-3;  // Q15 rounding leaves < 1e-4
   double min_in_plane_norm = 0.9;           // joint axis within ~25° of horizontal
   double max_closure_correction_rad = 0.15;
@@ -84,7 +86,8 @@ class SoftFootEstimator {
 
   // Mounting offsets from frames taken with the foot at rest in a known posture (e.g. unloaded
   // on a jig): offset_i = mean(measured_i - reference angle of its body - nominal mounting).
-  // Throws std::invalid_argument (offsets unchanged) if no frame has every IMU usable.
+  // Throws std::invalid_argument (offsets unchanged) if no frame has every IMU usable or a
+  // reference angle is not finite.
   void calibrate(std::span<const ImuFrame> frames, const BodyAngles& reference);
   const std::array<double, kImuCount>& mounting_offsets_rad() const { return offsets_; }
 

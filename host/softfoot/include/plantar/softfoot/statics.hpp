@@ -8,9 +8,11 @@
 //        gear torque reduce to the force at the contact point;
 //   H-3: the toe touches with its tip pad; heel and metacarpus at their pads' centres.
 // The unknowns (36): the 9 pad forces (heel, f1..f6, metacarpus, toe tip), the tendon tension T,
-// the load W (unknown: the foot weighs it), the guide's horizontal force on the ankle (zero when
-// the model holds: every other force is vertical), the 3 pin forces and the 9 pair forces (force
-// on the body nearer the toe, from the other). b holds the spring torques (pins, ligaments, leg).
+// the load W (unknown: the foot weighs it), the guide's horizontal force on the ankle, the 3 pin
+// forces and the 9 pair forces (force on the body nearer the toe, from the other). b holds the
+// spring torques (pins, ligaments, leg). With every external force vertical the 12 horizontal
+// balances sum to "guide force = 0": one row is redundant, and the guide's unknown (always 0 in
+// the solution) is what keeps the system square without dropping a row.
 // Row k of body b: 3b = Σ Fx, 3b + 1 = Σ Fy, 3b + 2 = Σ M about the body's reference point
 // divided by a length scale, so that every row is in newtons (conditioning is then meaningful).
 #pragma once
