@@ -46,10 +46,15 @@ struct Problem {
   int size() const { return hold_height ? kUnknownsHeld : kUnknownsLoaded; }
 };
 
+// Index of unknown k (0 x, 1 y, 2 β) of a body's pose.
+constexpr std::size_t pose_unknown(int body, int k) {
+  return 3 * static_cast<std::size_t>(body) + k;
+}
+
 Poses poses_of(const double* z) {
   Poses poses{};
   for (int b = 0; b < kBodyCount; ++b) {
-    poses[b] = {z[3 * b], z[3 * b + 1], z[3 * b + 2]};
+    poses[b] = {z[pose_unknown(b, 0)], z[pose_unknown(b, 1)], z[pose_unknown(b, 2)]};
   }
   return poses;
 }
@@ -106,14 +111,14 @@ PadState pad_state(const SoftFootParams& p, const Terrain& terrain, const Poses&
 // its direction, hence the minus).
 void add_force(double* grad, const Poses& poses, int body, const Vec2& at, const Vec2& force) {
   const Vec2 lever = at - Vec2{poses[body].x_m, poses[body].y_m};
-  grad[3 * body] -= force.x();
-  grad[3 * body + 1] -= force.y();
-  grad[3 * body + 2] -= softfoot::cross(lever, force);
+  grad[pose_unknown(body, 0)] -= force.x();
+  grad[pose_unknown(body, 1)] -= force.y();
+  grad[pose_unknown(body, 2)] -= softfoot::cross(lever, force);
 }
 
 void add_spring(double* grad, int body_a, int body_b, double torque_Nm) {
-  grad[3 * body_b + 2] += torque_Nm;
-  grad[3 * body_a + 2] -= torque_Nm;
+  grad[pose_unknown(body_b, 2)] += torque_Nm;
+  grad[pose_unknown(body_a, 2)] -= torque_Nm;
 }
 
 // dU/dq of the springs, the tendon, the pads and the load.
@@ -130,7 +135,8 @@ void energy_gradient(const Problem& pb, const Poses& poses, double* grad) {
                    pair, softfoot::relative_angle_rad(poses, pair.body_a, pair.body_b)));
   }
   // The leg's ankle spring acts between the guided leg (fixed orientation) and p.
-  grad[3 * m.load_body + 2] += softfoot::leg_ankle_torque_Nm(m, poses[m.load_body].angle_rad);
+  grad[pose_unknown(m.load_body, 2)] +=
+      softfoot::leg_ankle_torque_Nm(m, poses[m.load_body].angle_rad);
   const softfoot::TendonGeometry tendon = softfoot::tendon_geometry(m, poses);
   const double tension =
       pb.fixed_tension_N >= 0 ? pb.fixed_tension_N : softfoot::tendon_tension_N(m, tendon.length_m);
@@ -182,7 +188,7 @@ void constraint_terms(const Problem& pb, const Poses& poses, const double* z, do
   rows[kGuideRow] = ankle.x() - m.load_point_m.x();
   if (pb.hold_height) {
     add_force(grad, poses, m.load_body, ankle, Vec2{0.0, -z[kHoldRows]});
-    grad[3 * m.load_body + 2] += z[kHoldRows + 1];
+    grad[pose_unknown(m.load_body, 2)] += z[kHoldRows + 1];
     rows[kHoldRows] = ankle.y() - pb.hold_y_m;
     rows[kHoldRows + 1] = poses[m.load_body].angle_rad;
   }
@@ -235,7 +241,9 @@ class KinsolRun {
     matrix_ = SUNDenseMatrix(n, n, ctx_);
     solver_ = SUNLinSol_Dense(u_, matrix_, ctx_);
     mem_ = KINCreate(ctx_);
-    check(u_ && u_scale_ && f_scale_ && matrix_ && solver_ && mem_, "allocation");
+    check(u_ != nullptr && u_scale_ != nullptr && f_scale_ != nullptr && matrix_ != nullptr &&
+              solver_ != nullptr && mem_ != nullptr,
+          "allocation");
   }
   ~KinsolRun() {
     KINFree(&mem_);
@@ -491,9 +499,9 @@ SoftFootEquilibrium SoftFootSimulator::solve(const Terrain& terrain, double load
   const double tilt =
       placed[softfoot::kHeelArc].angle_rad - free.poses[softfoot::kHeelArc].angle_rad;
   for (int b = 0; b < kBodyCount; ++b) {
-    z[3 * b] = placed[b].x_m;
-    z[3 * b + 1] = placed[b].y_m;
-    z[3 * b + 2] = placed[b].angle_rad;
+    z[pose_unknown(b, 0)] = placed[b].x_m;
+    z[pose_unknown(b, 1)] = placed[b].y_m;
+    z[pose_unknown(b, 2)] = placed[b].angle_rad;
   }
   for (int i = 0; i < kPinCount; ++i) {
     const Vec2 f = softfoot::rotate(tilt, free.pin_force_N[i]);

@@ -203,7 +203,7 @@ Figures figures(const std::vector<Trial>& trials) {
     if (t.identified >= 1 && t.identified <= kFasciaPhalanges) {
       f.confusion[t.position - 1][t.identified - 1] += 1;
     }
-    f.mean_abs_eT += std::abs(t.e_T) * 100.0 / trials.size();
+    f.mean_abs_eT += std::abs(t.e_T) * 100.0 / static_cast<double>(trials.size());
     int h = 0;
     while (kHeights_mm[h] != t.height_mm) {
       ++h;
@@ -294,6 +294,7 @@ int main(int argc, char** argv) {
     sim::SoftFootImuSimulator imus(sim.params(), kImuSeed, kHeading_rad);
     imus.start_up(unloaded.angles());
     std::vector<softfoot::ImuFrame> calibration;
+    calibration.reserve(kCalibrationFrames);
     for (int i = 0; i < kCalibrationFrames; ++i) {
       calibration.push_back(imus.measure(unloaded.angles(), i));
     }

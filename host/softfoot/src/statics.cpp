@@ -18,15 +18,18 @@ class BodyRows {
 
   // Unknown `column` times the force `per_unit` (applied at world point `at`) acts on `body`.
   void force(int body, int column, const Vec2& at, const Vec2& per_unit) {
-    sys_.a(3 * body, column) += per_unit.x();
-    sys_.a(3 * body + 1, column) += per_unit.y();
-    sys_.a(3 * body + 2, column) += cross(at - refs_[body], per_unit) * inv_length_;
+    sys_.a(row(body, 0), column) += per_unit.x();
+    sys_.a(row(body, 1), column) += per_unit.y();
+    sys_.a(row(body, 2), column) += cross(at - refs_[body], per_unit) * inv_length_;
   }
 
   // A known torque on `body`: moves to the right-hand side.
-  void known_torque(int body, double torque_Nm) { sys_.b(3 * body + 2) -= torque_Nm * inv_length_; }
+  void known_torque(int body, double torque_Nm) { sys_.b(row(body, 2)) -= torque_Nm * inv_length_; }
 
  private:
+  // Row k (0 Fx, 1 Fy, 2 moment) of a body's balance.
+  static Eigen::Index row(int body, int k) { return Eigen::Index{3} * body + k; }
+
   StaticsSystem& sys_;
   std::array<Vec2, kBodyCount> refs_{};  // world positions of the moment references
   double inv_length_;

@@ -17,6 +17,9 @@
 // divided by a length scale, so that every row is in newtons (conditioning is then meaningful).
 #pragma once
 
+#include <array>
+#include <cstddef>
+
 #include <Eigen/Core>
 
 #include "plantar/common/softfoot_model.hpp"
@@ -67,8 +70,9 @@ class StaticsLu {
   using RowMajor = Eigen::Matrix<double, kUnknownCount, kUnknownCount, Eigen::RowMajor>;
   struct Compressed {  // rows of a triangular factor: entries start[i] .. start[i + 1] - 1
     std::array<int, kUnknownCount + 1> start{};
-    std::array<int, kUnknownCount * kUnknownCount> column{};
-    std::array<double, kUnknownCount * kUnknownCount> value{};
+    static constexpr std::size_t kCapacity = std::size_t{kUnknownCount} * kUnknownCount;
+    std::array<int, kCapacity> column{};
+    std::array<double, kCapacity> value{};
   };
   void compress();
   double estimate_inverse_norm1() const;
