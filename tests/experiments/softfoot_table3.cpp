@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,19 @@ Trial score(int position, double height_mm, int rep, const sim::SoftFootEquilibr
   t.rcond = e.rcond;
   t.three_contacts = exactly_three_contacts(eq, position);
   return t;
+}
+
+// The model with each pin and ligament stiffness scaled by a factor drawn in 1 ± spread.
+softfoot::SoftFootModel stiffness_mismatched(softfoot::SoftFootModel m, double spread) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> factor(1.0 - spread, 1.0 + spread);
+  for (auto& pin : m.pins) {
+    pin.stiffness_Nm_per_rad *= factor(rng);
+  }
+  for (auto& pair : m.pairs) {
+    pair.stiffness_Nm_per_rad *= factor(rng);
+  }
+  return m;
 }
 
 // A body outline for the posture plot: the design points of a chain, placed by the poses.
@@ -302,8 +316,12 @@ int main(int argc, char** argv) {
     estimator.calibrate(calibration, unloaded.angles());
     // The same frames without the mounting calibration: what the calibration buys.
     softfoot::SoftFootEstimator uncalibrated(model);
+    // The same frames through a model whose every spring is off by up to ±10 % (the simulation
+    // obeys the estimator's model exactly; a real foot does not).
+    softfoot::SoftFootEstimator mismatched(stiffness_mismatched(model, 0.10));
+    mismatched.calibrate(calibration, unloaded.angles());
 
-    std::vector<Trial> trials, uncalibrated_trials;
+    std::vector<Trial> trials, uncalibrated_trials, mismatched_trials;
     nlohmann::json postures = nlohmann::json::array();
     double time_s = kCalibrationFrames;
     for (int position = 1; position <= kFasciaPhalanges; ++position) {
@@ -316,6 +334,8 @@ int main(int argc, char** argv) {
           trials.push_back(score(position, height_mm, rep, eq, e));
           uncalibrated_trials.push_back(
               score(position, height_mm, rep, eq, uncalibrated.estimate(frame)));
+          mismatched_trials.push_back(
+              score(position, height_mm, rep, eq, mismatched.estimate(frame)));
           // Fig. 6's cases: pos. 2 / 19 mm, pos. 3 / 15 mm, pos. 6 / 7 and 11 mm.
           const bool figure6 = rep == 0 && ((position == 2 && height_mm == 19) ||
                                             (position == 3 && height_mm == 15) ||
@@ -348,6 +368,7 @@ int main(int argc, char** argv) {
 
     const Figures f = figures(trials);
     const Figures raw = figures(uncalibrated_trials);
+    const Figures off = figures(mismatched_trials);
     std::ofstream table(args.out_dir / "table.txt");
     print_tables(f, table);
     print_tables(f, std::cout);
@@ -360,6 +381,10 @@ int main(int argc, char** argv) {
         "without the mounting calibration (same frames): minimum diagonal %.1f %%, mean |e_T| "
         "%.2f %%, invalid %d\n",
         raw.min_diag, raw.mean_abs_eT, raw.invalid);
+    std::printf(
+        "with every spring of the estimator's model off by up to 10 %%: minimum diagonal %.1f %%, "
+        "mean |e_T| %.2f %%, invalid %d\n",
+        off.min_diag, off.mean_abs_eT, off.invalid);
 
     nlohmann::json summary;
     nlohmann::json confusion = nlohmann::json::array(), paper = nlohmann::json::array();
@@ -387,6 +412,8 @@ int main(int argc, char** argv) {
     summary["bar_met"] = bar;
     summary["uncalibrated_min_diag_pct"] = raw.min_diag;
     summary["uncalibrated_mean_abs_eT_pct"] = raw.mean_abs_eT;
+    summary["stiffness_mismatch_10pct_min_diag_pct"] = off.min_diag;
+    summary["stiffness_mismatch_10pct_mean_abs_eT_pct"] = off.mean_abs_eT;
     std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
     std::ofstream(args.out_dir / "postures.json") << postures.dump(1) << '\n';
     write_csv(args.out_dir / "trials.csv", trials);
