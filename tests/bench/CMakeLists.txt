@@ -9,3 +9,4 @@ plantar_add_benchmark(NAME sole SOURCES bench_sole.cpp LIBS plantar::sole)
 plantar_add_benchmark(NAME qp SOURCES bench_qp.cpp LIBS plantar::mpc plantar::qp)
 plantar_add_benchmark(NAME impact SOURCES bench_impact.cpp
                       LIBS plantar::mpc plantar::sim plantar::test_support)
+plantar_add_benchmark(NAME softfoot SOURCES bench_softfoot.cpp LIBS plantar::softfoot plantar::sim)

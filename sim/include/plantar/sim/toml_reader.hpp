@@ -4,11 +4,13 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "plantar/sim/config_error.hpp"
 
@@ -60,21 +62,38 @@ class TableReader {
   // An array of exactly N finite numbers.
   template <std::size_t N>
   std::array<double, N> numbers(std::string_view key) const {
-    const auto node = root_.at_path(key);
-    if (!node) {
-      fail(key, "is missing");
-    }
-    const toml::array* array = node.as_array();
-    if (array == nullptr || array->size() != N) {
-      fail(key, "must be an array of " + std::to_string(N) + " numbers");
-    }
+    const std::vector<double> values = numbers(key, N);
     std::array<double, N> out{};
-    for (std::size_t i = 0; i < N; ++i) {
-      const auto value = (*array)[i].value<double>();
+    std::copy(values.begin(), values.end(), out.begin());
+    return out;
+  }
+
+  // An array of exactly `count` finite numbers.
+  std::vector<double> numbers(std::string_view key, std::size_t count) const {
+    const toml::array& items = array(key, count);
+    std::vector<double> out;
+    out.reserve(count);
+    for (const auto& item : items) {
+      const auto value = item.value<double>();
       if (!value || !std::isfinite(*value)) {
         fail(key, "must hold finite numbers only");
       }
-      out[i] = *value;
+      out.push_back(*value);
+    }
+    return out;
+  }
+
+  // An array of exactly `count` strings.
+  std::vector<std::string> texts(std::string_view key, std::size_t count) const {
+    const toml::array& items = array(key, count);
+    std::vector<std::string> out;
+    out.reserve(count);
+    for (const auto& item : items) {
+      const auto value = item.value<std::string>();
+      if (!value) {
+        fail(key, "must hold strings only");
+      }
+      out.push_back(*value);
     }
     return out;
   }
@@ -103,7 +122,24 @@ class TableReader {
     return static_cast<int>(*value);
   }
 
+  // A ConfigError for a key whose value the caller found unusable.
+  [[noreturn]] void fail(std::string_view key, std::string_view what) const {
+    throw ConfigError(file_ + ": key '" + std::string(key) + "' " + std::string(what));
+  }
+
  private:
+  const toml::array& array(std::string_view key, std::size_t count) const {
+    const auto node = root_.at_path(key);
+    if (!node) {
+      fail(key, "is missing");
+    }
+    const toml::array* items = node.as_array();
+    if (items == nullptr || items->size() != count) {
+      fail(key, "must be an array of " + std::to_string(count) + " elements");
+    }
+    return *items;
+  }
+
   double number(std::string_view key) const {
     const auto node = root_.at_path(key);
     if (!node) {
@@ -114,10 +150,6 @@ class TableReader {
       fail(key, "must be a finite number");
     }
     return *value;
-  }
-
-  [[noreturn]] void fail(std::string_view key, std::string_view what) const {
-    throw ConfigError(file_ + ": key '" + std::string(key) + "' " + std::string(what));
   }
 
   const toml::table& root_;
