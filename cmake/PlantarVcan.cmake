@@ -1,4 +1,5 @@
-# vcan integration tests (label vcan): plantar_add_vcan_test(NAME n COMMAND exe args... [TIMEOUT s])
+# vcan integration tests (label vcan): plantar_add_vcan_test(NAME n COMMAND exe args... [TIMEOUT s]
+# [LABELS more...])
 # registers a CTest test that runs COMMAND inside a vcan-capable kernel through
 # tests/vcan/uml_run.sh: a throwaway network namespace when the running kernel has vcan,
 # otherwise User-Mode Linux (DESIGN.md section 4) with vcan0, vcan1 and vcan2 at MTU 72. The test's
@@ -11,7 +12,7 @@ set(PLANTAR_VCAN_RUNNER ${CMAKE_CURRENT_LIST_DIR}/../tests/vcan/uml_run.sh)
 set(PLANTAR_VCAN_DEFAULT_TIMEOUT_S 120 CACHE STRING "Timeout of one vcan test, seconds")
 
 function(plantar_add_vcan_test)
-  cmake_parse_arguments(V "" "NAME;TIMEOUT" "COMMAND" ${ARGN})
+  cmake_parse_arguments(V "" "NAME;TIMEOUT" "COMMAND;LABELS" ${ARGN})
   if(PLANTAR_MCU)
     return()
   endif()
@@ -26,6 +27,6 @@ function(plantar_add_vcan_test)
            COMMAND ${PLANTAR_VCAN_RUNNER} --timeout ${V_TIMEOUT} --workdir ${CMAKE_CURRENT_BINARY_DIR}
                    -- ${V_COMMAND}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(vcan.${V_NAME} PROPERTIES LABELS vcan TIMEOUT ${ctest_timeout}
+  set_tests_properties(vcan.${V_NAME} PROPERTIES LABELS "vcan;${V_LABELS}" TIMEOUT ${ctest_timeout}
                                                  RESOURCE_LOCK plantar_vcan)
 endfunction()

@@ -40,7 +40,10 @@ add_executable(vcan_daemon vcan_daemon.cpp)
 target_link_libraries(vcan_daemon PRIVATE plantar::plantard plantar::cli)
 plantar_host_warnings(vcan_daemon)
 add_dependencies(vcan_daemon plantard plantar-sim-motor)
-# Not registered yet: under User-Mode Linux the daemon falls behind the eight simulated
-# drivers on this machine (kernel receive drops, seconds of latency) although it handles
-# ~160 000 frames/s natively; registered once that is solved (issue 11). Run it by hand:
+# Two boards per leg bus: User-Mode Linux, where vcan lives on this machine, has one CPU at
+# ~70 us per system call, and eight boards at nominal rates overload it (tests/vcan/README.md).
 #   tests/vcan/uml_run.sh -- build/host/tests/vcan/vcan_daemon build/host . out/daemon.json [N]
+plantar_add_vcan_test(NAME daemon_end_to_end
+  COMMAND $<TARGET_FILE:vcan_daemon> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/plantard_vcan_end_to_end.json 2
+  TIMEOUT 240 LABELS dds)

@@ -11,10 +11,12 @@
 //  6. replaying the recorded log publishes the same joint states as the live run.
 // Figures go to the JSON file given as the second argument.
 //
-//   vcan_daemon BUILD_DIR SOURCE_DIR OUT_JSON [MAX_NODES]
-// MAX_NODES keeps only the first nodes of the configuration (a smaller robot).
+//   vcan_daemon BUILD_DIR SOURCE_DIR OUT_JSON [NODES_PER_BUS]
+// NODES_PER_BUS keeps only the first nodes of each bus (a smaller robot: User-Mode Linux has one
+// slow CPU, see tests/vcan/README.md).
 #include <fcntl.h>
 #include <signal.h>
+#include <stdlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -70,105 +72,158 @@ std::string replace(std::string text, const std::string& from, const std::string
   return text;
 }
 
+// The configuration text with only the first `per_bus` [[node]] tables of each bus.
+std::string keep_nodes_per_bus(const std::string& cfg, int per_bus) {
+  const std::string marker = "[[node]]";
+  std::size_t at = cfg.find(marker);
+  std::string out = cfg.substr(0, at);
+  std::map<std::string, int> kept;
+  while (at != std::string::npos) {
+    const std::size_t next = cfg.find(marker, at + marker.size());
+    const std::string table = cfg.substr(at, next == std::string::npos ? next : next - at);
+    const std::size_t b = table.find("bus = \"");
+    const std::string bus = table.substr(b + 7, table.find('"', b + 7) - (b + 7));
+    if (kept[bus]++ < per_bus) out += table;
+    at = next;
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 4 && argc != 5) {
-    std::fprintf(stderr, "usage: vcan_daemon BUILD_DIR SOURCE_DIR OUT_JSON [MAX_NODES]\n");
+    std::fprintf(stderr, "usage: vcan_daemon BUILD_DIR SOURCE_DIR OUT_JSON [NODES_PER_BUS]\n");
     return 2;
   }
-  const fs::path build = argv[1], source = argv[2], out_json = argv[3];
-  const fs::path tmp =
-      fs::temp_directory_path() / ("plantar_vcan_daemon_" + std::to_string(getpid()));
-  fs::create_directories(tmp);
+  const fs::path build = fs::absolute(argv[1]), source = fs::absolute(argv[2]),
+                 out_json = fs::absolute(argv[3]);
+  // A fresh directory each run (inside User-Mode Linux the pid repeats from boot to boot).
+  std::string tmp_template = (fs::temp_directory_path() / "plantar_vcan_daemon_XXXXXX").string();
+  if (mkdtemp(tmp_template.data()) == nullptr) {
+    std::perror("vcan_daemon: mkdtemp");
+    return 2;
+  }
+  const fs::path tmp = tmp_template;
   // The robot's configuration, with the daemon enabling the drives and logging under tmp.
   std::ifstream in(source / "config/plantard.toml");
   std::stringstream text;
   text << in.rdbuf();
   std::string cfg = replace(text.str(), "enable_on_start = false", "enable_on_start = true");
+  if (const char* tick = std::getenv("PLANTAR_DAEMON_TICK_HZ")) {
+    cfg = replace(cfg, "tick_hz = 1000 ", std::string("tick_hz = ") + tick + " ");
+  }
   cfg = replace(cfg, "dds_config = \"cyclonedds-loopback.xml\"",
                 "dds_config = \"" + (source / "config/cyclonedds-loopback.xml").string() + "\"");
   cfg = replace(cfg, "log_dir = \"out/plantard\"", "log_dir = \"" + (tmp / "log").string() + "\"");
-  if (argc == 5) {
-    // Cut the [[node]] tables after MAX_NODES.
-    const int max_nodes = std::atoi(argv[4]);
-    std::size_t at = 0;
-    for (int k = 0; k <= max_nodes && at != std::string::npos; ++k) at = cfg.find("[[node]]", at + 1);
-    if (at != std::string::npos) cfg = cfg.substr(0, at);
-  }
+  if (argc == 5) cfg = keep_nodes_per_bus(cfg, std::atoi(argv[4]));
   std::ofstream(tmp / "plantard.toml") << cfg;
   const auto config = plantar::plantard::load_config(tmp / "plantard.toml", true);
   const plantar::plantard::NodeConfig& victim = config.nodes.back();
+  const std::string joint = config.nodes.front().joint;  // commanded; its limits hold 0.3 rad
   plantar::dds::use_config_unless_set((source / "config/cyclonedds-loopback.xml").string());
 
   const std::string sim = (build / "sim/nodes/plantar-sim-motor").string();
-  std::map<int, pid_t> motors;
-  const auto start_motor = [&](const plantar::plantard::NodeConfig& n) {
-    motors[n.id] =
-        spawn({sim, "--bus", config.bus(n.bus)->interface, "--node", std::to_string(n.id),
-               "--flash-dir", (tmp / "flash").string(), "--factory-image"},
-              (tmp / "sim.log").string());
-  };
-  for (const auto& n : config.nodes) start_motor(n);
   const pid_t daemon = spawn(
       {(build / "host/plantard/plantard").string(), "--config", (tmp / "plantard.toml").string(),
        "--sim", "--summary", (tmp / "summary.json").string()},
       (tmp / "plantard.log").string());
+  // The boards power up once the daemon is up (it reports every configured node, "not seen
+  // yet"): a daemon starting among running boards would steal their CPU in User-Mode Linux
+  // at the moment the drives wait for their first commands.
   RobotClient client;
-  const auto operational = [&] { return client.operational(); };
   const int nodes = static_cast<int>(config.nodes.size());
+  check(client.wait([&] { return static_cast<int>(client.nodes().size()) == nodes; }, 20),
+        "the daemon reports all " + std::to_string(nodes) + " configured nodes");
+  // One process per bus for the other boards (processes are expensive in User-Mode Linux), and
+  // one for the victim alone, so that killing it takes exactly one board off the bus.
+  std::map<int, pid_t> motors;  // by the first node id of the process
+  const auto start_motors = [&](const std::string& bus, const std::vector<int>& ids) {
+    std::string list;
+    for (const int id : ids) list += (list.empty() ? "" : ",") + std::to_string(id);
+    motors[ids.front()] =
+        spawn({sim, "--bus", config.bus(bus)->interface, "--node", list, "--flash-dir",
+               (tmp / "flash").string(), "--factory-image", "--command-timeout", "1.0"},
+              (tmp / "sim.log").string());
+  };
+  std::map<std::string, std::vector<int>> others;
+  for (const auto& n : config.nodes) {
+    if (n.id != victim.id) others[n.bus].push_back(n.id);
+  }
+  for (const auto& [bus, ids] : others) start_motors(bus, ids);
+  start_motors(victim.bus, {victim.id});
+  const auto operational = [&] { return client.operational(); };
   const auto t0 = Clock::now();
-  check(client.wait([&] { return operational() == nodes; }, 30),
-        "boot: " + std::to_string(operational()) + " of " + std::to_string(nodes) +
-            " nodes operational");
+  const bool booted = client.wait([&] { return operational() == nodes; }, 30);
+  check(booted, "boot: " + std::to_string(operational()) + " of " + std::to_string(nodes) +
+                    " nodes operational");
   const double boot_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (g_failures != 0) {
+    // Nothing below means anything without a booted robot: show why and stop.
+    std::system(("tail -20 " + (tmp / "plantard.log").string()).c_str());
+    kill(daemon, SIGTERM);
+    for (auto& [id, pid] : motors) kill(pid, SIGTERM);
+    while (wait(nullptr) > 0) {
+    }
+    std::printf("vcan_daemon: FAIL (logs kept in %s)\n", tmp.c_str());
+    return 1;
+  }
 
   // 2. A joint command moves the joint.
   const auto move = [&](double target, double seconds) {
+    Clock::time_point last_sent{};
     return client.wait(
         [&] {
-          client.command({"left_knee"}, {target});
-          return std::fabs(client.position("left_knee") - target) < 0.01;
+          if (Clock::now() - last_sent >= std::chrono::milliseconds(20)) {  // a 50 Hz planner
+            client.command({joint}, {target});
+            last_sent = Clock::now();
+          }
+          return std::fabs(client.position(joint) - target) < 0.01;
         },
         seconds);
   };
-  check(move(0.3, 10),
-        "left_knee commanded to 0.3 rad, at " + std::to_string(client.position("left_knee")));
+  const bool moved = move(0.3, 10);
+  check(moved, joint + " commanded to 0.3 rad, at " + std::to_string(client.position(joint)));
 
-  // 3. Outside the limits (0 .. 2.2 rad): rejected, reported, the joint stays.
+  // 3. Outside the limits (3 rad is beyond every joint's): rejected, reported, the joint stays.
   client.rejections().clear();
-  client.command({"left_knee"}, {3.0});
+  client.command({joint}, {3.0});
   const bool reported = client.wait([&] { return !client.rejections().empty(); }, 3);
   check(reported && client.rejections().front().find("outside") != std::string::npos,
         "out-of-limit command rejected: " +
             (reported ? client.rejections().front() : std::string("nothing")));
   check(client.wait(
             [&] {
-              return client.nodes().count({"left_leg", 3}) &&
-                     client.nodes().at({"left_leg", 3}).alarm.find("command rejected") == 0;
+              const auto key = std::make_pair(config.nodes.front().bus,
+                                              static_cast<int>(config.nodes.front().id));
+              return client.nodes().count(key) &&
+                     client.nodes().at(key).alarm.find("command rejected") == 0;
             },
             3),
-        "left_knee's health alarm reports the rejection");
+        joint + "'s health alarm reports the rejection");
   client.wait([] { return false; }, 0.5);
-  check(std::fabs(client.position("left_knee") - 0.3) < 0.02, "left_knee stayed at 0.3 rad");
+  check(std::fabs(client.position(joint) - 0.3) < 0.02, joint + " stayed at 0.3 rad");
 
   // 4. Kill the last node: lost within 3 heartbeat periods, the others stay.
   Clock::time_point lost_at{};
   client.on_health = [&](const plantar::cli::NodeView& h) {
-    if (h.node_id == victim.id && !h.alive && lost_at == Clock::time_point{}) lost_at = Clock::now();
+    if (h.node_id == victim.id && !h.alive && lost_at == Clock::time_point{})
+      lost_at = Clock::now();
   };
   const auto killed_at = Clock::now();
+  const std::int64_t killed_realtime_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                              std::chrono::system_clock::now().time_since_epoch())
+                                              .count();
   kill(motors[victim.id], SIGKILL);
   waitpid(motors[victim.id], nullptr, 0);
-  check(client.wait([&] { return lost_at != Clock::time_point{}; }, 3), "node " + std::to_string(victim.id) + " (" + victim.joint + ") killed, reported lost");
+  check(client.wait([&] { return lost_at != Clock::time_point{}; }, 3),
+        "node " + std::to_string(victim.id) + " (" + victim.joint + ") killed, reported lost");
   const double detect_ms = std::chrono::duration<double, std::milli>(lost_at - killed_at).count();
   check(detect_ms <= 3 * 100 + 50,
         "lost after " + std::to_string(detect_ms) + " ms (3 heartbeats: 300 ms)");
   client.wait([] { return false; }, 1.0);
   check(operational() == nodes - 1, std::to_string(operational()) + " nodes still operational");
-  for (const auto& n : config.nodes) {
-    if (n.id == victim.id) start_motor(n);
-  }
+  start_motors(victim.bus, {victim.id});
   check(client.wait([&] { return operational() == nodes; }, 15),
         "restarted, it rejoined and is operational");
   client.on_health = nullptr;
@@ -192,15 +247,20 @@ int main(int argc, char** argv) {
   client.joint_states().clear();
   const pid_t replay = spawn(
       {(build / "host/plantard/plantard").string(), "--config", (tmp / "plantard.toml").string(),
-       "--sim", "--replay", log_file.string(), "--replay-speed", "4"},
+       "--sim", "--replay", log_file.string(), "--replay-speed", "1"},
       (tmp / "replay.log").string());
   int replay_status = 0;
   while (waitpid(replay, &replay_status, WNOHANG) == 0) client.wait([] { return false; }, 0.05);
   client.wait([] { return false; }, 0.5);
   std::map<std::int64_t, const JointStateSample*> replayed;
   for (const JointStateSample& s : client.joint_states()) replayed[s.stamp_ns] = &s;
-  std::size_t matched = 0, differing = 0;
+  // Compared up to the kill: from there on which cycles complete depends on when the daemon's
+  // tick declared the node lost, and tick times are not in the log (the replay's ticks fall on
+  // the frames' clock). Before it, every live sample must come back bit for bit.
+  std::size_t compared = 0, matched = 0, differing = 0;
   for (const JointStateSample& s : live) {
+    if (s.stamp_ns >= killed_realtime_ns) continue;
+    ++compared;
     const auto it = replayed.find(s.stamp_ns);
     if (it == replayed.end()) continue;
     ++matched;
@@ -213,12 +273,12 @@ int main(int argc, char** argv) {
     }
   }
   const double match_pct =
-      live.empty() ? 0 : 100.0 * static_cast<double>(matched) / static_cast<double>(live.size());
+      compared == 0 ? 0 : 100.0 * static_cast<double>(matched) / static_cast<double>(compared);
   check(WIFEXITED(replay_status) && WEXITSTATUS(replay_status) == 0, "replay ran to the end");
   check(match_pct >= 99.0 && differing == 0,
-        "replay: " + std::to_string(matched) + " of " + std::to_string(live.size()) +
-            " live joint states re-published (" + std::to_string(match_pct) + " %), " +
-            std::to_string(differing) + " differ");
+        "replay: " + std::to_string(matched) + " of " + std::to_string(compared) +
+            " live joint states before the kill re-published (" + std::to_string(match_pct) +
+            " %), " + std::to_string(differing) + " differ");
 
   std::ifstream summary(tmp / "summary.json");
   std::stringstream summary_text;
@@ -231,7 +291,8 @@ int main(int argc, char** argv) {
     std::printf("--- plantard log (tail):\n");
     std::system(("tail -30 " + (tmp / "plantard.log").string()).c_str());
   }
-  fs::remove_all(tmp);
-  std::printf("vcan_daemon: %s\n", g_failures == 0 ? "PASS" : "FAIL");
+  if (g_failures == 0) fs::remove_all(tmp);
+  std::printf("vcan_daemon: %s\n",
+              g_failures == 0 ? "PASS" : ("FAIL (logs kept in " + tmp.string() + ")").c_str());
   return g_failures == 0 ? 0 : 1;
 }

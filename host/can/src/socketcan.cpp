@@ -403,8 +403,12 @@ std::size_t CanEventLoop::run_once(std::chrono::milliseconds max_wait) {
 }
 
 std::size_t CanEventLoop::run_once_us(std::chrono::microseconds max_wait) {
+  return run_once_us(max_wait, std::chrono::steady_clock::now());
+}
+
+std::size_t CanEventLoop::run_once_us(std::chrono::microseconds max_wait,
+                                      std::chrono::steady_clock::time_point now) {
   using Clock = std::chrono::steady_clock;
-  const Clock::time_point now = Clock::now();
   Clock::time_point deadline = std::min(now + max_wait, next_link_check_);
   for (SocketCanBus* bus : buses_) {
     if (bus->has_pending_tx()) deadline = std::min(deadline, bus->next_retry());
@@ -434,7 +438,7 @@ std::size_t CanEventLoop::run_once_us(std::chrono::microseconds max_wait) {
   for (SocketCanBus* bus : buses_) {
     if (bus->has_pending_tx()) bus->flush();
   }
-  if (Clock::now() >= next_link_check_) {
+  if (now >= next_link_check_) {  // the entry time: a link check may come one wait late
     for (SocketCanBus* bus : buses_) {
       const int old_fd = bus->fd();
       bus->check_link();
@@ -446,7 +450,7 @@ std::size_t CanEventLoop::run_once_us(std::chrono::microseconds max_wait) {
         ::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, bus->fd(), &event);
       }
     }
-    next_link_check_ = Clock::now() + kLinkCheckPeriod;
+    next_link_check_ = now + kLinkCheckPeriod;
   }
   return received;
 }

@@ -65,6 +65,47 @@ double percentile(std::vector<double> v, double p) {
   return v[k];
 }
 
+// The steady clock with realtime derived from it (CAN frame timestamps are realtime): one
+// clock_gettime per read instead of two; the offset is re-measured every second.
+class RealtimeClock {
+ public:
+  using Steady = std::chrono::steady_clock;
+  RealtimeClock() { resync(Steady::now()); }
+  Steady::time_point steady() const { return last_; }
+  Steady::time_point read() {
+    last_ = Steady::now();
+    if (last_ >= next_resync_) resync(last_);
+    return last_;
+  }
+  std::int64_t realtime_ns(Steady::time_point t) const {
+    return offset_ns_ +
+           std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  }
+
+ private:
+  void resync(Steady::time_point now) {
+    offset_ns_ =
+        realtime_ns_now() -
+        std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count();
+    last_ = now;
+    next_resync_ = now + std::chrono::seconds(1);
+  }
+  static std::int64_t realtime_ns_now() {
+    timespec t{};
+    clock_gettime(CLOCK_REALTIME, &t);
+    return static_cast<std::int64_t>(t.tv_sec) * 1000000000 + t.tv_nsec;
+  }
+  std::int64_t offset_ns_ = 0;
+  Steady::time_point last_{};
+  Steady::time_point next_resync_{};
+};
+
+struct PendingJointStates {
+  bool ready = false;
+  std::int64_t stamp_ns = 0;  // the kernel timestamp of the frame that completed the cycle
+  std::vector<double> position_rad, velocity_rad_s, effort_Nm;
+};
+
 struct ImuFrameLayout {
   std::uint32_t base_id;
   int first_imu;
@@ -136,29 +177,46 @@ struct Daemon::Impl {
       }
     }
     cycle_seen[bus].clear();
-    publish_joint_states(frame_ns);
+    snapshot_joint_states(frame_ns);
+    // Replayed frames come one at a time: every completed cycle is published, so a live run's
+    // samples (a subset: see below) are all found again in its replay.
+    if (opt.replay_log) publish_joint_states(0);
   }
 
-  void publish_joint_states(std::int64_t frame_ns) {
-    std::vector<double> p, v, e;
-    std::vector<char*> names;
+  // A completed cycle's joint states, kept until the frames received together with it are
+  // handled: a burst of frames (one read of the sockets) is published as one sample, the
+  // latest complete cycle, stamped with the frame that completed it. One DDS write per burst,
+  // not per cycle, is what keeps the daemon within a User-Mode Linux CPU.
+  void snapshot_joint_states(std::int64_t frame_ns) {
+    pending_states.stamp_ns = frame_ns;
+    pending_states.position_rad.clear();
+    pending_states.velocity_rad_s.clear();
+    pending_states.effort_Nm.clear();
     for (const std::string& j : joint_names) {
       const NodeStatus* s = supervisor.find_joint(j);
-      names.push_back(const_cast<char*>(j.c_str()));
-      p.push_back(s->has_feedback ? s->position_rad : std::nan(""));
-      v.push_back(s->has_feedback ? s->velocity_rad_s : std::nan(""));
-      e.push_back(s->has_feedback ? s->torque_Nm : std::nan(""));
+      pending_states.position_rad.push_back(s->has_feedback ? s->position_rad : std::nan(""));
+      pending_states.velocity_rad_s.push_back(s->has_feedback ? s->velocity_rad_s : std::nan(""));
+      pending_states.effort_Nm.push_back(s->has_feedback ? s->torque_Nm : std::nan(""));
     }
+    pending_states.ready = true;
+  }
+
+  // Writes the pending joint states, if any; `now_ns` (realtime) is when, for the latency.
+  void publish_joint_states(std::int64_t now_ns) {
+    if (!pending_states.ready) return;
+    std::vector<char*> names;
+    for (const std::string& j : joint_names) names.push_back(const_cast<char*>(j.c_str()));
     JointState m{};
     static const std::string frame = "plantar";
-    set_header(m.header, frame_ns, frame);
+    set_header(m.header, pending_states.stamp_ns, frame);
     view(m.name, names);
-    view(m.position, p);
-    view(m.velocity, v);
-    view(m.effort, e);
-    joint_states.write(m);
+    view(m.position, pending_states.position_rad);
+    view(m.velocity, pending_states.velocity_rad_s);
+    view(m.effort, pending_states.effort_Nm);
+    joint_states.write(m, now_ns > 0 ? now_ns : pending_states.stamp_ns);
     ++summary.joint_states;
-    note_latency(frame_ns);
+    note_latency(pending_states.stamp_ns, now_ns);
+    pending_states.ready = false;
   }
 
   void on_imu_frame(const NodeStatus& node, const can::Frame& f, std::int64_t frame_ns) {
@@ -200,12 +258,12 @@ struct Daemon::Impl {
     m.linear_acceleration_covariance[0] = -1;
     writer->second->write(m);
     ++summary.imu_samples;
-    note_latency(frame_ns);
+    if (!opt.replay_log) note_latency(frame_ns, realtime_ns());
   }
 
-  void note_latency(std::int64_t frame_ns) {
-    if (opt.replay_log || frame_ns <= 0) return;
-    latencies_us.push_back(static_cast<double>(realtime_ns() - frame_ns) / 1000.0);
+  void note_latency(std::int64_t frame_ns, std::int64_t now_ns) {
+    if (opt.replay_log || frame_ns <= 0 || now_ns <= 0) return;
+    latencies_us.push_back(static_cast<double>(now_ns - frame_ns) / 1000.0);
     if (latencies_us.size() > 2000000)
       latencies_us.erase(latencies_us.begin(), latencies_us.begin() + 1000000);
   }
@@ -218,6 +276,7 @@ struct Daemon::Impl {
     gate.expire(now_ns);
     enable_on_start();
     if (!opt.replay_log) send_commands(now_ns);
+    flush_tx();
     publish_health(now_ns);
     // Every 100 ms, not every tick: a write per tick is 1000 system calls a second to the log
     // file system (costly on a NUC's SD card as in User-Mode Linux). A crash loses <= 100 ms.
@@ -227,18 +286,51 @@ struct Daemon::Impl {
     }
   }
 
+  // Every command waiting since the last tick, merged joint by joint (the newest value wins)
+  // and checked once: samples that queued up during a stall are superseded, not a burst that
+  // trips the rate limit.
   void take_commands(std::int64_t now_ns) {
-    commands.take([&](const Command& c, const dds_sample_info_t&) {
-      JointCommandView v;
-      for (std::uint32_t i = 0; i < c.name._length; ++i) v.names.emplace_back(c.name._buffer[i]);
-      v.position_rad.assign(c.position_rad._buffer,
-                            c.position_rad._buffer + c.position_rad._length);
-      v.velocity_rad_s.assign(c.velocity_rad_s._buffer,
-                              c.velocity_rad_s._buffer + c.velocity_rad_s._length);
-      v.torque_ff_Nm.assign(c.torque_ff_Nm._buffer,
-                            c.torque_ff_Nm._buffer + c.torque_ff_Nm._length);
-      for (const Rejection& r : gate.apply(v, now_ns)) report_rejection(r, now_ns);
+    JointCommandView merged;
+    const auto slot_of = [&](const std::string& name) {
+      const auto it = std::find(merged.names.begin(), merged.names.end(), name);
+      if (it != merged.names.end()) return static_cast<std::size_t>(it - merged.names.begin());
+      merged.names.push_back(name);
+      merged.position_rad.push_back(0);
+      merged.velocity_rad_s.push_back(0);
+      merged.torque_ff_Nm.push_back(0);
+      return merged.names.size() - 1;
+    };
+    const auto value = [](const auto& seq, std::uint32_t i) {
+      return i < seq._length ? seq._buffer[i] : 0.0;
+    };
+    const int taken = commands.take([&](const Command& c, const dds_sample_info_t&) {
+      const std::uint32_t n = c.name._length;
+      const bool shape_ok = c.position_rad._length == n &&
+                            (c.velocity_rad_s._length == 0 || c.velocity_rad_s._length == n) &&
+                            (c.torque_ff_Nm._length == 0 || c.torque_ff_Nm._length == n);
+      if (!shape_ok) {  // the gate's own check rejects and reports it, on its own
+        for (const Rejection& r : gate.apply(view_of(c), now_ns)) report_rejection(r, now_ns);
+        return;
+      }
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const std::size_t k = slot_of(c.name._buffer[i]);
+        merged.position_rad[k] = c.position_rad._buffer[i];
+        merged.velocity_rad_s[k] = value(c.velocity_rad_s, i);
+        merged.torque_ff_Nm[k] = value(c.torque_ff_Nm, i);
+      }
     });
+    if (taken == 0) return;
+    for (const Rejection& r : gate.apply(merged, now_ns)) report_rejection(r, now_ns);
+  }
+
+  static JointCommandView view_of(const Command& c) {
+    JointCommandView v;
+    for (std::uint32_t i = 0; i < c.name._length; ++i) v.names.emplace_back(c.name._buffer[i]);
+    v.position_rad.assign(c.position_rad._buffer, c.position_rad._buffer + c.position_rad._length);
+    v.velocity_rad_s.assign(c.velocity_rad_s._buffer,
+                            c.velocity_rad_s._buffer + c.velocity_rad_s._length);
+    v.torque_ff_Nm.assign(c.torque_ff_Nm._buffer, c.torque_ff_Nm._buffer + c.torque_ff_Nm._length);
+    return v;
   }
 
   void report_rejection(const Rejection& r, std::int64_t now_ns) {
@@ -297,7 +389,7 @@ struct Daemon::Impl {
       for (const NodeStatus& s : supervisor.nodes()) {
         if (s.config->bus != cfg.buses[b].name || s.config->kind != NodeKind::kMotorDriver)
           continue;
-        if (s.drive_state != static_cast<std::uint8_t>(can::State::kOperationEnabled)) continue;
+        if (!commandable(s)) continue;
         groups[(s.config->id - 1) / 6 + 1][static_cast<std::size_t>((s.config->id - 1) % 6)] = &s;
       }
       for (const auto& [group, slots] : groups) {
@@ -311,6 +403,22 @@ struct Daemon::Impl {
       }
     }
     (void)now_ns;
+  }
+
+  // A drive that is (or is about to be) enabled gets its hold or target every tick from the
+  // moment the enable goes out, not from the status that confirms it 10 ms or more later: the
+  // driver's command timeout (100 ms) runs from the enable, and a loaded host must not trip it.
+  // A drive not yet enabled rejects the commands (harmlessly, and counts them).
+  bool commandable(const NodeStatus& s) const {
+    if (!s.alive) return false;
+    const auto state = static_cast<can::State>(s.drive_state);
+    if (state == can::State::kOperationEnabled || state == can::State::kSwitchedOn ||
+        state == can::State::kReadyToSwitchOn) {
+      return true;
+    }
+    const auto it = enable_sent.find({s.config->bus, s.config->id});
+    return state == can::State::kSwitchOnDisabled && it != enable_sent.end() &&
+           it->second == s.losses + 1;
   }
 
   void fill_slot(can::JointCommandGroup& g, std::size_t slot, const JointTarget& t) {
@@ -365,12 +473,22 @@ struct Daemon::Impl {
       f.fd = false;
       f.bit_rate_switch = false;
     }
-    const can::SendResult r = buses[bus]->send(f);
-    if (r == can::SendResult::kSent || r == can::SendResult::kQueued) {
-      ++summary.frames_tx;
-      if (recorder) recorder->record({f, 0, realtime_ns()}, cfg.buses[bus].interface);
-    } else {
-      ++send_failures;
+    pending_tx[bus].push_back(f);
+  }
+
+  // One sendmmsg per bus and tick (a system call costs ~70 us in User-Mode Linux). What the
+  // kernel does not take at once the bus queues or drops; its counters go into the summary.
+  void flush_tx() {
+    for (std::size_t b = 0; b < pending_tx.size() && b < buses.size(); ++b) {
+      std::vector<can::Frame>& frames = pending_tx[b];
+      if (frames.empty()) continue;
+      buses[b]->send_batch(frames.data(), frames.size());
+      if (recorder) {
+        for (const can::Frame& f : frames) {
+          recorder->record({f, 0, tick_realtime_ns}, cfg.buses[b].interface);
+        }
+      }
+      frames.clear();
     }
   }
 
@@ -398,6 +516,7 @@ struct Daemon::Impl {
                           {"alive", s.alive ? "yes" : "no"},
                           {"state", std::to_string(static_cast<int>(s.node_state))},
                           {"drive", std::to_string(s.drive_state)},
+                          {"fault", std::to_string(s.fault_code)},
                           {"alarm", s.alarm}});
       }
       s.changed = false;
@@ -415,7 +534,13 @@ struct Daemon::Impl {
         throw std::runtime_error("bus " + cfg.buses[b].name + " (" + cfg.buses[b].interface +
                                  "): " + ec.message());
       }
-      bus->on_frame([this, b](const can::TimedFrame& f) { on_frame(b, f, f.timestamp_ns); });
+      bus->on_frame([this, b](const can::TimedFrame& f) {
+        // Frame time at the log's resolution (candump -l: microseconds), so that a replay of
+        // the log reproduces the live run's outputs bit for bit, stamps included.
+        can::TimedFrame t = f;
+        t.timestamp_ns -= t.timestamp_ns % 1000;
+        on_frame(b, t, t.timestamp_ns);
+      });
       if (const std::error_code ec = loop.add(*bus))
         throw std::runtime_error("epoll: " + ec.message());
       buses.push_back(std::move(bus));
@@ -425,38 +550,54 @@ struct Daemon::Impl {
 
   void run_live(const volatile std::sig_atomic_t& stop, double duration_s) {
     open_buses();
+    pending_tx.resize(buses.size());
     systemd_notify("READY=1");
     const auto period = std::chrono::nanoseconds(1000000000 / cfg.daemon.tick_hz);
-    const auto start = std::chrono::steady_clock::now();
+    RealtimeClock clock;
+    const auto start = clock.steady();
     auto next_tick = start;
     auto next_watchdog = start;
     const auto watchdog = systemd_watchdog_period();
+    // One clock read per iteration (each is a system call in User-Mode Linux): the read after
+    // the sockets are drained is the publish time and the next iteration's `now`.
+    auto now = start;
     while (!stop) {
-      const auto now = std::chrono::steady_clock::now();
       if (duration_s > 0 && now - start >= std::chrono::duration<double>(duration_s)) break;
       if (now >= next_tick) {
-        tick(realtime_ns());
+        tick_realtime_ns = clock.realtime_ns(now);
+        tick(tick_realtime_ns);
+        ++summary.ticks;
         next_tick += period;
-        if (next_tick < now) next_tick = now + period;  // overrun: skip, do not burst
+        if (next_tick < now) {  // overrun: skip, do not burst
+          summary.ticks_skipped += static_cast<std::uint64_t>((now - next_tick) / period) + 1;
+          next_tick = now + period;
+        }
       }
       if (watchdog && now >= next_watchdog) {
         systemd_notify("WATCHDOG=1");
         next_watchdog = now + *watchdog / 2;
       }
-      const auto wait = std::chrono::duration_cast<std::chrono::microseconds>(
-          next_tick - std::chrono::steady_clock::now());
-      loop.run_once_us(std::max(std::chrono::microseconds{0}, wait));
+      const auto wait = std::chrono::duration_cast<std::chrono::microseconds>(next_tick - now);
+      loop.run_once_us(std::max(std::chrono::microseconds{0}, wait), now);
+      now = clock.read();
+      publish_joint_states(clock.realtime_ns(now));
     }
     systemd_notify("STOPPING=1");
     for (std::size_t b = 0; b < buses.size(); ++b) {
-      log.info("bus_stats", {{"bus", cfg.buses[b].name},
-                             {"rx_frames", std::to_string(buses[b]->stats().rx_frames)},
-                             {"rx_kernel_drops", std::to_string(buses[b]->stats().rx_kernel_drops)},
-                             {"tx_frames", std::to_string(buses[b]->stats().tx_frames)},
-                             {"link", std::string(can::to_string(buses[b]->link_state()))}});
+      const can::BusStats& st = buses[b]->stats();
+      log.info("bus_stats",
+               {{"bus", cfg.buses[b].name},
+                {"rx_frames", std::to_string(st.rx_frames)},
+                {"rx_kernel_drops", std::to_string(st.rx_kernel_drops)},
+                {"tx_frames", std::to_string(st.tx_frames)},
+                {"tx_congestion", std::to_string(st.tx_congestion)},
+                {"tx_dropped", std::to_string(st.tx_dropped_queue_full + st.tx_dropped_link_down +
+                                              st.tx_invalid)},
+                {"link", std::string(can::to_string(buses[b]->link_state()))}});
+      summary.frames_tx += st.tx_frames;
+      summary.frames_lost +=
+          st.rx_kernel_drops + st.tx_dropped_queue_full + st.tx_dropped_link_down + st.tx_invalid;
     }
-    for (const auto& b : buses) summary.frames_lost += b->stats().rx_kernel_drops;
-    summary.frames_lost += send_failures;
   }
 
   void run_replay(const volatile std::sig_atomic_t& stop) {
@@ -496,6 +637,7 @@ struct Daemon::Impl {
     }
     tick(next_tick_ns);
     summary.frames_rx = replayed;
+    summary.frames_tx = 0;  // a replay sends nothing
   }
 
   const PlantardConfig& cfg;
@@ -523,7 +665,9 @@ struct Daemon::Impl {
   std::vector<double> latencies_us;
   std::int64_t last_health_ns = 0;
   std::int64_t last_flush_ns = 0;
-  std::uint64_t send_failures = 0;
+  std::vector<std::vector<can::Frame>> pending_tx;  // per bus, sent at the end of a tick
+  std::int64_t tick_realtime_ns = 0;
+  PendingJointStates pending_states;
   std::uint64_t replayed = 0;
   DaemonSummary summary;
 };
@@ -598,7 +742,9 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"health_samples\": " << s.health_samples << ",\n"
       << "  \"commands_accepted\": " << s.commands_accepted << ",\n"
       << "  \"commands_rejected\": " << s.commands_rejected << ",\n"
-      << "  \"node_losses\": " << s.node_losses << "\n"
+      << "  \"node_losses\": " << s.node_losses << ",\n"
+      << "  \"ticks\": " << s.ticks << ",\n"
+      << "  \"ticks_skipped\": " << s.ticks_skipped << "\n"
       << "}\n";
 }
 

@@ -30,6 +30,8 @@ struct MotorNodeRuntime::Application {
   static motor_driver::MotorDriverConfig config_for(const MotorNodeOptions& options) {
     motor_driver::MotorDriverConfig c = motor_driver::kDefaultConfig;
     c.can_node_id = options.node_id;
+    if (options.command_timeout_s > 0)
+      c.command_timeout_s = static_cast<float>(options.command_timeout_s);
     return c;
   }
   motor_driver::MotorDriverConfig config;

@@ -1,8 +1,12 @@
-// plantar-sim-motor: one simulated motor driver (bootloader + application firmware on the sim
-// port, SUNDIALS joint plant) on a SocketCAN interface, paced to real time.
+// plantar-sim-motor: simulated motor drivers (bootloader + application firmware on the sim
+// port, SUNDIALS joint plant) on a SocketCAN interface, paced to real time. --node takes one id
+// or a comma-separated list: the boards of a list share this process (each with its own socket,
+// flash and plant) because in User-Mode Linux a context switch between processes costs far more
+// than the simulation of a board; one board per process is what a node-loss test kills.
 //
-//   plantar-sim-motor --bus IFACE --node N --flash-dir DIR [--provision IMAGE | --factory-image]
-//                     [--power-loss-after-blocks K] [--duration S]
+//   plantar-sim-motor --bus IFACE --node N[,N...] --flash-dir DIR
+//                     [--provision IMAGE | --factory-image] [--power-loss-after-blocks K]
+//                     [--duration S] [--command-timeout S]
 //
 // DIR holds the board's flash across runs: node<N>_slot.bin (the application slot) and
 // node<N>_params.bin (the parameter sector). --provision writes IMAGE into an empty slot, as
@@ -10,13 +14,17 @@
 // (payload: a marker, the sim runs this build's firmware anyway). --power-loss-after-blocks K cuts
 // the power after K blocks of an update (the process exits with code 3). SIGTERM/SIGINT end it
 // cleanly (code 0).
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "plantar/boot/board_layout.hpp"
 #include "plantar/can/socketcan_controller.hpp"
@@ -37,9 +45,10 @@ constexpr int kAppSliceMs = 10;
 
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "plantar-sim-motor: " << error << "\n"
-            << "usage: plantar-sim-motor --bus IFACE --node N --flash-dir DIR\n"
+            << "usage: plantar-sim-motor --bus IFACE --node N[,N...] --flash-dir DIR\n"
             << "                         [--provision IMAGE | --factory-image]\n"
-            << "                         [--power-loss-after-blocks K] [--duration S]\n";
+            << "                         [--power-loss-after-blocks K] [--duration S]\n"
+            << "                         [--command-timeout S]\n";
   std::exit(2);
 }
 
@@ -73,12 +82,78 @@ void sleep_until(timespec& t, long step_ns) {
   clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
 }
 
+std::vector<int> parse_node_list(const std::string& text) {
+  std::vector<int> ids;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const long id = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || id < 1 || id > 12 ||
+        std::find(ids.begin(), ids.end(), id) != ids.end()) {
+      return {};  // the caller reports the whole option as invalid
+    }
+    ids.push_back(static_cast<int>(id));
+  }
+  return ids;
+}
+
+// The board's acceptance filter, as a bxCAN's would be, passing what MotorDriverNode::on_frame
+// and the bootloader take: frames addressed to this node, its joint-command group's frame, and
+// TimeSync (addressed to 0). Other boards' traffic then never reaches this socket, which in
+// User-Mode Linux saves the kernel a delivery per frame and board, and the board a decode.
+void accept_addressed_frames_only(plantar::can::SocketCanController& can, int node_id) {
+  namespace pc = plantar::can;
+  const auto node_mask = static_cast<std::uint32_t>(pc::kNodeIdMask);
+  const std::uint32_t exact = pc::kStandardIdMask;
+  const auto group = static_cast<std::uint32_t>((node_id - 1) / 6 + 1);
+  const std::error_code ec =
+      can.bus().set_filters({{static_cast<std::uint32_t>(node_id), node_mask},
+                             {pc::JointCommandGroup::kInfo.base_id | group, exact},
+                             {pc::TimeSync::kInfo.base_id, exact}});
+  if (ec) throw std::system_error(ec, "CAN acceptance filter");
+}
+
+// One board: its flash (files under the flash directory), its CAN socket, its firmware.
+struct SimBoard {
+  SimBoard(const std::string& bus, const std::string& dir, int node_id,
+           plantar::simnode::MotorNodeOptions options, const std::string& image, bool factory)
+      : node(node_id),
+        slot(stem(dir, node_id) + "_slot.bin", plantar::boot::kSlotBytes, kSimSectorBytes),
+        params(stem(dir, node_id) + "_params.bin", kParamBytes, kParamBytes),
+        can(bus),
+        runtime(can, slot, params, with_node(options, node_id)) {
+    if (!image.empty() || factory) provision(slot, image);
+    can.open();
+    accept_addressed_frames_only(can, node_id);
+    runtime.reset();
+    std::fprintf(stderr, "plantar-sim-motor: node %d on %s: %s (%s)\n", node, bus.c_str(),
+                 runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kApplication
+                     ? "application"
+                     : "bootloader",
+                 plantar::boot::image_status_name(runtime.last_decision().image.status));
+  }
+  static std::string stem(const std::string& dir, int node_id) {
+    return dir + "/node" + std::to_string(node_id);
+  }
+  static plantar::simnode::MotorNodeOptions with_node(plantar::simnode::MotorNodeOptions o,
+                                                      int node_id) {
+    o.node_id = static_cast<std::uint8_t>(node_id);
+    return o;
+  }
+  int node;
+  plantar::hw::sim::SimFlashStorage slot;
+  plantar::hw::sim::SimFlashStorage params;
+  plantar::can::SocketCanController can;
+  plantar::simnode::MotorNodeRuntime runtime;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string bus, dir, image;
   bool factory = false;
-  int node = -1;
+  std::vector<int> nodes;
   plantar::simnode::MotorNodeOptions options;
   double duration_s = 0;
   for (int i = 1; i < argc; ++i) {
@@ -92,7 +167,7 @@ int main(int argc, char** argv) {
     if (arg == "--bus")
       bus = v;
     else if (arg == "--node")
-      node = std::atoi(v.c_str());
+      nodes = parse_node_list(v);
     else if (arg == "--flash-dir")
       dir = v;
     else if (arg == "--provision")
@@ -101,50 +176,50 @@ int main(int argc, char** argv) {
       options.power_loss_after_blocks = std::atoi(v.c_str());
     else if (arg == "--duration")
       duration_s = std::atof(v.c_str());
-    else
+    else if (arg == "--command-timeout") {
+      options.command_timeout_s = std::atof(v.c_str());
+      if (!(options.command_timeout_s >= 0.002 && options.command_timeout_s <= 10.0)) {
+        usage("--command-timeout must be 0.002 .. 10 s (the parameter's range)");
+      }
+    } else
       usage("unknown option " + arg);
   }
   if (bus.empty() || dir.empty()) usage("--bus and --flash-dir are required");
-  if (node < 1 || node > 12) usage("--node must be 1..12");
-  options.node_id = static_cast<std::uint8_t>(node);
+  if (nodes.empty()) usage("--node must be 1..12, or a comma-separated list of such ids");
   try {
     std::filesystem::create_directories(dir);
-    const std::string stem = dir + "/node" + std::to_string(node);
-    plantar::hw::sim::SimFlashStorage slot(stem + "_slot.bin", plantar::boot::kSlotBytes,
-                                           kSimSectorBytes);
-    plantar::hw::sim::SimFlashStorage params(stem + "_params.bin", kParamBytes, kParamBytes);
-    if (!image.empty() || factory) provision(slot, image);
-    plantar::can::SocketCanController can(bus);
-    can.open();
+    std::vector<std::unique_ptr<SimBoard>> boards;
+    for (const int node : nodes) {
+      boards.push_back(std::make_unique<SimBoard>(bus, dir, node, options, image, factory));
+    }
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
-    plantar::simnode::MotorNodeRuntime runtime(can, slot, params, options);
-    runtime.reset();
-    std::fprintf(stderr, "plantar-sim-motor: node %d on %s: %s (%s)\n", node, bus.c_str(),
-                 runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kApplication
-                     ? "application"
-                     : "bootloader",
-                 plantar::boot::image_status_name(runtime.last_decision().image.status));
     timespec t{};
     clock_gettime(CLOCK_MONOTONIC, &t);
     // The application advances in slices of kAppSliceMs (its frames leave in one batch per
-    // slice: a dozen node processes must fit in User-Mode Linux); the bootloader in 1 ms steps
-    // (an update is a request/answer protocol: its throughput is the round trip).
+    // slice: a dozen boards must fit in User-Mode Linux); the bootloader in 1 ms steps (an
+    // update is a request/answer protocol: its throughput is the round trip).
     const long steps = duration_s > 0 ? static_cast<long>(duration_s * 1000.0) : -1;
     long done = 0;
     while (!g_stop && (steps < 0 || done < steps)) {
-      const bool app = runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kApplication;
+      const bool app = std::all_of(boards.begin(), boards.end(), [](const auto& b) {
+        return b->runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kApplication;
+      });
       const int slice = app ? kAppSliceMs : 1;
-      can.pump();
-      for (int k = 0; k < slice; ++k) runtime.step_1ms();
-      done += slice;
-      if (runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kPoweredOff) {
-        std::fprintf(stderr, "plantar-sim-motor: node %d: power lost (injected)\n", node);
-        return 3;
+      // Compute the slice, then send its frames and sleep at once: a receiver then runs while
+      // this process sleeps, instead of waiting for the next slice's computation.
+      for (auto& b : boards) {
+        for (int k = 0; k < slice; ++k) b->runtime.step_1ms();
+        if (b->runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kPoweredOff) {
+          std::fprintf(stderr, "plantar-sim-motor: node %d: power lost (injected)\n", b->node);
+          return 3;
+        }
       }
+      for (auto& b : boards) b->can.pump();
+      done += slice;
       sleep_until(t, 1000000L * slice);
     }
-    can.pump();
+    for (auto& b : boards) b->can.pump();
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "plantar-sim-motor: " << e.what() << "\n";

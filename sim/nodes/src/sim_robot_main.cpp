@@ -1,6 +1,7 @@
 // plantar-sim-robot: the simulated robot of a plantard configuration (config/plantard.toml with
-// each bus's sim_interface): one plantar-sim-motor process per motor-driver node (and, once the
-// IMU-board simulation exists, one per IMU board), each on its bus, with its flash under DIR.
+// each bus's sim_interface): one plantar-sim-motor process per bus for that bus's motor drivers
+// (processes are expensive in User-Mode Linux; see plantar-sim-motor), with their flash under
+// DIR.
 // Runs until SIGTERM/SIGINT or --duration, then stops the nodes. A node process that dies is
 // reported (not restarted: that is what tests of node loss need).
 //
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -74,17 +76,26 @@ int main(int argc, char** argv) {
     return 2;
   }
   const auto here = std::filesystem::canonical("/proc/self/exe").parent_path();
-  std::vector<Child> children;
+  std::map<std::string, std::vector<const plantar::plantard::NodeConfig*>> per_bus;
   for (const auto& n : config.nodes) {
     if (n.kind != plantar::plantard::NodeKind::kMotorDriver) {
       std::cerr << "plantar-sim-robot: " << n.bus << " node " << int(n.id)
                 << ": no simulation for IMU boards yet, skipped\n";
       continue;
     }
-    const std::string bus = config.bus(n.bus)->interface;
-    children.push_back({spawn({(here / "plantar-sim-motor").string(), "--bus", bus, "--node",
-                               std::to_string(n.id), "--flash-dir", flash_dir, "--factory-image"}),
-                        n.bus + " node " + std::to_string(n.id) + " (" + n.joint + ")"});
+    per_bus[n.bus].push_back(&n);
+  }
+  std::vector<Child> children;
+  for (const auto& [bus, nodes] : per_bus) {
+    std::string ids, joints;
+    for (const auto* n : nodes) {
+      ids += (ids.empty() ? "" : ",") + std::to_string(n->id);
+      joints += (joints.empty() ? "" : ", ") + n->joint;
+    }
+    children.push_back(
+        {spawn({(here / "plantar-sim-motor").string(), "--bus", config.bus(bus)->interface,
+                "--node", ids, "--flash-dir", flash_dir, "--factory-image"}),
+         bus + " nodes " + ids + " (" + joints + ")"});
   }
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);

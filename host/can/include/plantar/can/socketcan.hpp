@@ -162,6 +162,10 @@ class CanEventLoop {
   std::size_t run_once(std::chrono::milliseconds max_wait);
   // The same with a microsecond wait (epoll_pwait2): for loops that keep a sub-millisecond tick.
   std::size_t run_once_us(std::chrono::microseconds max_wait);
+  // The same with the caller's reading of the clock: in User-Mode Linux every clock read is a
+  // system call of ~70 us, so a 1 kHz loop reads it once per iteration and passes it on.
+  std::size_t run_once_us(std::chrono::microseconds max_wait,
+                          std::chrono::steady_clock::time_point now);
   // Runs until `until()` returns true (checked after each iteration).
   void run(const std::function<bool()>& until,
            std::chrono::milliseconds max_wait = std::chrono::milliseconds{10});

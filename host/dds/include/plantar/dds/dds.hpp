@@ -61,6 +61,13 @@ class Writer {
       throw DdsError("write " + name_, rc);
     }
   }
+  // With the caller's source timestamp (realtime ns): Cyclone then reads no clock for it, which
+  // in User-Mode Linux (no vDSO) is a system call per sample.
+  void write(const T& sample, std::int64_t source_timestamp_ns) {
+    if (const dds_return_t rc = dds_write_ts(id_, &sample, source_timestamp_ns); rc < 0) {
+      throw DdsError("write " + name_, rc);
+    }
+  }
   dds_entity_t id() const { return id_; }
 
  private:

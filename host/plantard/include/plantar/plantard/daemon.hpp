@@ -46,6 +46,8 @@ struct DaemonSummary {
   std::uint64_t joint_states = 0, imu_samples = 0, health_samples = 0;
   std::uint64_t commands_accepted = 0, commands_rejected = 0;
   int node_losses = 0;
+  std::uint64_t ticks = 0;
+  std::uint64_t ticks_skipped = 0;  // ticks that came too late and were dropped (overruns)
 };
 
 class Daemon {

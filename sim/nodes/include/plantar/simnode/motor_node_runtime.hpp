@@ -25,6 +25,9 @@ struct MotorNodeOptions {
   std::uint8_t node_id = 1;
   boot::Version bootloader_version{1, 0, 0};
   double motor_encoder_offset_rad = 0.0;
+  // The drive's command timeout (0: the firmware default, 100 ms). User-Mode Linux stalls a
+  // loaded machine for longer than that; tests there pass a longer one (tests/vcan/README.md).
+  double command_timeout_s = 0.0;
   // Fault injection: the board loses power once, after this many blocks of an update (-1: never).
   int power_loss_after_blocks = -1;
 };
