@@ -1,7 +1,7 @@
 # The simulated robot's nodes: node firmware (motor driver + bootloader) on the sim port with
 # the SUNDIALS plants, reachable over CAN like real boards. Used by tests and the demo; it sits
 # above firmware/ and hw/sim, nothing below depends on it.
-add_library(plantar_simnode STATIC src/motor_node_runtime.cpp)
+add_library(plantar_simnode STATIC src/motor_node_runtime.cpp src/robot_harness.cpp)
 add_library(plantar::simnode ALIAS plantar_simnode)
 target_include_directories(plantar_simnode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(plantar_simnode PUBLIC plantar::motor_driver plantar::boot plantar::hw_sim)
@@ -14,6 +14,15 @@ plantar_host_warnings(plantar-sim-motor)
 
 # The simulated robot of a plantard configuration: one node process per configured node.
 add_executable(plantar-sim-robot src/sim_robot_main.cpp)
-target_link_libraries(plantar-sim-robot PRIVATE plantar::plantard)
+target_link_libraries(plantar-sim-robot PRIVATE plantar::plantard plantar::simnode)
 plantar_host_warnings(plantar-sim-robot)
 add_dependencies(plantar-sim-robot plantar-sim-motor)
+
+# ./plantar demo: plantard + the simulated robot + a scripted DDS client (run inside a kernel
+# with vcan). Writes out/demo/summary.json and plots.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(plantar-demo src/demo_main.cpp)
+target_link_libraries(plantar-demo PRIVATE plantar::simnode plantar::cli plantar::plantard
+                                           nlohmann_json::nlohmann_json)
+plantar_host_warnings(plantar-demo)
+add_dependencies(plantar-demo plantard plantar-sim-robot)

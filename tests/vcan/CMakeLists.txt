@@ -37,7 +37,7 @@ plantar_add_vcan_test(NAME firmware_update
 
 # plantard end to end (issue 11): the simulated robot, the daemon and a DDS client on loopback.
 add_executable(vcan_daemon vcan_daemon.cpp)
-target_link_libraries(vcan_daemon PRIVATE plantar::plantard plantar::cli)
+target_link_libraries(vcan_daemon PRIVATE plantar::plantard plantar::cli plantar::simnode)
 plantar_host_warnings(vcan_daemon)
 add_dependencies(vcan_daemon plantard plantar-sim-motor)
 # Two boards per leg bus: User-Mode Linux, where vcan lives on this machine, has one CPU at
@@ -47,3 +47,9 @@ plantar_add_vcan_test(NAME daemon_end_to_end
   COMMAND $<TARGET_FILE:vcan_daemon> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/plantard_vcan_end_to_end.json 2
   TIMEOUT 240 LABELS dds)
+
+# The README's main job, shortened (./plantar demo runs the same program).
+plantar_add_vcan_test(NAME demo
+  COMMAND $<TARGET_FILE:plantar-demo> --build ${CMAKE_BINARY_DIR} --source ${PLANTAR_SOURCE_DIR}
+          --out ${CMAKE_BINARY_DIR}/demo_test --move-s 3
+  TIMEOUT 180 LABELS dds)

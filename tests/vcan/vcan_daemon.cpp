@@ -35,6 +35,7 @@
 #include "plantar/cli/robot_client.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/config.hpp"
+#include "plantar/simnode/robot_harness.hpp"
 
 namespace {
 
@@ -49,45 +50,9 @@ void check(bool ok, const std::string& what) {
   if (!ok) ++g_failures;
 }
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      dup2(fd, 2);
-      dup2(fd, 1);
-    }
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-std::string replace(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
-// The configuration text with only the first `per_bus` [[node]] tables of each bus.
-std::string keep_nodes_per_bus(const std::string& cfg, int per_bus) {
-  const std::string marker = "[[node]]";
-  std::size_t at = cfg.find(marker);
-  std::string out = cfg.substr(0, at);
-  std::map<std::string, int> kept;
-  while (at != std::string::npos) {
-    const std::size_t next = cfg.find(marker, at + marker.size());
-    const std::string table = cfg.substr(at, next == std::string::npos ? next : next - at);
-    const std::size_t b = table.find("bus = \"");
-    const std::string bus = table.substr(b + 7, table.find('"', b + 7) - (b + 7));
-    if (kept[bus]++ < per_bus) out += table;
-    at = next;
-  }
-  return out;
-}
+using plantar::simnode::keep_nodes_per_bus;
+using plantar::simnode::spawn;
+const auto& replace = plantar::simnode::replace_once;
 
 }  // namespace
 

@@ -5,7 +5,7 @@
 // Runs until SIGTERM/SIGINT or --duration, then stops the nodes. A node process that dies is
 // reported (not restarted: that is what tests of node loss need).
 //
-//   plantar-sim-robot --config FILE --flash-dir DIR [--duration S]
+//   plantar-sim-robot --config FILE --flash-dir DIR [--duration S] [--command-timeout S]
 #include <sys/wait.h>
 #include <unistd.h>
 #include <csignal>
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "plantar/plantard/config.hpp"
+#include "plantar/simnode/robot_harness.hpp"
 
 namespace {
 
@@ -33,23 +34,10 @@ struct Child {
   std::string what;
 };
 
-pid_t spawn(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    std::perror(argv[0]);
-    _exit(127);
-  }
-  return pid;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_path, flash_dir;
+  std::string config_path, flash_dir, command_timeout;
   double duration_s = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -59,13 +47,16 @@ int main(int argc, char** argv) {
       flash_dir = argv[i + 1];
     else if (a == "--duration")
       duration_s = std::atof(argv[i + 1]);
+    else if (a == "--command-timeout")
+      command_timeout = argv[i + 1];  // checked by plantar-sim-motor
     else {
       std::cerr << "plantar-sim-robot: unknown option " << a << "\n";
       return 2;
     }
   }
   if (config_path.empty() || flash_dir.empty()) {
-    std::cerr << "usage: plantar-sim-robot --config FILE --flash-dir DIR [--duration S]\n";
+    std::cerr << "usage: plantar-sim-robot --config FILE --flash-dir DIR [--duration S]\n"
+                 "                         [--command-timeout S]\n";
     return 2;
   }
   plantar::plantard::PlantardConfig config;
@@ -92,10 +83,17 @@ int main(int argc, char** argv) {
       ids += (ids.empty() ? "" : ",") + std::to_string(n->id);
       joints += (joints.empty() ? "" : ", ") + n->joint;
     }
+    std::vector<std::string> args{(here / "plantar-sim-motor").string(),
+                                  "--bus",
+                                  config.bus(bus)->interface,
+                                  "--node",
+                                  ids,
+                                  "--flash-dir",
+                                  flash_dir,
+                                  "--factory-image"};
+    if (!command_timeout.empty()) args.insert(args.end(), {"--command-timeout", command_timeout});
     children.push_back(
-        {spawn({(here / "plantar-sim-motor").string(), "--bus", config.bus(bus)->interface,
-                "--node", ids, "--flash-dir", flash_dir, "--factory-image"}),
-         bus + " nodes " + ids + " (" + joints + ")"});
+        {plantar::simnode::spawn(args), bus + " nodes " + ids + " (" + joints + ")"});
   }
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);

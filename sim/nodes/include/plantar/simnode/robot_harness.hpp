@@ -1,0 +1,25 @@
+// What the programs that run the simulated robot share (plantar-sim-robot, plantar-demo,
+// tests/vcan/vcan_daemon): starting node and daemon processes, and cutting a robot
+// configuration down to fewer boards (User-Mode Linux has one slow CPU: tests/vcan/README.md).
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace plantar::simnode {
+
+// fork + execv(args[0], args); stdout and stderr appended to `log` (empty: inherited).
+// Returns the child's pid; a child that cannot exec exits with 127.
+pid_t spawn(const std::vector<std::string>& args, const std::string& log = "");
+
+// The configuration text with only the first `per_bus` [[node]] tables of each bus
+// (per_bus <= 0: unchanged). Tables keep their order and text.
+std::string keep_nodes_per_bus(const std::string& config_text, int per_bus);
+
+// `text` with the first occurrence of `from` replaced by `to`; throws std::runtime_error
+// naming `from` when it does not occur (a template that changed must not pass silently).
+std::string replace_once(std::string text, const std::string& from, const std::string& to);
+
+}  // namespace plantar::simnode

@@ -1,0 +1,257 @@
+// plantar-demo: the README's main job, run inside a kernel with vcan (./plantar demo puts it in
+// User-Mode Linux). It starts plantard on the robot's configuration and the simulated robot
+// (plantar-sim-robot), then plays a short scenario as a DDS client on loopback - enable every
+// drive, stand (all joints to their stand posture), move every joint on a slow sine - printing
+// the live rates each second; it stops the daemon (SIGTERM) and the robot, and writes
+//   OUT/summary.json   nodes_operational, frames_lost, latency_us_median, latency_us_p99,
+//                      duration_s (the daemon's), tracking and sample-rate figures
+//   OUT/joints.csv     per sample: time, each joint's target and position
+//   OUT/joints.png     the same as a plot (python3 + matplotlib, when present)
+//   OUT/can/*.log      every CAN frame (candump -l), OUT/*.log the processes' logs
+//
+//   plantar-demo --build DIR --source DIR --out DIR [--per-bus N] [--move-s S]
+// --per-bus keeps the first N boards of each bus (default 2: User-Mode Linux has one slow CPU,
+// tests/vcan/README.md; 0 keeps the whole robot).
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "plantar/cli/robot_client.hpp"
+#include "plantar/dds/dds.hpp"
+#include "plantar/plantard/config.hpp"
+#include "plantar/simnode/robot_harness.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  fs::path build, source, out;
+  int per_bus = 2;
+  double move_s = 8.0;
+};
+
+[[noreturn]] void usage(const std::string& error) {
+  std::cerr << "plantar-demo: " << error << "\n"
+            << "usage: plantar-demo --build DIR --source DIR --out DIR [--per-bus N] "
+               "[--move-s S]\n";
+  std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; i += 2) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) usage(a + " needs a value");
+    const std::string v = argv[i + 1];
+    if (a == "--build")
+      o.build = fs::absolute(v);
+    else if (a == "--source")
+      o.source = fs::absolute(v);
+    else if (a == "--out")
+      o.out = fs::absolute(v);
+    else if (a == "--per-bus")
+      o.per_bus = std::atoi(v.c_str());
+    else if (a == "--move-s")
+      o.move_s = std::atof(v.c_str());
+    else
+      usage("unknown option " + a);
+  }
+  if (o.build.empty() || o.source.empty() || o.out.empty()) usage("--build, --source, --out");
+  if (o.per_bus < 0 || !(o.move_s > 0 && o.move_s <= 600)) usage("bad --per-bus or --move-s");
+  return o;
+}
+
+// The robot's configuration with this run's paths, cut to `per_bus` boards per bus.
+fs::path write_config(const Options& o) {
+  std::ifstream in(o.source / "config/plantard.toml");
+  if (!in) usage("no " + (o.source / "config/plantard.toml").string());
+  std::stringstream text;
+  text << in.rdbuf();
+  using plantar::simnode::replace_once;
+  std::string cfg = replace_once(
+      text.str(), "dds_config = \"cyclonedds-loopback.xml\"",
+      "dds_config = \"" + (o.source / "config/cyclonedds-loopback.xml").string() + "\"");
+  cfg = replace_once(cfg, "log_dir = \"out/plantard\"",
+                     "log_dir = \"" + (o.out / "can").string() + "\"");
+  cfg = plantar::simnode::keep_nodes_per_bus(cfg, o.per_bus);
+  const fs::path path = o.out / "plantard.toml";
+  std::ofstream(path) << cfg;
+  return path;
+}
+
+// A joint's stand posture: 0 rad, or the nearest point 0.25 rad inside its limits.
+double stand_rad(const plantar::plantard::NodeConfig& n) {
+  return std::clamp(0.0, n.limits.position_min_rad + 0.25, n.limits.position_max_rad - 0.25);
+}
+
+struct Scenario {
+  plantar::cli::RobotClient& client;
+  std::vector<const plantar::plantard::NodeConfig*> joints;
+  std::ofstream csv;
+  Clock::time_point t0 = Clock::now();
+  double sum_sq_error = 0;
+  std::size_t error_samples = 0;
+
+  // Sends `target(t)` at 50 Hz for `seconds`, logging and printing live rates each second.
+  void run(const std::string& phase, double seconds,
+           const std::function<double(const plantar::plantard::NodeConfig&, double)>& target) {
+    const auto start = Clock::now();
+    auto next_send = start, next_print = start + std::chrono::seconds(1);
+    std::uint64_t states_at_print = client.samples("joint_states");
+    while (Clock::now() - start < std::chrono::duration<double>(seconds)) {
+      client.pump();
+      const auto now = Clock::now();
+      const double t = std::chrono::duration<double>(now - start).count();
+      if (now >= next_send) {
+        send(phase, t, target);
+        next_send += std::chrono::milliseconds(20);
+      }
+      if (now >= next_print) {
+        const std::uint64_t states = client.samples("joint_states");
+        std::printf("plantar-demo: %-6s t=%5.1f s  joint_states %4llu /s  operational %d/%zu\n",
+                    phase.c_str(), std::chrono::duration<double>(now - t0).count(),
+                    static_cast<unsigned long long>(states - states_at_print), client.operational(),
+                    client.nodes().size());
+        std::fflush(stdout);
+        states_at_print = states;
+        next_print += std::chrono::seconds(1);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+
+  void send(const std::string& phase, double t,
+            const std::function<double(const plantar::plantard::NodeConfig&, double)>& target) {
+    std::vector<std::string> names;
+    std::vector<double> targets;
+    csv << std::chrono::duration<double>(Clock::now() - t0).count() << "," << phase;
+    for (const auto* j : joints) {
+      names.push_back(j->joint);
+      targets.push_back(target(*j, t));
+      const double p = client.position(j->joint);
+      csv << "," << targets.back() << "," << p;
+      if (phase == "move" && std::isfinite(p)) {
+        sum_sq_error += (p - targets.back()) * (p - targets.back());
+        ++error_samples;
+      }
+    }
+    csv << "\n";
+    client.command(names, targets);
+  }
+};
+
+int wait_exit(pid_t pid, double seconds) {
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (Clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return status;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  fs::create_directories(o.out);
+  fs::remove_all(o.out / "flash");
+  const fs::path config_path = write_config(o);
+  const auto config = plantar::plantard::load_config(config_path, true);
+  plantar::dds::use_config_unless_set((o.source / "config/cyclonedds-loopback.xml").string());
+  const auto wall_start = Clock::now();
+
+  const pid_t daemon = plantar::simnode::spawn(
+      {(o.build / "host/plantard/plantard").string(), "--config", config_path.string(), "--sim",
+       "--summary", (o.out / "daemon_summary.json").string()},
+      (o.out / "plantard.log").string());
+  plantar::cli::RobotClient client;
+  const auto n = config.nodes.size();
+  if (!client.wait([&] { return client.nodes().size() == n; }, 30)) {
+    std::fprintf(stderr, "plantar-demo: the daemon did not come up (see %s)\n",
+                 (o.out / "plantard.log").c_str());
+    kill(daemon, SIGTERM);
+    return 1;
+  }
+  std::printf("plantar-demo: plantard up, %zu nodes configured; starting the simulated robot\n", n);
+  // The drives' command timeout is 1 s here: User-Mode Linux stalls longer than the 100 ms
+  // default on a loaded machine (tests/vcan/README.md).
+  const pid_t robot = plantar::simnode::spawn(
+      {(o.build / "sim/nodes/plantar-sim-robot").string(), "--config", config_path.string(),
+       "--flash-dir", (o.out / "flash").string(), "--command-timeout", "1.0"},
+      (o.out / "sim.log").string());
+  const auto alive = [&] {
+    return std::count_if(client.nodes().begin(), client.nodes().end(),
+                         [](const auto& kv) { return kv.second.alive; });
+  };
+  const bool booted = client.wait([&] { return static_cast<std::size_t>(alive()) == n; }, 30);
+  std::printf("plantar-demo: boot: %ld of %zu nodes alive\n", static_cast<long>(alive()), n);
+  client.request("", 0, 1);  // enable every motor driver
+  const bool enabled =
+      client.wait([&] { return static_cast<std::size_t>(client.operational()) == n; }, 15);
+  std::printf("plantar-demo: enable: %d of %zu operational\n", client.operational(), n);
+
+  Scenario scenario{client, {}, std::ofstream(o.out / "joints.csv")};
+  scenario.csv << "t_s,phase";
+  for (const auto& node : config.nodes) {
+    if (node.kind != plantar::plantard::NodeKind::kMotorDriver) continue;
+    scenario.joints.push_back(&node);
+    scenario.csv << "," << node.joint << "_target_rad," << node.joint << "_rad";
+  }
+  scenario.csv << "\n";
+  if (booted && enabled) {
+    scenario.run("stand", 3.0, [](const auto& j, double) { return stand_rad(j); });
+    scenario.run("move", o.move_s, [](const auto& j, double t) {
+      return stand_rad(j) + 0.2 * std::sin(2 * M_PI * 0.25 * t);  // 0.2 rad at 0.25 Hz
+    });
+  }
+  std::printf("plantar-demo: feet: no IMU-board simulation yet, no contact forces to load\n");
+  scenario.csv.close();
+
+  kill(daemon, SIGTERM);  // first: its summary is of a running robot
+  const int daemon_status = wait_exit(daemon, 20);
+  kill(robot, SIGTERM);
+  wait_exit(robot, 20);
+
+  nlohmann::json summary;
+  std::ifstream daemon_summary(o.out / "daemon_summary.json");
+  if (daemon_summary) summary = nlohmann::json::parse(daemon_summary, nullptr, false);
+  if (!summary.is_object()) summary = nlohmann::json::object();
+  summary["daemon_exit_ok"] = WIFEXITED(daemon_status) && WEXITSTATUS(daemon_status) == 0;
+  summary["boards_per_bus"] = o.per_bus;
+  summary["move_tracking_rmse_rad"] =
+      scenario.error_samples == 0
+          ? nlohmann::json(nullptr)
+          : nlohmann::json(
+                std::sqrt(scenario.sum_sq_error / static_cast<double>(scenario.error_samples)));
+  summary["client_joint_states"] = client.samples("joint_states");
+  summary["demo_wall_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
+  std::printf("plantar-demo: summary %s\n%s\n", (o.out / "summary.json").c_str(),
+              summary.dump(2).c_str());
+  const std::string plot = "python3 " + (o.source / "sim/nodes/plot_demo.py").string() + " " +
+                           (o.out / "joints.csv").string() + " " + (o.out / "joints.png").string();
+  if (std::system(plot.c_str()) != 0) std::printf("plantar-demo: no plot (python3/matplotlib)\n");
+  const bool ok = booted && enabled && summary.value("daemon_exit_ok", false) &&
+                  summary.value("nodes_operational", 0) == static_cast<int>(n);
+  std::printf("plantar-demo: %s\n", ok ? "done" : "FAILED (logs in the out directory)");
+  return ok ? 0 : 1;
+}

@@ -1,0 +1,60 @@
+#include "plantar/simnode/robot_harness.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+namespace plantar::simnode {
+
+pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!log.empty()) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+      }
+    }
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    std::perror(argv[0]);
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string keep_nodes_per_bus(const std::string& config_text, int per_bus) {
+  if (per_bus <= 0) return config_text;
+  const std::string marker = "[[node]]";
+  std::size_t at = config_text.find(marker);
+  std::string out = config_text.substr(0, at);
+  std::map<std::string, int> kept;
+  while (at != std::string::npos) {
+    const std::size_t next = config_text.find(marker, at + marker.size());
+    const std::string table =
+        config_text.substr(at, next == std::string::npos ? std::string::npos : next - at);
+    const std::size_t key = table.find("bus = \"");
+    if (key == std::string::npos)
+      throw std::runtime_error("a [[node]] table without bus = \"...\"");
+    const std::size_t begin = key + 7;
+    const std::string bus = table.substr(begin, table.find('"', begin) - begin);
+    if (kept[bus]++ < per_bus) out += table;
+    at = next;
+  }
+  return out;
+}
+
+std::string replace_once(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error("configuration has no '" + from + "'");
+  text.replace(at, from.size(), to);
+  return text;
+}
+
+}  // namespace plantar::simnode
