@@ -35,11 +35,22 @@ plantar_add_vcan_test(NAME firmware_update
           ${CMAKE_BINARY_DIR}/flash_vcan_throughput.json
   TIMEOUT 240)
 
+# An independent subscriber from the IDL alone: its own idlc run over the IDL files, C, and the
+# Cyclone DDS C API - no plantar library (issue 11).
+find_package(CycloneDDS REQUIRED)
+idlc_generate(TARGET idl_subscriber_types
+              FILES ${PLANTAR_SOURCE_DIR}/host/dds/idl/ros2_types.idl
+                    ${PLANTAR_SOURCE_DIR}/host/dds/idl/plantar_types.idl
+              DEFAULT_EXTENSIBILITY final
+              INCLUDES ${PLANTAR_SOURCE_DIR}/host/dds/idl)
+add_executable(idl_subscriber idl_subscriber.c)
+target_link_libraries(idl_subscriber PRIVATE idl_subscriber_types CycloneDDS::ddsc)
+
 # plantard end to end (issue 11): the simulated robot, the daemon and a DDS client on loopback.
 add_executable(vcan_daemon vcan_daemon.cpp)
 target_link_libraries(vcan_daemon PRIVATE plantar::plantard plantar::cli plantar::simnode)
 plantar_host_warnings(vcan_daemon)
-add_dependencies(vcan_daemon plantard plantar-sim-motor)
+add_dependencies(vcan_daemon plantard plantar-sim-motor idl_subscriber)
 # Two boards per leg bus: User-Mode Linux, where vcan lives on this machine, has one CPU at
 # ~70 us per system call, and eight boards at nominal rates overload it (tests/vcan/README.md).
 #   tests/vcan/uml_run.sh -- build/host/tests/vcan/vcan_daemon build/host . out/daemon.json [N]

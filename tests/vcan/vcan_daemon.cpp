@@ -8,7 +8,9 @@
 //  4. a killed motor-driver process is reported lost within 3 heartbeat periods, the others
 //     stay alive; restarted, it rejoins and is operational again;
 //  5. SIGTERM stops the daemon cleanly (exit 0, summary written);
-//  6. replaying the recorded log publishes the same joint states as the live run.
+//  6. replaying the recorded log publishes the same joint states as the live run;
+//  7. an independent subscriber built from the IDL alone (idl_subscriber.c) reads every topic
+//     the daemon publishes here (the IMU topics need the IMU-board simulation).
 // Figures go to the JSON file given as the second argument.
 //
 //   vcan_daemon BUILD_DIR SOURCE_DIR OUT_JSON [NODES_PER_BUS]
@@ -100,6 +102,11 @@ int main(int argc, char** argv) {
   const int nodes = static_cast<int>(config.nodes.size());
   check(client.wait([&] { return static_cast<int>(client.nodes().size()) == nodes; }, 20),
         "the daemon reports all " + std::to_string(nodes) + " configured nodes");
+  // 7. The independent subscriber (tests/vcan/idl_subscriber.c) listens from the start.
+  const fs::path idl_json = tmp / "idl_subscriber.json";
+  const pid_t idl_subscriber =
+      spawn({(build / "tests/vcan/idl_subscriber").string(), idl_json.string()},
+            (tmp / "idl_subscriber.log").string());
   // One process per bus for the other boards (processes are expensive in User-Mode Linux), and
   // one for the victim alone, so that killing it takes exactly one board off the bus.
   std::map<int, pid_t> motors;  // by the first node id of the process
@@ -170,21 +177,24 @@ int main(int argc, char** argv) {
   check(std::fabs(client.position(joint) - 0.3) < 0.02, joint + " stayed at 0.3 rad");
 
   // 4. Kill the last node: lost within 3 heartbeat periods, the others stay.
-  Clock::time_point lost_at{};
+  // The daemon's report time (the health sample's stamp) against the kill, both realtime: what
+  // the daemon decided, without the DDS transit and this client's polling (User-Mode Linux adds
+  // tens of ms of those on a loaded machine).
+  std::int64_t lost_stamp_ns = 0;
   client.on_health = [&](const plantar::cli::NodeView& h) {
-    if (h.node_id == victim.id && !h.alive && lost_at == Clock::time_point{})
-      lost_at = Clock::now();
+    if (h.node_id == victim.id && !h.alive && lost_stamp_ns == 0) lost_stamp_ns = h.stamp_ns;
   };
-  const auto killed_at = Clock::now();
   const std::int64_t killed_realtime_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                                               std::chrono::system_clock::now().time_since_epoch())
                                               .count();
   kill(motors[victim.id], SIGKILL);
   waitpid(motors[victim.id], nullptr, 0);
-  check(client.wait([&] { return lost_at != Clock::time_point{}; }, 3),
+  check(client.wait([&] { return lost_stamp_ns != 0; }, 3),
         "node " + std::to_string(victim.id) + " (" + victim.joint + ") killed, reported lost");
-  const double detect_ms = std::chrono::duration<double, std::milli>(lost_at - killed_at).count();
-  check(detect_ms <= 3 * 100 + 50,
+  const double detect_ms = static_cast<double>(lost_stamp_ns - killed_realtime_ns) / 1e6;
+  // Lost 3 heartbeat periods after the last heartbeat, so at most 300 ms after the kill, plus
+  // the daemon's tick (1 ms) and a 20 ms allowance for a User-Mode Linux stall.
+  check(detect_ms > 0 && detect_ms <= 3 * 100 + 20,
         "lost after " + std::to_string(detect_ms) + " ms (3 heartbeats: 300 ms)");
   client.wait([] { return false; }, 1.0);
   check(operational() == nodes - 1, std::to_string(operational()) + " nodes still operational");
@@ -192,6 +202,32 @@ int main(int argc, char** argv) {
   check(client.wait([&] { return operational() == nodes; }, 15),
         "restarted, it rejoined and is operational");
   client.on_health = nullptr;
+
+  // 7. What the IDL-only subscriber read: every topic the daemon published here. One more
+  // rejection first, now that discovery has certainly matched it (a slow UML may not have when
+  // the first one went out).
+  client.command({joint}, {3.0});
+  client.wait([] { return false; }, 1.0);
+  kill(idl_subscriber, SIGTERM);
+  int idl_status = 0;
+  waitpid(idl_subscriber, &idl_status, 0);
+  std::ifstream idl_in(idl_json);
+  std::stringstream idl_text;
+  idl_text << idl_in.rdbuf();
+  const std::string idl = idl_text.str();
+  const auto samples_of = [&](const std::string& topic) {
+    const auto at = idl.find("\"" + topic + "\": {\"samples\": ");
+    return at == std::string::npos ? -1L : std::atol(idl.c_str() + at + topic.size() + 16);
+  };
+  const long idl_states = samples_of("rt/plantar/joint_states");
+  const long idl_health = samples_of("rt/plantar/health");
+  const long idl_rejections = samples_of("rt/plantar/command_rejections");
+  check(WIFEXITED(idl_status) && WEXITSTATUS(idl_status) == 0 && idl_states > 0 && idl_health > 0 &&
+            idl_rejections > 0 &&
+            idl.find("\"joints\": " + std::to_string(nodes)) != std::string::npos,
+        "IDL-only subscriber read joint_states " + std::to_string(idl_states) + ", health " +
+            std::to_string(idl_health) + ", command_rejections " + std::to_string(idl_rejections) +
+            " (" + std::to_string(nodes) + " joints per state)");
 
   // 5. SIGTERM.
   kill(daemon, SIGTERM);

@@ -32,8 +32,16 @@ RobotClient::~RobotClient() {
 void RobotClient::pump() {
   health_.take([&](const plantar_msg_NodeHealth& h, const dds_sample_info_t&) {
     NodeView& n = nodes_[{h.bus, h.node_id}];
-    n = {h.bus,         h.node_id,          h.node_type,  h.alive, h.node_state,
-         h.drive_state, h.firmware_version, h.fault_code, h.alarm};
+    n = {h.bus,
+         h.node_id,
+         h.node_type,
+         h.alive,
+         h.node_state,
+         h.drive_state,
+         h.firmware_version,
+         h.fault_code,
+         h.alarm,
+         static_cast<std::int64_t>(h.header.stamp.sec) * 1000000000 + h.header.stamp.nanosec};
     ++counts_["health"];
     if (on_health) on_health(n);
   });

@@ -27,6 +27,7 @@ struct NodeView {
   std::string firmware_version;
   std::uint32_t fault_code = 0;
   std::string alarm;
+  std::int64_t stamp_ns = 0;  // the daemon's time of the report (header stamp, realtime)
   bool operational() const { return alive && (node_type != 1 || drive_state == 4); }
 };
 
