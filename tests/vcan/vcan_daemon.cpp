@@ -9,6 +9,7 @@
 //     stay alive; restarted, it rejoins and is operational again;
 //  5. SIGTERM stops the daemon cleanly (exit 0, summary written);
 //  6. replaying the recorded log publishes the same joint states as the live run;
+//  8. parameters read and written through the daemon (the CLI's path);
 //  7. an independent subscriber built from the IDL alone (idl_subscriber.c) reads every topic
 //     the daemon publishes here (the IMU topics need the IMU-board simulation).
 // Figures go to the JSON file given as the second argument.
@@ -25,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -175,6 +177,28 @@ int main(int argc, char** argv) {
         joint + "'s health alarm reports the rejection");
   client.wait([] { return false; }, 0.5);
   check(std::fabs(client.position(joint) - 0.3) < 0.02, joint + " stayed at 0.3 rad");
+
+  // 8. Parameters through the daemon (plantar-cli param): the boards run with a 1 s command
+  // timeout (parameter 0x2204, f32), a write while the drive is enabled is refused as busy, and
+  // a node that does not exist gets no CAN request at all.
+  const auto& first = config.nodes.front();
+  const auto timeout_param = client.param(first.bus, first.id, 0x2204, 0, false, 0, 0, 3.0);
+  float timeout_s = 0;
+  if (timeout_param) std::memcpy(&timeout_s, &timeout_param->value_raw, sizeof timeout_s);
+  check(
+      timeout_param && timeout_param->result == 0 && timeout_param->value_type == 2 &&
+          timeout_s == 1.0f,
+      "param get 0x2204 (command_timeout_s): " +
+          (timeout_param ? timeout_param->reason + " " + std::to_string(timeout_s) : "no answer"));
+  std::uint32_t half_second = 0;
+  const float half = 0.5f;
+  std::memcpy(&half_second, &half, sizeof half_second);
+  const auto busy = client.param(first.bus, first.id, 0x2204, 0, true, 2, half_second, 3.0);
+  check(busy && busy->result == 5,
+        "param set while enabled: " + (busy ? busy->reason : std::string("no answer")));
+  const auto nobody = client.param(first.bus, 63, 0x2204, 0, false, 0, 0, 3.0);
+  check(nobody && nobody->result == 255,
+        "param get on node 63: " + (nobody ? nobody->reason : std::string("no answer")));
 
   // 4. Kill the last node: lost within 3 heartbeat periods, the others stay.
   // The daemon's report time (the health sample's stamp) against the kill, both realtime: what

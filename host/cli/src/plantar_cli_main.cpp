@@ -6,10 +6,14 @@
 //   plantar-cli watch [--duration S]                   live rates and joint positions
 //   plantar-cli record --duration S --csv FILE         joint states to CSV
 //   plantar-cli wait-operational [--count N] [--timeout S]
+//   plantar-cli param get BUS NODE INDEX[.SUB]                a node's parameter
+//   plantar-cli param set BUS NODE INDEX[.SUB] VALUE --type u32|i32|f32|bool
 // Each subcommand takes --help. Exit codes: 0 done, 1 not reached / timed out, 2 bad usage.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -58,6 +62,10 @@ const std::map<std::string, std::string> kHelp = {
     {"record",
      "plantar-cli record --duration S --csv FILE: joint states (time, position per joint)"},
     {"wait-operational", "plantar-cli wait-operational [--count N] [--timeout S]"},
+    {"param",
+     "plantar-cli param get BUS NODE INDEX[.SUB] | param set BUS NODE INDEX[.SUB] VALUE --type "
+     "u32|i32|f32|bool: a node's parameter (indices: firmware/motor_driver/PARAMETERS.md; "
+     "INDEX in hex with 0x or decimal)"},
 };
 
 [[noreturn]] void usage(const std::string& error) {
@@ -203,6 +211,83 @@ int record(RobotClient& c, const Args& a) {
   return s.empty() ? 1 : 0;
 }
 
+// "0x2204.1" -> {0x2204, 1}; exits with usage on anything else.
+std::pair<int, int> parse_index(const std::string& text) {
+  const auto dot = text.find('.');
+  char* end = nullptr;
+  const long index = std::strtol(text.substr(0, dot).c_str(), &end, 0);
+  long sub = 0;
+  bool ok = *end == '\0' && index >= 0 && index <= 0xFFFF && !text.empty();
+  if (dot != std::string::npos) {
+    sub = std::strtol(text.c_str() + dot + 1, &end, 0);
+    ok = ok && *end == '\0' && sub >= 0 && sub <= 255;
+  }
+  if (!ok) usage("param: '" + text + "' is not INDEX[.SUB] (0..0xFFFF, 0..255)");
+  return {static_cast<int>(index), static_cast<int>(sub)};
+}
+
+std::string format_value(int type, std::uint32_t raw) {
+  char text[48];
+  if (type == 2) {
+    float f = 0;
+    std::memcpy(&f, &raw, sizeof f);
+    std::snprintf(text, sizeof text, "%.9g (f32)", static_cast<double>(f));
+  } else if (type == 1) {
+    std::snprintf(text, sizeof text, "%d (i32)", static_cast<std::int32_t>(raw));
+  } else if (type == 3) {
+    std::snprintf(text, sizeof text, "%s (bool)", raw != 0 ? "true" : "false");
+  } else {
+    std::snprintf(text, sizeof text, "%u (u32)", raw);
+  }
+  return text;
+}
+
+// VALUE as the bits of `type`; exits with usage when it does not parse or fit.
+std::pair<int, std::uint32_t> parse_value(const std::string& type, const std::string& text) {
+  char* end = nullptr;
+  if (type == "f32") {
+    const float f = std::strtof(text.c_str(), &end);
+    if (*end != '\0' || text.empty() || !std::isfinite(f))
+      usage("param: not a finite f32: " + text);
+    std::uint32_t raw = 0;
+    std::memcpy(&raw, &f, sizeof raw);
+    return {2, raw};
+  }
+  if (type == "bool") {
+    if (text != "true" && text != "false") usage("param: bool is true or false");
+    return {3, text == "true" ? 1U : 0U};
+  }
+  const long long v = std::strtoll(text.c_str(), &end, 0);
+  const bool fits =
+      type == "u32" ? (v >= 0 && v <= 0xFFFFFFFFLL) : (v >= INT32_MIN && v <= INT32_MAX);
+  if (*end != '\0' || text.empty() || !fits || (type != "u32" && type != "i32")) {
+    usage("param: --type u32|i32|f32|bool and a value of that type");
+  }
+  return {type == "u32" ? 0 : 1, static_cast<std::uint32_t>(v)};
+}
+
+int param(RobotClient& c, const Args& a) {
+  const auto& p = a.positional;
+  const bool set = !p.empty() && p[0] == "set";
+  if (p.empty() || (p[0] != "get" && !set) || p.size() != (set ? 5U : 4U)) {
+    usage("param get BUS NODE INDEX[.SUB] | param set BUS NODE INDEX[.SUB] VALUE --type T");
+  }
+  const auto [index, sub] = parse_index(p[3]);
+  const auto [type, raw] =
+      set ? parse_value(a.text("type"), p[4]) : std::pair<int, std::uint32_t>{0, 0};
+  c.wait([] { return false; }, 0.5);  // discovery
+  const auto answer = c.param(p[1], std::atoi(p[2].c_str()), index, sub, set, type, raw, 3.0);
+  if (!answer) {
+    std::printf("no answer from plantard\n");
+    return 1;
+  }
+  std::printf(
+      "%s node %s 0x%04X.%d: %s%s%s\n", p[1].c_str(), p[2].c_str(), index, sub,
+      answer->reason.c_str(), answer->result == 0 ? " = " : "",
+      answer->result == 0 ? format_value(answer->value_type, answer->value_raw).c_str() : "");
+  return answer->result == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -217,6 +302,7 @@ int main(int argc, char** argv) {
     if (a.command == "move") return move(c, a);
     if (a.command == "watch") return watch(c, a);
     if (a.command == "record") return record(c, a);
+    if (a.command == "param") return param(c, a);
     if (a.command == "wait-operational") {
       const int count = static_cast<int>(a.number("count", 1));
       const bool ok = c.wait([&] { return c.operational() >= count; }, a.number("timeout", 30));

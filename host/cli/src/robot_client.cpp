@@ -13,8 +13,11 @@ RobotClient::RobotClient()
                          QosProfile::kEvents),
       commands_(dp_, &plantar_msg_JointCommand_desc, "rt/plantar/joint_command",
                 QosProfile::kCommand),
-      requests_(dp_, &plantar_msg_NodeRequest_desc, "rt/plantar/node_request",
-                QosProfile::kEvents) {
+      requests_(dp_, &plantar_msg_NodeRequest_desc, "rt/plantar/node_request", QosProfile::kEvents),
+      param_requests_(dp_, &plantar_msg_ParamRequest_desc, "rt/plantar/param_request",
+                      QosProfile::kEvents),
+      param_responses_(dp_, &plantar_msg_ParamResponse_desc, "rt/plantar/param_response",
+                       QosProfile::kEvents) {
   dds_qos_t* q = dds::make_qos(QosProfile::kStream);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 20000);  // keep every sample between pumps
   states_ = dds_create_reader(dp_.id(),
@@ -125,6 +128,33 @@ double RobotClient::position(const std::string& joint) const {
     }
   }
   return std::nan("");
+}
+
+std::optional<ParamAnswer> RobotClient::param(const std::string& bus, int node_id, int index,
+                                              int subindex, bool write, int value_type,
+                                              std::uint32_t value_raw, double seconds) {
+  plantar_msg_ParamRequest r{};
+  r.bus = const_cast<char*>(bus.c_str());
+  r.node_id = static_cast<std::uint8_t>(node_id);
+  r.index = static_cast<std::uint16_t>(index);
+  r.subindex = static_cast<std::uint8_t>(subindex);
+  r.write = write;
+  r.value_type = static_cast<std::uint8_t>(value_type);
+  r.value_raw = value_raw;
+  r.request_id = next_param_id_++;
+  param_requests_.write(r);
+  std::optional<ParamAnswer> answer;
+  wait(
+      [&] {
+        param_responses_.take([&](const plantar_msg_ParamResponse& m, const dds_sample_info_t&) {
+          if (m.request_id == r.request_id) {
+            answer = ParamAnswer{m.result, m.value_type, m.value_raw, m.reason};
+          }
+        });
+        return answer.has_value();
+      },
+      seconds);
+  return answer;
 }
 
 std::uint64_t RobotClient::samples(const std::string& topic) const {

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <thread>
@@ -35,6 +36,30 @@ using Health = plantar_msg_NodeHealth;
 using Rejected = plantar_msg_CommandRejection;
 using Command = plantar_msg_JointCommand;
 using Request = plantar_msg_NodeRequest;
+using ParamIn = plantar_msg_ParamRequest;
+using ParamOut = plantar_msg_ParamResponse;
+
+constexpr std::uint8_t kParamNoAnswer = 254;
+constexpr std::uint8_t kParamNoSuchNode = 255;
+constexpr std::int64_t kParamTimeoutNs = 500000000;  // a node answers within a few ms
+
+const char* param_result_name(std::uint8_t result) {
+  static constexpr const char* kNames[] = {
+      "ok", "unknown index", "read only", "type mismatch", "out of range", "busy", "storage error"};
+  if (result < std::size(kNames)) return kNames[result];
+  return result == kParamNoAnswer ? "no answer from the node" : "no such node or not alive";
+}
+
+// A parameter request sent to a node and not answered yet; the CAN sequence (3 bits, per node)
+// matches the answer.
+struct PendingParam {
+  std::string bus;
+  std::uint8_t node_id;
+  std::uint8_t sequence;
+  std::uint16_t index;
+  std::uint32_t request_id;
+  std::int64_t deadline_ns;
+};
 
 constexpr int kImusPerBoard = 13;
 
@@ -132,7 +157,11 @@ struct Daemon::Impl {
         commands(dp, &plantar_msg_JointCommand_desc, "rt/plantar/joint_command",
                  dds::QosProfile::kCommand),
         requests(dp, &plantar_msg_NodeRequest_desc, "rt/plantar/node_request",
-                 dds::QosProfile::kEvents) {
+                 dds::QosProfile::kEvents),
+        param_requests(dp, &plantar_msg_ParamRequest_desc, "rt/plantar/param_request",
+                       dds::QosProfile::kEvents),
+        param_responses(dp, &plantar_msg_ParamResponse_desc, "rt/plantar/param_response",
+                        dds::QosProfile::kEvents) {
     for (const NodeConfig& n : cfg.nodes) {
       if (n.kind == NodeKind::kMotorDriver) joint_names.push_back(n.joint);
       if (n.kind == NodeKind::kImuBoard) {
@@ -163,6 +192,8 @@ struct Daemon::Impl {
     if (base == can::MotorFeedback::kInfo.base_id) {
       gate.hold(node->config->joint, node->position_rad);
       on_feedback(bus, *node, tf.timestamp_ns);
+    } else if (base == can::ParamResponse::kInfo.base_id) {
+      on_param_response(*node, f, now_ns);
     } else if (node->config->kind == NodeKind::kImuBoard) {
       on_imu_frame(*node, f, tf.timestamp_ns);
     }
@@ -273,6 +304,8 @@ struct Daemon::Impl {
     supervisor.poll(now_ns);
     take_commands(now_ns);
     take_requests();
+    take_param_requests(now_ns);
+    expire_param_requests(now_ns);
     gate.expire(now_ns);
     enable_on_start();
     if (!opt.replay_log) send_commands(now_ns);
@@ -358,6 +391,79 @@ struct Daemon::Impl {
         }
       }
     });
+  }
+
+  // ---- parameters: DDS rt/plantar/param_request <-> CAN ParamRequest / ParamResponse ---------
+  void take_param_requests(std::int64_t now_ns) {
+    param_requests.take([&](const ParamIn& r, const dds_sample_info_t&) {
+      NodeStatus* node = nullptr;
+      for (NodeStatus& s : supervisor.nodes()) {
+        if (s.config->bus == r.bus && s.config->id == r.node_id) node = &s;
+      }
+      if (node == nullptr || !node->alive || opt.replay_log || r.value_type > 3) {
+        answer_param(r.bus, r.node_id, r.index, r.request_id, kParamNoSuchNode, 0, 0, now_ns);
+        return;
+      }
+      const auto key = std::make_pair(node->config->bus, static_cast<int>(node->config->id));
+      const std::uint8_t sequence = param_sequences[key]++ & 0x7U;
+      can::ParamRequest m{};
+      m.operation = r.write ? can::Operation::kWrite : can::Operation::kRead;
+      m.value_type = static_cast<can::ValueType>(r.value_type);
+      m.sequence = sequence;
+      m.index = r.index;
+      m.subindex = r.subindex;
+      m.value_raw = r.value_raw;
+      send(supervisor.bus_index(*node), m, node->config->id);
+      pending_params.push_back({node->config->bus, node->config->id, sequence, r.index,
+                                r.request_id, now_ns + kParamTimeoutNs});
+      log.info("param_request", {{"bus", node->config->bus},
+                                 {"node", std::to_string(node->config->id)},
+                                 {"index", std::to_string(r.index)},
+                                 {"write", r.write ? "yes" : "no"}});
+    });
+  }
+
+  void on_param_response(const NodeStatus& node, const can::Frame& f, std::int64_t now_ns) {
+    can::ParamResponse m{};
+    if (!can::decode(f, m).ok()) return;
+    for (auto it = pending_params.begin(); it != pending_params.end(); ++it) {
+      if (it->bus == node.config->bus && it->node_id == node.config->id &&
+          it->sequence == m.sequence && it->index == m.index) {
+        answer_param(it->bus, it->node_id, it->index, it->request_id,
+                     static_cast<std::uint8_t>(m.result), static_cast<std::uint8_t>(m.value_type),
+                     m.value_raw, now_ns);
+        pending_params.erase(it);
+        return;
+      }
+    }
+  }
+
+  void expire_param_requests(std::int64_t now_ns) {
+    for (auto it = pending_params.begin(); it != pending_params.end();) {
+      if (now_ns < it->deadline_ns) {
+        ++it;
+        continue;
+      }
+      answer_param(it->bus, it->node_id, it->index, it->request_id, kParamNoAnswer, 0, 0, now_ns);
+      it = pending_params.erase(it);
+    }
+  }
+
+  void answer_param(const std::string& bus, std::uint8_t node_id, std::uint16_t index,
+                    std::uint32_t request_id, std::uint8_t result, std::uint8_t type,
+                    std::uint32_t raw, std::int64_t now_ns) {
+    ParamOut m{};
+    static const std::string frame = "plantar";
+    set_header(m.header, now_ns, frame);
+    m.bus = const_cast<char*>(bus.c_str());
+    m.node_id = node_id;
+    m.index = index;
+    m.result = result;
+    m.value_type = type;
+    m.value_raw = raw;
+    m.request_id = request_id;
+    m.reason = const_cast<char*>(param_result_name(result));
+    param_responses.write(m);
   }
 
   void enable_on_start() {
@@ -652,6 +758,10 @@ struct Daemon::Impl {
   dds::Writer<Rejected> rejections;
   dds::Reader<Command> commands;
   dds::Reader<Request> requests;
+  dds::Reader<ParamIn> param_requests;
+  dds::Writer<ParamOut> param_responses;
+  std::vector<PendingParam> pending_params;
+  std::map<std::pair<std::string, int>, std::uint8_t> param_sequences;
   std::map<std::pair<std::string, int>, std::unique_ptr<dds::Writer<Imu>>> imu_writers;
   std::map<std::pair<std::string, int>, std::string> imu_frames;
   std::vector<std::string> joint_names;

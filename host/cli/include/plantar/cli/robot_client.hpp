@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,6 +32,14 @@ struct NodeView {
   bool operational() const { return alive && (node_type != 1 || drive_state == 4); }
 };
 
+// A node's answer to a parameter request (rt/plantar/param_response).
+struct ParamAnswer {
+  int result = 0;      // 0 ok .. 6 storage_error (can_defs Result); 254 no answer, 255 no such node
+  int value_type = 0;  // 0 u32, 1 i32, 2 f32, 3 boolean
+  std::uint32_t value_raw = 0;
+  std::string reason;
+};
+
 struct JointStateSample {
   std::int64_t stamp_ns;
   std::vector<double> position_rad, velocity_rad_s, effort_Nm;
@@ -50,6 +59,11 @@ class RobotClient {
   void command(const std::vector<std::string>& joints, const std::vector<double>& position_rad);
   // command as can_defs NodeControl: 1 enable, 2 disable, 3 quick stop, 4 fault reset, 5 reboot.
   void request(const std::string& bus, int node_id, int command);
+  // Reads (write false) or writes a node's parameter through plantard; waits up to `seconds`
+  // for the answer. Empty: no answer from plantard.
+  std::optional<ParamAnswer> param(const std::string& bus, int node_id, int index, int subindex,
+                                   bool write, int value_type, std::uint32_t value_raw,
+                                   double seconds);
 
   const std::map<std::pair<std::string, int>, NodeView>& nodes() const { return nodes_; }
   int operational() const;
@@ -69,6 +83,9 @@ class RobotClient {
   dds::Reader<plantar_msg_CommandRejection> rejections_reader_;
   dds::Writer<plantar_msg_JointCommand> commands_;
   dds::Writer<plantar_msg_NodeRequest> requests_;
+  dds::Writer<plantar_msg_ParamRequest> param_requests_;
+  dds::Reader<plantar_msg_ParamResponse> param_responses_;
+  std::uint32_t next_param_id_ = 1;
   dds_entity_t states_;
   std::map<std::pair<std::string, int>, NodeView> nodes_;
   std::vector<std::string> names_;
