@@ -1,20 +1,23 @@
 #!/bin/bash
 # Builds every libFuzzer target (clang++ -fsanitize=fuzzer,address,undefined) and runs each on a
-# copy of its committed seed corpus; prints executions per target.
-#   tests/fuzz/run_fuzz.sh [--time S] [--build-dir DIR] [--min-execs N]
-# --min-execs N: exit 1 if any target ran fewer than N executions (CI uses it).
+# copy of its committed seed corpus; prints executions per target. docs/fuzzing.md lists them.
+#   tests/fuzz/run_fuzz.sh [--time S] [--build-dir DIR] [--min-execs N] [--only T1,T2,...]
+# --min-execs N: exit 1 if any target ran fewer than N executions.
+# --only: run these targets only (names as below, without the fuzz_ prefix or with it).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/../.." && pwd)
 time_s=60
 build=$repo/build/fuzz
 min_execs=0
+only=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --time) time_s=$2; shift 2 ;;
     --build-dir) build=$2; shift 2 ;;
     --min-execs) min_execs=$2; shift 2 ;;
-    *) echo "usage: $0 [--time S] [--build-dir DIR] [--min-execs N]" >&2; exit 2 ;;
+    --only) only=$2; shift 2 ;;
+    *) echo "usage: $0 [--time S] [--build-dir DIR] [--min-execs N] [--only T1,T2]" >&2; exit 2 ;;
   esac
 done
 cxx=${PLANTAR_FUZZ_CXX:-$(command -v clang++ || true)}
@@ -23,23 +26,82 @@ if [ -z "$cxx" ] || ! echo 'extern "C" int LLVMFuzzerTestOneInput(const unsigned
   echo "run_fuzz.sh: clang++ with -fsanitize=fuzzer not available (install clang, libclang-rt-dev)" >&2
   exit 77
 fi
-mkdir -p "$build/gen/plantar/can"
-python3 "$repo/can_defs/gen_codec.py" "$repo/can_defs/plantar.dbc" "$build/gen/plantar/can/messages.hpp"
+
+# Generated headers the targets include (the CMake build makes the same ones).
+gen=$build/gen
+mkdir -p "$gen/plantar/can" "$gen/plantar/motor_driver" "$gen/plantar/imu_board"
+python3 "$repo/can_defs/gen_codec.py" "$repo/can_defs/plantar.dbc" "$gen/plantar/can/messages.hpp"
+python3 "$repo/firmware/motor_driver/gen_config.py" "$repo/config/joint_m107.toml" \
+  "$repo/config/motor_driver.toml" "$gen/plantar/motor_driver/config_defaults.hpp"
+python3 "$repo/firmware/imu_board/gen_config.py" "$repo/config/imu_board.toml" \
+  "$gen/plantar/imu_board/config_defaults.hpp"
+
+includes=()
+for d in can_defs/include host/can/include host/sole/include host/plantard/include common/include \
+         sim/include firmware/node/include firmware/motor_driver/include firmware/imu_board/include \
+         firmware/boot/include hw/include hw/sim/include host/flash/include; do
+  includes+=(-I"$repo/$d")
+done
+# toml++ as the project links it: Debian's shared library (TOML_HEADER_ONLY=0). Compiled into
+# the target instead, toml++ 3.3.0's parser asserts on malformed table headers such as "[=" in
+# builds without NDEBUG (upstream marzer/tomlplusplus#301); the shipped library reports a
+# parse_error (tests/fuzz/corpus/fuzz_plantard_config/toml_assert_table_header).
+toml=(-DTOML_HEADER_ONLY=0 -DTOML_SHARED_LIB=1)
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$repo/can_defs/include" -I"$build/gen" -I"$repo/host/can/include")
+       -I"$gen" "${includes[@]}" -isystem /usr/include/eigen3 "${toml[@]}")
+r=$repo
 declare -A sources=(
   [fuzz_can_decode]="$here/fuzz_can_decode.cpp"
   [fuzz_e2e]="$here/fuzz_e2e.cpp"
-  [fuzz_candump_log]="$here/fuzz_candump_log.cpp $repo/host/can/src/candump_log.cpp"
+  [fuzz_candump_log]="$here/fuzz_candump_log.cpp $r/host/can/src/candump_log.cpp"
+  [fuzz_mesh_gmsh]="$here/fuzz_mesh_gmsh.cpp $r/host/sole/src/mesh_io.cpp $r/host/sole/src/mesh.cpp $r/host/sole/src/element.cpp"
+  [fuzz_mesh_tetgen]="$here/fuzz_mesh_tetgen.cpp $r/host/sole/src/mesh_io.cpp $r/host/sole/src/mesh.cpp $r/host/sole/src/element.cpp"
+  [fuzz_plantard_config]="$here/fuzz_plantard_config.cpp $r/host/plantard/src/config.cpp"
+  [fuzz_command_gate]="$here/fuzz_command_gate.cpp $r/host/plantard/src/config.cpp $r/host/plantard/src/command_gate.cpp"
+  [fuzz_param_write]="$here/fuzz_param_write.cpp $r/firmware/motor_driver/src/parameters.cpp"
 )
-status=0
-for target in fuzz_can_decode fuzz_e2e fuzz_candump_log; do
+declare -A libs=(
+  [fuzz_plantard_config]="-ltomlplusplus"
+  [fuzz_command_gate]="-ltomlplusplus"
+)
+all_targets=(fuzz_can_decode fuzz_e2e fuzz_candump_log fuzz_mesh_gmsh fuzz_mesh_tetgen
+             fuzz_plantard_config fuzz_command_gate fuzz_param_write)
+targets=()
+if [ -n "$only" ]; then
+  for t in ${only//,/ }; do
+    t=fuzz_${t#fuzz_}
+    [ -n "${sources[$t]:-}" ] || { echo "run_fuzz.sh: no target $t" >&2; exit 2; }
+    targets+=("$t")
+  done
+else
+  targets=("${all_targets[@]}")
+fi
+
+# Build two at a time (the machine has two cores); a target is rebuilt when a source is newer.
+build_one() {
+  local t=$1 src
   # shellcheck disable=SC2086
-  "$cxx" "${flags[@]}" ${sources[$target]} -o "$build/$target"
+  for src in ${sources[$t]} "$here"/*.hpp; do
+    [ "$src" -nt "$build/$t" ] && { "$cxx" "${flags[@]}" ${sources[$t]} ${libs[$t]:-} -o "$build/$t" 2>"$build/$t.build.log" || {
+      echo "$t: build FAILED"; cat "$build/$t.build.log"; return 1; }; return 0; }
+  done
+  return 0
+}
+pids=()
+for t in "${targets[@]}"; do
+  build_one "$t" & pids+=($!)
+  if [ ${#pids[@]} -ge 2 ]; then wait "${pids[0]}" || exit 1; pids=("${pids[@]:1}"); fi
+done
+for p in "${pids[@]}"; do wait "$p" || exit 1; done
+
+status=0
+for target in "${targets[@]}"; do
   work=$build/corpus/$target
   rm -rf "$work" && mkdir -p "$work" && cp "$here/corpus/$target/"* "$work/" 2>/dev/null || true
   log=$build/$target.log
-  "$build/$target" -max_total_time="$time_s" -print_final_stats=1 "$work" >"$log" 2>&1 || {
+  # Findings are written next to the log (crash-*, leak-*, timeout-*).
+  "$build/$target" -max_total_time="$time_s" -print_final_stats=1 -artifact_prefix="$build/$target-" \
+    "$work" >"$log" 2>&1 || {
     echo "$target: FAILED (see $log)"; tail -30 "$log"; status=1; continue; }
   execs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')
   echo "$target: $execs executions in ${time_s}s"

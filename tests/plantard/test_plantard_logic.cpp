@@ -133,6 +133,23 @@ TEST(CommandGate, ExpiredCommandsHoldTheMeasuredPosition) {
   EXPECT_DOUBLE_EQ(gate.target("knee")->position_rad, 0.78);
 }
 
+// Fuzzing finding (tests/fuzz/fuzz_command_gate.cpp): hold() latched a NaN or infinite position
+// as the target, which the daemon would then send to the drive.
+TEST(CommandGate, HoldIgnoresANonFinitePosition) {
+  const pd::PlantardConfig c = config();
+  pd::CommandGate gate(c);
+  for (const double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    gate.hold("knee", bad);
+    EXPECT_FALSE(gate.target("knee")->holding_latched) << bad;
+  }
+  gate.hold("knee", 0.7);
+  gate.hold("knee", std::nan(""));  // a latched hold stays as it was
+  EXPECT_TRUE(gate.target("knee")->holding_latched);
+  EXPECT_DOUBLE_EQ(gate.target("knee")->position_rad, 0.7);
+  // The step check still applies from the finite hold.
+  EXPECT_EQ(gate.apply({{"knee"}, {1.5}, {}, {}}, 0).size(), 1u);
+}
+
 TEST(NodeSupervisor, AliveOnHeartbeatLostAfterThreePeriodsRejoins) {
   const pd::PlantardConfig c = config();
   pd::NodeSupervisor s(c);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <sstream>
 
 #include "plantar/sole/errors.hpp"
 #include "plantar/sole/mesh.hpp"
@@ -168,6 +169,22 @@ TEST(Readers, ErrorsNameTheFileAndLine) {
   const std::string node = temp_file("o2.node", "4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n");
   const std::string ele = temp_file("o2.ele", "1 10 0\n0 0 1 2 3 4 5 6 7 8 9\n");
   expect_kind([&] { read_tetgen(node, ele); }, MeshErrorKind::kUnsupported);
+}
+
+// Fuzzing findings (tests/fuzz, docs/fuzzing.md): the readers from memory streams.
+TEST(Readers, TetgenIndexAtTheLimitsOfLongLongIsABadIndex) {
+  // LLONG_MIN minus the first index overflowed (UBSan) before the range check.
+  for (const char* index : {"-9223372036854775808", "9223372036854775807", "0", "5"}) {
+    std::istringstream node("4 3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n");
+    std::istringstream ele(std::string("1 4\n1 ") + index + " 2 3 4\n");
+    const MeshError e = error_of([&] { read_tetgen(node, "a.node", ele, "a.ele"); });
+    EXPECT_EQ(e.kind(), MeshErrorKind::kBadIndex) << index << ": " << e.what();
+    EXPECT_EQ(e.line(), 2u);
+  }
+  std::istringstream node("4 3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n");
+  std::istringstream ele("1 4\n1 1 2 3 4\n");
+  const TetMesh m = read_tetgen(node, "a.node", ele, "a.ele");
+  EXPECT_EQ(m.connectivity, (std::vector<int>{0, 1, 2, 3}));
 }
 
 TEST(Validation, InvertedElementFromAFileNamesElementAndLine) {

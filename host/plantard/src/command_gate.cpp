@@ -106,6 +106,8 @@ void CommandGate::expire(std::int64_t now_ns) {
 }
 
 void CommandGate::hold(const std::string& joint, double position_rad) {
+  // A position that is not a number is no place to hold (the drive would get it as a target).
+  if (!std::isfinite(position_rad)) return;
   JointTarget* t = target(joint);
   if (t != nullptr && !t->commanded && !t->holding_latched) {
     t->position_rad = position_rad;

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string_view>
 #include <vector>
 
@@ -15,14 +16,11 @@
 namespace plantar::sole {
 namespace {
 
-// Reads a text file line by line, keeping the line number for messages.
+// Reads a text stream line by line, keeping the line number for messages; `path` names the
+// stream in them.
 class LineReader {
  public:
-  explicit LineReader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) {
-      throw MeshError(MeshErrorKind::kCannotOpen, path + ": cannot open");
-    }
-  }
+  LineReader(std::istream& in, const std::string& path) : path_(path), in_(in) {}
 
   // Next line with content (after stripping `comment` and whitespace); false at the end.
   bool next(std::vector<std::string_view>& tokens, char comment = '\0') {
@@ -113,7 +111,7 @@ class LineReader {
   }
 
   std::string path_;
-  std::ifstream in_;
+  std::istream& in_;
   std::string line_;
   std::size_t number_ = 0;
 };
@@ -411,8 +409,8 @@ struct TetgenNodes {
   long long first_index = 0;
 };
 
-TetgenNodes read_tetgen_nodes(const std::string& path) {
-  LineReader r(path);
+TetgenNodes read_tetgen_nodes(std::istream& in, const std::string& path) {
+  LineReader r(in, path);
   const auto head = r.expect('#');
   r.need(head, 1);
   const std::size_t n = r.count(head[0]);
@@ -437,10 +435,23 @@ TetgenNodes read_tetgen_nodes(const std::string& path) {
   return out;
 }
 
+std::ifstream open_mesh_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw MeshError(MeshErrorKind::kCannotOpen, path + ": cannot open");
+  }
+  return in;
+}
+
 }  // namespace
 
 TetMesh read_gmsh(const std::string& path) {
-  LineReader r(path);
+  std::ifstream in = open_mesh_file(path);
+  return read_gmsh(in, path);
+}
+
+TetMesh read_gmsh(std::istream& in, const std::string& path) {
+  LineReader r(in, path);
   GmshMesh g;
   std::vector<std::string_view> t;
   while (r.next(t)) {
@@ -468,8 +479,15 @@ TetMesh read_gmsh(const std::string& path) {
 }
 
 TetMesh read_tetgen(const std::string& node_path, const std::string& ele_path) {
-  const TetgenNodes nodes = read_tetgen_nodes(node_path);
-  LineReader r(ele_path);
+  std::ifstream node_in = open_mesh_file(node_path);
+  std::ifstream ele_in = open_mesh_file(ele_path);
+  return read_tetgen(node_in, node_path, ele_in, ele_path);
+}
+
+TetMesh read_tetgen(std::istream& node_in, const std::string& node_path, std::istream& ele_in,
+                    const std::string& ele_path) {
+  const TetgenNodes nodes = read_tetgen_nodes(node_in, node_path);
+  LineReader r(ele_in, ele_path);
   const auto head = r.expect('#');
   r.need(head, 2);
   const std::size_t n = r.count(head[0]);
@@ -484,13 +502,15 @@ TetMesh read_tetgen(const std::string& node_path, const std::string& ele_path) {
     const auto t = r.expect('#');
     r.need(t, 5);
     for (int c = 1; c <= 4; ++c) {
-      const long long index = r.integer(t[static_cast<std::size_t>(c)]) - nodes.first_index;
-      if (index < 0 || index >= static_cast<long long>(nodes.points.size())) {
+      // Range-checked before the offset is subtracted: any long long may come in.
+      const long long number = r.integer(t[static_cast<std::size_t>(c)]);
+      const auto point_count = static_cast<long long>(nodes.points.size());
+      if (number < nodes.first_index || number - nodes.first_index >= point_count) {
         std::string what = ele_path + ":" + std::to_string(r.line()) + ": point ";
         what += std::string(t[static_cast<std::size_t>(c)]) + " is not in " + node_path;
         throw MeshError(MeshErrorKind::kBadIndex, what, k, r.line());
       }
-      mesh.connectivity.push_back(static_cast<int>(index));
+      mesh.connectivity.push_back(static_cast<int>(number - nodes.first_index));
     }
     mesh.element_lines.push_back(r.line());
   }

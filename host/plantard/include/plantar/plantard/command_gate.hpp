@@ -42,6 +42,8 @@ class CommandGate {
   std::vector<Rejection> apply(const JointCommandView& command, std::int64_t now_ns);
   // Targets of joints whose commands timed out become "hold here" (latched from the feedback).
   void expire(std::int64_t now_ns);
+  // Latches position_rad as a joint's hold target unless it is commanded or latched already; a
+  // non-finite position is ignored.
   void hold(const std::string& joint, double position_rad);
 
   JointTarget* target(const std::string& joint);

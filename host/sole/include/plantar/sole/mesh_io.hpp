@@ -9,6 +9,7 @@
 // starting at 0 or 1 as the .node file's first point says, '#' comments; surfaces by height.
 #pragma once
 
+#include <istream>
 #include <string>
 
 #include "plantar/sole/mesh.hpp"
@@ -17,6 +18,10 @@ namespace plantar::sole {
 
 TetMesh read_gmsh(const std::string& path);
 TetMesh read_tetgen(const std::string& node_path, const std::string& ele_path);
+// The same from streams (already open files, text in memory); the names go into the messages.
+TetMesh read_gmsh(std::istream& in, const std::string& name);
+TetMesh read_tetgen(std::istream& node_in, const std::string& node_name, std::istream& ele_in,
+                    const std::string& ele_name);
 
 // By extension: .msh -> gmsh; .node or .ele -> TetGen with the sibling file of the same stem.
 TetMesh read_mesh(const std::string& path);
