@@ -6,6 +6,7 @@
 #include <random>
 
 #include "plantar/boot/board_layout.hpp"
+#include "plantar/boot/update_server.hpp"
 #include "plantar/flash/flash_client.hpp"
 #include "plantar/hw/sim/sim_can_bus.hpp"
 #include "plantar/node/can_port.hpp"
@@ -242,6 +243,44 @@ TEST(FlashUpdate, RefusalsHappenBeforeAnythingIsErased) {
   force.force = true;
   auto forced = rig.client(force);
   EXPECT_EQ(forced.flash(image({1, 9, 0})).after, (boot::Version{1, 9, 0}));
+}
+
+// Fuzzing finding (tests/fuzz/fuzz_boot_update.cpp): a boot request outlived a following erase
+// (both in one bootloader poll), so the server asked to boot a slot that no longer held an image.
+TEST(UpdateServer, ABootRequestIsWithdrawnByALaterCommandThatMayChangeTheSlot) {
+  SimCanBus bus;
+  auto& node_end = bus.attach(64);
+  auto& host_end = bus.attach(64);
+  SimFlashStorage slot(64 * 1024, 16 * 1024);
+  const flash::ImageFile img = image({1, 0, 0}, 3000);
+  slot.program(0, img.bytes.data(), img.bytes.size());
+  const std::uint8_t zero[4] = {};
+  slot.program(boot::kCommitOffset, zero, 4);
+  plantar::node::CanPort port(node_end, 1);
+  boot::UpdateServer server(slot, port, 1, boot::Version{1, 0, 0});
+  const auto command = [&](plantar::can::BootOp op, std::uint16_t arg16, std::uint32_t arg32) {
+    plantar::can::BootCommand c{};
+    c.boot_op = op;
+    c.arg16 = arg16;
+    c.arg32 = arg32;
+    plantar::can::Frame f{};
+    ASSERT_TRUE(plantar::can::encode(c, f, 1).ok());
+    server.on_frame(f);
+  };
+  command(plantar::can::BootOp::kBoot, 0, 0);
+  EXPECT_TRUE(server.boot_requested());
+  command(plantar::can::BootOp::kQuery, 0, 0);  // a query changes nothing
+  EXPECT_TRUE(server.boot_requested());
+  command(plantar::can::BootOp::kBegin, 1, 4096);
+  command(plantar::can::BootOp::kErase, 0, 0);
+  EXPECT_FALSE(server.boot_requested());
+  EXPECT_NE(boot::check_image(slot, 1, true).status, boot::ImageStatus::kValid);
+  command(plantar::can::BootOp::kBoot, 0, 0);  // nothing valid to boot now
+  EXPECT_FALSE(server.boot_requested());
+  plantar::hw::CanFrame answer{};
+  int answers = 0;
+  while (host_end.receive(answer)) ++answers;
+  EXPECT_EQ(answers, 5);  // every command answered
 }
 
 TEST(FlashUpdate, ClassicFramesWorkToo) {

@@ -1,7 +1,8 @@
 #!/bin/bash
 # Builds every libFuzzer target (clang++ -fsanitize=fuzzer,address,undefined) and runs each on a
 # copy of its committed seed corpus; prints executions per target. docs/fuzzing.md lists them.
-#   tests/fuzz/run_fuzz.sh [--time S] [--build-dir DIR] [--min-execs N] [--only T1,T2,...]
+#   tests/fuzz/run_fuzz.sh [--time S | --runs N] [--build-dir DIR] [--min-execs N] [--only T1,T2]
+# --runs N: run each target for exactly N executions (however long it takes) instead of S seconds.
 # --min-execs N: exit 1 if any target ran fewer than N executions.
 # --only: run these targets only (names as below, without the fuzz_ prefix or with it).
 set -euo pipefail
@@ -10,10 +11,12 @@ repo=$(cd "$here/../.." && pwd)
 time_s=60
 build=$repo/build/fuzz
 min_execs=0
+runs=0
 only=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --time) time_s=$2; shift 2 ;;
+    --runs) runs=$2; shift 2 ;;
     --build-dir) build=$2; shift 2 ;;
     --min-execs) min_execs=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
@@ -59,13 +62,18 @@ declare -A sources=(
   [fuzz_plantard_config]="$here/fuzz_plantard_config.cpp $r/host/plantard/src/config.cpp"
   [fuzz_command_gate]="$here/fuzz_command_gate.cpp $r/host/plantard/src/config.cpp $r/host/plantard/src/command_gate.cpp"
   [fuzz_param_write]="$here/fuzz_param_write.cpp $r/firmware/motor_driver/src/parameters.cpp"
+  [fuzz_boot_update]="$here/fuzz_boot_update.cpp $r/firmware/boot/src/image.cpp $r/firmware/boot/src/update_server.cpp $r/hw/sim/src/sim_flash.cpp $r/host/flash/src/image_file.cpp"
+  [fuzz_sim_config]="$here/fuzz_sim_config.cpp $r/sim/src/pmsm_joint_params.cpp $r/sim/src/imu_sensor_params.cpp $r/sim/src/panda_params.cpp $r/sim/src/softfoot_params.cpp $(echo $r/host/sole/src/*.cpp)"
+  [fuzz_imu_config]="$here/fuzz_imu_config.cpp $r/firmware/imu_board/src/imu_board_node.cpp $r/firmware/imu_board/src/acquisition.cpp $r/firmware/imu_board/src/mpu9250_driver.cpp $r/hw/sim/src/sim_flash.cpp"
 )
 declare -A libs=(
   [fuzz_plantard_config]="-ltomlplusplus"
   [fuzz_command_gate]="-ltomlplusplus"
+  [fuzz_sim_config]="-ltomlplusplus -DPLANTAR_CONFIG_DIR=\"$repo/config\" -DPLANTAR_SOURCE_DIR=\"$repo\""
 )
 all_targets=(fuzz_can_decode fuzz_e2e fuzz_candump_log fuzz_mesh_gmsh fuzz_mesh_tetgen
-             fuzz_plantard_config fuzz_command_gate fuzz_param_write)
+             fuzz_plantard_config fuzz_command_gate fuzz_param_write fuzz_boot_update
+             fuzz_sim_config fuzz_imu_config)
 targets=()
 if [ -n "$only" ]; then
   for t in ${only//,/ }; do
@@ -100,11 +108,14 @@ for target in "${targets[@]}"; do
   rm -rf "$work" && mkdir -p "$work" && cp "$here/corpus/$target/"* "$work/" 2>/dev/null || true
   log=$build/$target.log
   # Findings are written next to the log (crash-*, leak-*, timeout-*).
-  "$build/$target" -max_total_time="$time_s" -print_final_stats=1 -artifact_prefix="$build/$target-" \
+  limit=(-max_total_time="$time_s")
+  [ "$runs" -gt 0 ] && limit=(-runs="$runs")
+  start=$(date +%s)
+  "$build/$target" "${limit[@]}" -print_final_stats=1 -artifact_prefix="$build/$target-" \
     "$work" >"$log" 2>&1 || {
     echo "$target: FAILED (see $log)"; tail -30 "$log"; status=1; continue; }
   execs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')
-  echo "$target: $execs executions in ${time_s}s"
+  echo "$target: $execs executions in $(( $(date +%s) - start ))s"
   if [ "${execs:-0}" -lt "$min_execs" ]; then
     echo "$target: fewer than $min_execs executions"; status=1
   fi

@@ -180,6 +180,11 @@ std::uint32_t UpdateServer::query(std::uint16_t selector) {
 void UpdateServer::on_command(const can::BootCommand& c) {
   std::uint32_t value = 0;
   BootResult result = BootResult::kOk;
+  // A boot request holds only until the next command that may change the slot: a boot followed
+  // by a new update (erase) in the same poll must not leave for the erased image.
+  if (c.boot_op != BootOp::kQuery && c.boot_op != BootOp::kBoot) {
+    boot_requested_ = false;
+  }
   switch (c.boot_op) {
     case BootOp::kQuery:
       value = query(c.arg16);

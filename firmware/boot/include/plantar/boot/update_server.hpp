@@ -48,6 +48,7 @@ class UpdateServer {
   // Takes BootCommand / BootData / BootDataClassic frames addressed to this node.
   void on_frame(const can::Frame& frame);
   can::BootState state() const { return state_; }
+  // A boot command found a valid committed image, and no command other than a query came since.
   bool boot_requested() const { return boot_requested_; }
   const UpdateCounters& counters() const { return counters_; }
 
