@@ -1,2 +1,8 @@
 # plantard's logic without buses or DDS (the end-to-end test is tests/vcan/vcan_daemon.cpp).
 plantar_add_host_test(NAME plantard_logic SOURCES test_plantard_logic.cpp LIBS plantar::plantard)
+plantar_add_host_test(NAME plantard_threads SOURCES test_daemon_threads.cpp
+                      LIBS plantar::plantard plantar::cli LABELS integration TIMEOUT 60)
+if(TARGET test_plantard_threads)
+  target_compile_definitions(test_plantard_threads PRIVATE
+    PLANTAR_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}" PLANTAR_DDS_LOOPBACK="${PLANTAR_DDS_LOOPBACK_CONFIG}")
+endif()
