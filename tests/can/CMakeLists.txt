@@ -13,11 +13,12 @@ foreach(t can_codec can_bus_load)
   endif()
 endforeach()
 
-# A short libFuzzer run of every CAN target (tests/fuzz/run_fuzz.sh; `./plantar fuzz` runs it
-# longer). Skipped (exit 77) where clang's libFuzzer is missing.
+# A short libFuzzer run of every fuzz target, 3 s each (tests/fuzz/run_fuzz.sh, docs/fuzzing.md;
+# `./plantar fuzz` runs them longer). Most of the time is the first build of the targets.
+# Skipped (exit 77) where clang's libFuzzer is missing.
 if(NOT PLANTAR_MCU)
-  add_test(NAME fuzz.can_short
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/run_fuzz.sh --time 10 --build-dir ${CMAKE_BINARY_DIR}/fuzz)
-  set_tests_properties(fuzz.can_short PROPERTIES LABELS fuzz TIMEOUT 300 SKIP_RETURN_CODE 77
+  add_test(NAME fuzz.all_short
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/run_fuzz.sh --time 3 --build-dir ${CMAKE_BINARY_DIR}/fuzz)
+  set_tests_properties(fuzz.all_short PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77
                                           RESOURCE_LOCK plantar_vcan)  # keeps vcan timing honest
 endif()

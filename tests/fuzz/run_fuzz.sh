@@ -49,27 +49,26 @@ done
 # the target instead, toml++ 3.3.0's parser asserts on malformed table headers such as "[=" in
 # builds without NDEBUG (upstream marzer/tomlplusplus#301); the shipped library reports a
 # parse_error (tests/fuzz/corpus/fuzz_plantard_config/toml_assert_table_header).
-toml=(-DTOML_HEADER_ONLY=0 -DTOML_SHARED_LIB=1)
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$gen" "${includes[@]}" -isystem /usr/include/eigen3 "${toml[@]}")
+       -I"$gen" "${includes[@]}" -isystem /usr/include/eigen3
+       -DTOML_HEADER_ONLY=0 -DTOML_SHARED_LIB=1
+       -DPLANTAR_CONFIG_DIR=\"$repo/config\" -DPLANTAR_SOURCE_DIR=\"$repo\")
 r=$repo
+sole=$(echo "$r"/host/sole/src/*.cpp)
+plantard_config=$r/host/plantard/src/config.cpp
+sim_flash=$r/hw/sim/src/sim_flash.cpp
 declare -A sources=(
   [fuzz_can_decode]="$here/fuzz_can_decode.cpp"
   [fuzz_e2e]="$here/fuzz_e2e.cpp"
   [fuzz_candump_log]="$here/fuzz_candump_log.cpp $r/host/can/src/candump_log.cpp"
   [fuzz_mesh_gmsh]="$here/fuzz_mesh_gmsh.cpp $r/host/sole/src/mesh_io.cpp $r/host/sole/src/mesh.cpp $r/host/sole/src/element.cpp"
   [fuzz_mesh_tetgen]="$here/fuzz_mesh_tetgen.cpp $r/host/sole/src/mesh_io.cpp $r/host/sole/src/mesh.cpp $r/host/sole/src/element.cpp"
-  [fuzz_plantard_config]="$here/fuzz_plantard_config.cpp $r/host/plantard/src/config.cpp"
-  [fuzz_command_gate]="$here/fuzz_command_gate.cpp $r/host/plantard/src/config.cpp $r/host/plantard/src/command_gate.cpp"
+  [fuzz_plantard_config]="$here/fuzz_plantard_config.cpp $plantard_config"
+  [fuzz_command_gate]="$here/fuzz_command_gate.cpp $plantard_config $r/host/plantard/src/command_gate.cpp"
   [fuzz_param_write]="$here/fuzz_param_write.cpp $r/firmware/motor_driver/src/parameters.cpp"
-  [fuzz_boot_update]="$here/fuzz_boot_update.cpp $r/firmware/boot/src/image.cpp $r/firmware/boot/src/update_server.cpp $r/hw/sim/src/sim_flash.cpp $r/host/flash/src/image_file.cpp"
-  [fuzz_sim_config]="$here/fuzz_sim_config.cpp $r/sim/src/pmsm_joint_params.cpp $r/sim/src/imu_sensor_params.cpp $r/sim/src/panda_params.cpp $r/sim/src/softfoot_params.cpp $(echo $r/host/sole/src/*.cpp)"
-  [fuzz_imu_config]="$here/fuzz_imu_config.cpp $r/firmware/imu_board/src/imu_board_node.cpp $r/firmware/imu_board/src/acquisition.cpp $r/firmware/imu_board/src/mpu9250_driver.cpp $r/hw/sim/src/sim_flash.cpp"
-)
-declare -A libs=(
-  [fuzz_plantard_config]="-ltomlplusplus"
-  [fuzz_command_gate]="-ltomlplusplus"
-  [fuzz_sim_config]="-ltomlplusplus -DPLANTAR_CONFIG_DIR=\"$repo/config\" -DPLANTAR_SOURCE_DIR=\"$repo\""
+  [fuzz_boot_update]="$here/fuzz_boot_update.cpp $r/firmware/boot/src/image.cpp $r/firmware/boot/src/update_server.cpp $sim_flash $r/host/flash/src/image_file.cpp"
+  [fuzz_sim_config]="$here/fuzz_sim_config.cpp $r/sim/src/pmsm_joint_params.cpp $r/sim/src/imu_sensor_params.cpp $r/sim/src/panda_params.cpp $r/sim/src/softfoot_params.cpp $sole"
+  [fuzz_imu_config]="$here/fuzz_imu_config.cpp $r/firmware/imu_board/src/imu_board_node.cpp $r/firmware/imu_board/src/acquisition.cpp $r/firmware/imu_board/src/mpu9250_driver.cpp $sim_flash"
 )
 all_targets=(fuzz_can_decode fuzz_e2e fuzz_candump_log fuzz_mesh_gmsh fuzz_mesh_tetgen
              fuzz_plantard_config fuzz_command_gate fuzz_param_write fuzz_boot_update
@@ -85,22 +84,41 @@ else
   targets=("${all_targets[@]}")
 fi
 
-# Build two at a time (the machine has two cores); a target is rebuilt when a source is newer.
-build_one() {
-  local t=$1 src
-  # shellcheck disable=SC2086
-  for src in ${sources[$t]} "$here"/*.hpp; do
-    [ "$src" -nt "$build/$t" ] && { "$cxx" "${flags[@]}" ${sources[$t]} ${libs[$t]:-} -o "$build/$t" 2>"$build/$t.build.log" || {
-      echo "$t: build FAILED"; cat "$build/$t.build.log"; return 1; }; return 0; }
+# Every source is compiled once (shared by the targets that use it), two at a time (the machine
+# has two cores), again only when it or a header it includes changed; then each target links.
+objdir=$build/obj
+mkdir -p "$objdir"
+object_of() { local rel=${1#"$repo"/}; echo "$objdir/${rel//\//_}.o"; }
+stale() {  # object, source: missing, or older than the source or one of its headers
+  [ -f "$1" ] && [ -f "$1.d" ] || return 0
+  local dep
+  for dep in $(sed -e 's/^[^:]*://' -e 's/\\$//' "$1.d"); do
+    [ "$dep" -nt "$1" ] && return 0
   done
-  return 0
+  return 1
 }
-pids=()
+compile() {
+  local obj
+  obj=$(object_of "$1")
+  stale "$obj" || return 0
+  "$cxx" "${flags[@]}" -MMD -MF "$obj.d" -c "$1" -o "$obj" 2>"$obj.log" || {
+    echo "build FAILED: $1"; cat "$obj.log"; return 1; }
+}
+declare -A unique=()
 for t in "${targets[@]}"; do
-  build_one "$t" & pids+=($!)
+  for src in ${sources[$t]}; do unique[$src]=1; done
+done
+pids=()
+for src in "${!unique[@]}"; do
+  compile "$src" & pids+=($!)
   if [ ${#pids[@]} -ge 2 ]; then wait "${pids[0]}" || exit 1; pids=("${pids[@]:1}"); fi
 done
 for p in "${pids[@]}"; do wait "$p" || exit 1; done
+for t in "${targets[@]}"; do
+  objects=()
+  for src in ${sources[$t]}; do objects+=("$(object_of "$src")"); done
+  "$cxx" "${flags[@]}" "${objects[@]}" -ltomlplusplus -o "$build/$t"
+done
 
 status=0
 for target in "${targets[@]}"; do

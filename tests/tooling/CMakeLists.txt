@@ -3,7 +3,7 @@
 set(script ${PLANTAR_SOURCE_DIR}/plantar)
 add_test(NAME unit.plantar_rejects_unknown_preset
          COMMAND ${CMAKE_COMMAND} -DSCRIPT=${script} -DARGS=build\;nonsense -DEXPECT_RC=2
-                 "-DEXPECT_OUTPUT=valid: host asan arm-m4f arm-m3"
+                 "-DEXPECT_OUTPUT=valid: host asan tsan arm-m4f arm-m3"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_command.cmake)
 add_test(NAME unit.plantar_rejects_unknown_command
          COMMAND ${CMAKE_COMMAND} -DSCRIPT=${script} -DARGS=frobnicate -DEXPECT_RC=2
