@@ -90,6 +90,26 @@ TEST(PlantardConfig, BadInputNamesTheKey) {
   EXPECT_NE(error_of("[daemon\n").find("x.toml:1"), std::string::npos);
 }
 
+// Found reviewing the loader for its fuzz target: whole-number keys took any number and
+// truncated it (id = 1.5 configured node 1, tick_hz = 999.9 ran at 999 Hz).
+TEST(PlantardConfig, WholeNumberKeysRefuseFractions) {
+  const std::string base = kConfig;
+  std::string id = base;
+  id.replace(id.find("id = 3"), 6, "id = 3.5");
+  EXPECT_NE(error_of(id).find("node[0].id: must be an integer"), std::string::npos) << error_of(id);
+  for (const char* key :
+       {"tick_hz = 999.9", "heartbeat_timeout_periods = 3.0", "log_rotate_mb = 1e2"}) {
+    std::string text = base;
+    text.replace(text.find("[daemon]\n") + 9, 0, std::string(key) + "\n");
+    const std::string name = std::string(key).substr(0, std::string(key).find(' '));
+    EXPECT_NE(error_of(text).find("daemon." + name + ": must be an integer"), std::string::npos)
+        << key << ": " << error_of(text);
+  }
+  std::string whole = base;
+  whole.replace(whole.find("[daemon]\n") + 9, 0, "tick_hz = 500\n");
+  EXPECT_EQ(pd::parse_config(whole, "x.toml").daemon.tick_hz, 500);
+}
+
 TEST(CommandGate, AcceptsInsideLimitsRejectsOutsideAndKeepsTheTarget) {
   const pd::PlantardConfig c = config();
   pd::CommandGate gate(c);

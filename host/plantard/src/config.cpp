@@ -1,6 +1,7 @@
 #include "plantar/plantard/config.hpp"
 
 #include <toml++/toml.h>
+#include <cstdint>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -42,6 +43,19 @@ class Table {
       fail(std::string(key), m.str());
     }
     return *v;
+  }
+  // A whole number in [lo, hi]: ids, rates and counts (1.5 is an error, not 1).
+  std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t lo,
+                       std::int64_t hi) const {
+    const toml::node* n = t_.get(key);
+    if (n == nullptr) return fallback;
+    if (!n->is_integer()) fail(std::string(key), "must be an integer");
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < lo || v > hi) {
+      fail(std::string(key), "is " + std::to_string(v) + ", must be in [" + std::to_string(lo) +
+                                 ", " + std::to_string(hi) + "]");
+    }
+    return v;
   }
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw ConfigError(file_ + ": " + where_ + (where_.empty() ? "" : ".") + key + ": " + what);
@@ -86,9 +100,9 @@ DaemonConfig parse_daemon(const Table& t, const std::filesystem::path& base) {
   DaemonConfig d;
   d.dds_config = base / t.get<std::string>("dds_config");
   d.log_dir = t.get_or<std::string>("log_dir", "out/plantard");
-  d.log_rotate_bytes = static_cast<std::uint64_t>(t.number("log_rotate_mb", 64, 1, 65536)) << 20;
-  d.tick_hz = static_cast<int>(t.number("tick_hz", 1000, 10, 4000));
-  d.heartbeat_timeout_periods = static_cast<int>(t.number("heartbeat_timeout_periods", 3, 2, 100));
+  d.log_rotate_bytes = static_cast<std::uint64_t>(t.integer("log_rotate_mb", 64, 1, 65536)) << 20;
+  d.tick_hz = static_cast<int>(t.integer("tick_hz", 1000, 10, 4000));
+  d.heartbeat_timeout_periods = static_cast<int>(t.integer("heartbeat_timeout_periods", 3, 2, 100));
   d.enable_on_start = t.get_or<bool>("enable_on_start", false);
   d.command_timeout_s = t.number("command_timeout_s", 0.05, 0.002, 10);
   d.max_command_rate_hz = t.number("max_command_rate_hz", 1000, 1, 10000);
@@ -102,7 +116,7 @@ NodeConfig parse_node(const Table& t, const PlantardConfig& cfg) {
   NodeConfig n;
   n.bus = t.get<std::string>("bus");
   if (cfg.bus(n.bus) == nullptr) t.fail("bus", "'" + n.bus + "' is not a declared [[bus]]");
-  n.id = static_cast<std::uint8_t>(t.number("id", 0, 1, 63));
+  n.id = static_cast<std::uint8_t>(t.integer("id", 0, 1, 63));
   if (t.raw().get("id") == nullptr) t.fail("id", "missing");
   const std::string type = t.get<std::string>("type");
   if (type == "motor_driver") {
