@@ -244,6 +244,10 @@ class KinsolRun {
     check(u_ != nullptr && u_scale_ != nullptr && f_scale_ != nullptr && matrix_ != nullptr &&
               solver_ != nullptr && mem_ != nullptr,
           "allocation");
+    // Once per KINSOL memory: a second KINInit + KINSetLinearSolver (one per solve() before)
+    // leaked the previous linear solver interface (LeakSanitizer, docs/sanitizers.md).
+    check(KINInit(mem_, kinsol_residual, u_) == KIN_SUCCESS, "KINInit");
+    check(KINSetLinearSolver(mem_, solver_, matrix_) == KIN_SUCCESS, "KINSetLinearSolver");
   }
   ~KinsolRun() {
     KINFree(&mem_);
@@ -268,9 +272,7 @@ class KinsolRun {
       fs[i] = row_scale(p, i);
       us[i] = i < kPoseUnknowns ? (i % 3 == 2 ? 10.0 : 100.0) : 0.1;
     }
-    check(KINInit(mem_, kinsol_residual, u_) == KIN_SUCCESS, "KINInit");
     check(KINSetUserData(mem_, &pb) == KIN_SUCCESS, "KINSetUserData");
-    check(KINSetLinearSolver(mem_, solver_, matrix_) == KIN_SUCCESS, "KINSetLinearSolver");
     KINSetFuncNormTol(mem_, p.solver.force_tolerance_N);
     KINSetScaledStepTol(mem_, 1e-16);
     KINSetNumMaxIters(mem_, p.solver.max_newton_iterations);
