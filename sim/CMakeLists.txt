@@ -6,7 +6,8 @@ add_library(plantar_sim STATIC src/joint_sensors.cpp src/pmsm_joint_params.cpp
                                src/pmsm_joint_plant.cpp src/imu_motion.cpp
                                src/mpu9250_model.cpp src/imu_sensor_params.cpp
                                src/panda_params.cpp src/panda_contact_plant.cpp
-                               src/softfoot_params.cpp src/softfoot_simulator.cpp src/softfoot_imu.cpp)
+                               src/softfoot_params.cpp src/softfoot_simulator.cpp src/softfoot_imu.cpp
+                               src/walking_body_plant.cpp)
 add_library(plantar::sim ALIAS plantar_sim)
 target_include_directories(plantar_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(plantar_sim PUBLIC plantar::common

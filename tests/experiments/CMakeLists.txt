@@ -62,3 +62,9 @@ plantar_add_experiment(NAME softfoot-table3 SOURCES softfoot_table3.cpp TIMEOUT 
 target_compile_definitions(experiment_softfoot-table3 PRIVATE
                            PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")
+# Walking under SRB MPC and VMC in the SUNDIALS walking body, with a lateral push (issue 10, seed 003 §5.3).
+plantar_add_experiment(NAME walking SOURCES walking.cpp TIMEOUT 300
+                       LIBS plantar::gait plantar::sim plantar::test_support tomlplusplus::tomlplusplus
+                            nlohmann_json::nlohmann_json)
+target_compile_definitions(experiment_walking PRIVATE PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}" PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")

@@ -1,0 +1,113 @@
+// Single-rigid-body MPC of seed 003 §4.2 (the convex MPC of MIT Cheetah): over a horizon of
+// `knots` intervals (1.0 s by default) find the stance feet's ground forces and ankle moments
+// that make the linearised SRB (srb_dynamics.hpp) track the COM and posture reference,
+//   min sum_i (x_{i+1} - r_{i+1})^T Q (x_{i+1} - r_{i+1}) + u_i^T R u_i
+//   s.t. F_z,min <= f_z <= F_z,max, |f_x| <= mu f_z, |f_y| <= mu f_z (friction pyramid),
+//        -toe f_z <= m_a <= heel f_z (ZMP inside the foot), optionally |roll|, |pitch| <= limit,
+// and apply the first knot's inputs (re-solved every control period, 1 ms).
+//
+// Solver: the inputs of swing feet are eliminated, the states condensed away (dense QP in the
+// stance inputs only), and the QP solved by the project's Goldfarb-Idnani solver (host/qp),
+// warm-started from the previous active set when the problem has the same shape. The Hessian
+// blocks are built in O(N^2) by the backward recursion
+//   Lambda_{j,k} = Q Phi(j,k) B_k + A_{j+1}^T Lambda_{j+1,k},   H_{jk} = B_j^T Lambda_{j,k},
+// and the gradient by lambda_k = Q e_k + A_{k+1}^T lambda_{k+1}, g_k = B_k^T lambda_k (e: free
+// response minus reference). A 1 ms discretisation of the 1.0 s horizon (1000 knots, up to 8000
+// variables) is far beyond 1 ms of dense QP; knots of 50 ms are what MIT's controller uses
+// (30-40 ms) and keep the solve below the bar (bench_gait).
+//
+// Failure is a typed status, never NaN: an infeasible QP (only possible with the tilt bound), an
+// iteration limit, or non-finite input hold the last feasible forces of the feet still in
+// stance (zero for the others) and say so.
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "plantar/common/biped.hpp"
+#include "plantar/common/srb_dynamics.hpp"
+#include "plantar/gait/params.hpp"
+#include "plantar/qp/solver.hpp"
+
+namespace plantar::gait {
+
+enum class MpcStatus {
+  kOptimal,
+  kNoStance,        // no foot on the ground at the first knot: zero forces (not a failure)
+  kInfeasible,      // fallback: last feasible forces held
+  kIterationLimit,  // fallback
+  kBadInput,        // fallback: non-finite state or knots
+};
+const char* to_string(MpcStatus status);
+inline bool is_fallback(MpcStatus s) {
+  return s == MpcStatus::kInfeasible || s == MpcStatus::kIterationLimit ||
+         s == MpcStatus::kBadInput;
+}
+
+struct MpcFoot {
+  bool stance = false;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // ankle, world
+  Eigen::Vector3d ankle_axis_world = Eigen::Vector3d::UnitY();
+};
+
+// Interval i: from knot time t_i over dt_s with these contacts; reference is the state wanted at
+// its end (x_{i+1}).
+struct MpcKnot {
+  double dt_s = 0.05;
+  std::array<MpcFoot, 2> feet;
+  SrbState<double> reference = SrbState<double>::Zero();
+  Eigen::Vector3d com_for_lever_m = Eigen::Vector3d::Zero();  // lever r = foot - this
+};
+
+struct MpcSolution {
+  MpcStatus status = MpcStatus::kNoStance;
+  std::array<AnkleWrench<double>, 2> wrench;  // first knot, world (what to apply now)
+  // Every knot's inputs (fx, fy, fz, m_a per foot; zero for swing feet), for checks and plots.
+  std::vector<Eigen::Matrix<double, 8, 1>> inputs;
+  std::vector<SrbState<double>> predicted;  // x_1 .. x_N
+  qp::SolveReport report;
+  int variables = 0;
+  int inequalities = 0;
+  bool warm_started = false;
+};
+
+class SrbMpc {
+ public:
+  SrbMpc(const MpcParams& params, const RobotParams& robot);
+
+  // Solves for the knots (their count need not equal params.knots). Never throws for bad
+  // numbers: see MpcStatus.
+  const MpcSolution& solve(const SrbState<double>& x0, std::span<const MpcKnot> knots);
+  const MpcSolution& last() const { return solution_; }
+  const MpcParams& params() const { return params_; }
+  const SrbBody<double>& body() const { return body_; }
+
+ private:
+  struct Layout;
+  void fallback(MpcStatus status, std::span<const MpcKnot> knots);
+  qp::Solver& solver_for(int n, int m);
+
+  MpcParams params_;
+  RobotParams robot_;
+  SrbBody<double> body_;
+  MpcSolution solution_;
+  std::array<AnkleWrench<double>, 2> last_feasible_;
+  std::array<bool, 2> last_feasible_stance_{false, false};
+  std::map<std::pair<int, int>, std::unique_ptr<qp::Solver>> solvers_;
+  std::pair<int, int> last_shape_{-1, -1};
+  std::vector<qp::ConstraintId> warm_;
+};
+
+// The SRB state of a measured robot: roll, pitch, yaw of R, COM, world angular velocity,
+// velocity, gravity.
+SrbState<double> srb_state(const Eigen::Vector3d& com_m, const Eigen::Matrix3d& rotation,
+                           const Eigen::Vector3d& omega_world, const Eigen::Vector3d& velocity_mps,
+                           double gravity_mps2);
+
+}  // namespace plantar::gait
