@@ -10,3 +10,6 @@ plantar_add_benchmark(NAME qp SOURCES bench_qp.cpp LIBS plantar::mpc plantar::qp
 plantar_add_benchmark(NAME impact SOURCES bench_impact.cpp
                       LIBS plantar::mpc plantar::sim plantar::test_support)
 plantar_add_benchmark(NAME softfoot SOURCES bench_softfoot.cpp LIBS plantar::softfoot plantar::sim)
+find_package(tomlplusplus REQUIRED)
+plantar_add_benchmark(NAME gait SOURCES bench_gait.cpp LIBS plantar::gait plantar::sim plantar::test_support tomlplusplus::tomlplusplus)
+target_compile_definitions(bench_gait PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")

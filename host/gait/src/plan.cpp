@@ -102,15 +102,23 @@ Eigen::Vector2d GaitPlan::zmp_at(double t_s) const {
 
 void GaitPlan::build_com_samples(double dt) {
   const double tc = std::sqrt(robot_.com_height_m / robot_.gravity_mps2);
-  // Backward: DCM at every segment start.
+  // Backward: DCM at every segment start. The robot starts at rest (xi(0) = c(0)): the first,
+  // held ZMP is moved so that it is (an anticipatory shift away from the first stance foot, a
+  // fixed point found in a few passes since each pass shrinks the error by exp(-t/T_c)).
   std::vector<Eigen::Vector2d> xi_start(zmp_.size());
-  Eigen::Vector2d xi_end = zmp_.back().z1_m;
-  for (std::size_t k = zmp_.size(); k-- > 0;) {
-    const ZmpSegment& s = zmp_[k];
-    const double len = s.t1_s - s.t0_s;
-    const Eigen::Vector2d slope = (s.z1_m - s.z0_m) / len;
-    xi_start[k] = s.z0_m + tc * slope + (xi_end - s.z1_m - tc * slope) * std::exp(-len / tc);
-    xi_end = xi_start[k];
+  const Eigen::Vector2d c0 = zmp_.front().z0_m;
+  for (int pass = 0; pass < 20; ++pass) {
+    Eigen::Vector2d xi_end = zmp_.back().z1_m;
+    for (std::size_t k = zmp_.size(); k-- > 0;) {
+      const ZmpSegment& s = zmp_[k];
+      const double len = s.t1_s - s.t0_s;
+      const Eigen::Vector2d slope = (s.z1_m - s.z0_m) / len;
+      xi_start[k] = s.z0_m + tc * slope + (xi_end - s.z1_m - tc * slope) * std::exp(-len / tc);
+      xi_end = xi_start[k];
+    }
+    const double decay = std::exp(-(zmp_[0].t1_s - zmp_[0].t0_s) / tc);
+    const Eigen::Vector2d held = (c0 - xi_start[1] * decay) / (1.0 - decay);
+    zmp_[0].z0_m = zmp_[0].z1_m = zmp_[1].z0_m = held;
   }
   const auto xi_at = [&](double t) {
     std::size_t k = 0;
@@ -126,7 +134,7 @@ void GaitPlan::build_com_samples(double dt) {
                            (xi1 - s.z1_m - tc * slope) * std::exp((tau - len) / tc));
   };
   // Forward: c_dot = (xi - c)/T_c by RK4, from rest at the first ZMP.
-  Eigen::Vector2d c = zmp_.front().z0_m;
+  Eigen::Vector2d c = c0;
   const auto n = static_cast<std::size_t>(std::ceil(duration_s_ / dt)) + 1;
   samples_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {

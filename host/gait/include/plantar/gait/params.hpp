@@ -78,6 +78,7 @@ struct WpgParams {
   double lambda = 0.6;    // seed 000 §V
   double epsilon = 15.0;  // seed 000 §V
   double sample_period_s = 0.01;
+  double foot_half_width_m = 0.05;  // the sole's half width (ZMP bound across the foot)
 };
 
 }  // namespace plantar::gait
