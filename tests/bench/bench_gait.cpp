@@ -127,4 +127,19 @@ void BM_WalkingControllerStep(benchmark::State& state) {
 }
 BENCHMARK(BM_WalkingControllerStep)->Unit(benchmark::kMicrosecond);
 
+// Seed 000's WPG over config/gait.toml's walk (both axes' QPs); time per footstep reported.
+void BM_WpgPerStep(benchmark::State& state) {
+  const test::GaitConfig& c = config();
+  const gait::GaitPlan plan(c.gait, c.robot, c.control_period_s);
+  for (auto _ : state) {
+    const gait::WalkingPatternGenerator wpg(plan, c.wpg);
+    benchmark::DoNotOptimize(wpg.report().cost[0]);
+  }
+  state.counters["footsteps"] = static_cast<double>(plan.footsteps().size());
+  state.counters["per_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * static_cast<double>(plan.footsteps().size()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_WpgPerStep)->Unit(benchmark::kMillisecond);
+
 }  // namespace
