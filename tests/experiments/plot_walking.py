@@ -68,10 +68,33 @@ def push(out):
     fig.savefig(out / "push.png", dpi=120)
 
 
+def wpg(out):
+    w = read(out / "wpg.csv")
+    fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    t = w["t_s"]
+    ax[0].plot(t, w["fz_left_N"], label="F^d_z left")
+    ax[0].plot(t, w["fz_right_N"], label="F^d_z right")
+    ax[0].set_ylabel("force (N)")
+    ax[0].legend()
+    ax[1].plot(t, [z - a for z, a in zip(w["zmp_left_x_m"], w["ankle_left_x_m"])], label="Z^d_x - ankle, left")
+    ax[1].plot(t, [z - a for z, a in zip(w["zmp_right_x_m"], w["ankle_right_x_m"])], label="Z^d_x - ankle, right")
+    ax[1].set_ylabel("ZMP in foot (m)")
+    ax[1].legend()
+    ax[2].plot(t, w["com_y_m"], label="COM y")
+    ax[2].plot(t, w["zmp_y_m"], label="global ZMP y")
+    ax[2].set_ylabel("y (m)")
+    ax[2].set_xlabel("t (s)")
+    ax[2].legend()
+    fig.suptitle("Seed 000 WPG: heel-to-toe ZMP and force per foot")
+    fig.tight_layout()
+    fig.savefig(out / "wpg.png", dpi=120)
+
+
 def main():
     out = pathlib.Path(sys.argv[1])
     walk(out)
     push(out)
+    wpg(out)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,7 @@
 
 #include "experiment_args.hpp"
 #include "gait_config.hpp"
+#include "plantar/gait/wpg.hpp"
 #include "walking_loop.hpp"
 
 namespace {
@@ -142,6 +145,55 @@ void print_table(const fs::path& path, const plantar::test::GaitConfig& c,
   print(line);
 }
 
+// Seed 000's WPG on the same plan: F^d, Z^d per foot (the sole estimator's input).
+nlohmann::json write_wpg(const fs::path& path, const plantar::test::GaitConfig& c) {
+  const plantar::gait::GaitPlan plan(c.gait, c.robot, c.control_period_s);
+  const auto t0 = std::chrono::steady_clock::now();
+  const plantar::gait::WalkingPatternGenerator wpg(plan, c.wpg);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::ofstream f(path);
+  f << "t_s,com_x_m,com_y_m,zmp_x_m,zmp_y_m,fz_left_N,fz_right_N,fx_left_N,fx_right_N,"
+       "zmp_left_x_m,zmp_right_x_m,ankle_left_x_m,ankle_right_x_m\n";
+  double roll = 0;  // mean heel-to-toe travel of the ZMP over the walking steps
+  int rolled = 0;
+  const auto& steps = plan.footsteps();
+  for (std::size_t i = 3; i + 2 < steps.size(); ++i) {
+    const auto a = wpg.target(steps[i].side, steps[i].land_s + 1e-3);
+    const auto b = wpg.target(steps[i].side, steps[i].lift_s - 1e-3);
+    if (a && b) {
+      roll += b->zmp_m.x() - a->zmp_m.x();
+      ++rolled;
+    }
+  }
+  for (double t = 0; t <= plan.duration_s(); t += 0.005) {
+    const Eigen::Vector3d com = wpg.com_m(t);
+    const Eigen::Vector2d z = wpg.global_zmp_m(t);
+    f << t << ',' << com.x() << ',' << com.y() << ',' << z.x() << ',' << z.y();
+    std::array<plantar::gait::FootTarget, 2> ft{};
+    std::array<double, 2> ankle{NAN, NAN};
+    for (const LegSide side : {LegSide::kLeft, LegSide::kRight}) {
+      const auto i = static_cast<std::size_t>(side);
+      if (const auto target = wpg.target(side, t)) {
+        ft[i] = *target;
+        ankle[i] = plan.stance(side, t) != nullptr ? plan.stance(side, t)->xy_m.x() : NAN;
+      } else {
+        ft[i].zmp_m.setConstant(NAN);
+      }
+    }
+    f << ',' << ft[0].force_N.z() << ',' << ft[1].force_N.z() << ',' << ft[0].force_N.x() << ','
+      << ft[1].force_N.x() << ',' << ft[0].zmp_m.x() << ',' << ft[1].zmp_m.x() << ',' << ankle[0]
+      << ',' << ankle[1] << '\n';
+  }
+  return {{"lambda", c.wpg.lambda},
+          {"epsilon", c.wpg.epsilon},
+          {"footsteps", steps.size()},
+          {"generation_ms", ms},
+          {"cost_x", wpg.report().cost[0]},
+          {"cost_y", wpg.report().cost[1]},
+          {"mean_heel_to_toe_travel_m", rolled > 0 ? roll / rolled : 0.0}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -190,6 +242,7 @@ int main(int argc, char** argv) {
       j["recovered"] = !run->fallen;
       summary["push"][name] = j;
     }
+    summary["wpg"] = write_wpg(args.out_dir / "wpg.csv", config);
     summary["mpc_knots"] = config.controller.mpc.knots;
     summary["mpc_horizon_s"] = config.controller.mpc.horizon_s;
     summary["control_period_s"] = config.control_period_s;

@@ -147,6 +147,7 @@ void WalkingPatternGenerator::solve_axis(int axis) {
   Eigen::MatrixXd zrows = Eigen::MatrixXd::Zero(samples + 1, n);
   qp::Matrix hess = qp::Matrix::Zero(n, n);
   qp::Vector grad = qp::Vector::Zero(n);
+  double constant = 0;  // the cost's terms that do not depend on the coefficients
   const double wg = std::sqrt((1.0 - params_.lambda) * h) * mg;
   const double wa = std::sqrt(params_.epsilon * h);
   for (int k = 0; k <= samples; ++k) {
@@ -165,6 +166,7 @@ void WalkingPatternGenerator::solve_axis(int axis) {
       const Eigen::Matrix<double, 1, kCoeffs> gr = wg * sigma * bas.row(0);
       hess.block<kCoeffs, kCoeffs>(pc.var, pc.var) += 2.0 * gr.transpose() * gr;
       grad.segment<kCoeffs>(pc.var) -= 2.0 * gr.transpose() * (wg * sigma * ankle);
+      constant += (wg * sigma * ankle) * (wg * sigma * ankle);
       if (pc.double_support) {
         const Eigen::Matrix<double, 1, kCoeffs> ar = wa * bas.row(2);
         hess.block<kCoeffs, kCoeffs>(pc.var, pc.var) += 2.0 * ar.transpose() * ar;
@@ -243,7 +245,7 @@ void WalkingPatternGenerator::solve_axis(int axis) {
   const auto ax = static_cast<std::size_t>(axis);
   coeffs_[ax] = sol.x;
   report_.qp_iterations[ax] = sol.report.iterations;
-  report_.cost[ax] = sol.report.objective + df.squaredNorm();
+  report_.cost[ax] = sol.report.objective + constant + df.squaredNorm();
   report_.samples = samples + 1;
   // The pattern's COM, sampled.
   const Eigen::VectorXd c = com * sol.x + com_const;
@@ -284,7 +286,7 @@ Eigen::Vector3d WalkingPatternGenerator::com_m(double t_s) const {
 std::optional<FootTarget> WalkingPatternGenerator::target(LegSide side, double t_s) const {
   const auto& steps = plan_.footsteps();
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    if (steps[i].side != side || t_s <= steps[i].land_s || t_s >= steps[i].lift_s) {
+    if (steps[i].side != side || t_s < steps[i].land_s || t_s > steps[i].lift_s) {
       continue;
     }
     const int p = piece_at(i, t_s);
