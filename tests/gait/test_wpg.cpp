@@ -131,3 +131,26 @@ TEST(Wpg, BadParametersThrow) {
   w.sample_period_s = 0.2;
   EXPECT_THROW(WalkingPatternGenerator(f.plan, w), GaitError);
 }
+
+#include "wpg_stance_reference.hpp"
+
+TEST(Wpg, FeedsTheSoleEstimatorsStanceReference) {
+  const Fixture& f = fixture();
+  const plantar::test::WpgStanceReference left(f.wpg, LegSide::kLeft);
+  const plantar::sole::StanceReference& ref = left;  // what host/sole consumes
+  int stance = 0, air = 0;
+  for (double t = 0.0; t < f.plan.duration_s(); t += 0.013) {
+    const auto a = ref.target(t);
+    const auto b = f.wpg.target(LegSide::kLeft, t);
+    ASSERT_EQ(a.has_value(), b.has_value());
+    if (a) {
+      ++stance;
+      EXPECT_EQ(a->force_N, b->force_N);
+      EXPECT_EQ(a->zmp_m, b->zmp_m);
+    } else {
+      ++air;
+    }
+  }
+  EXPECT_GT(stance, 0);
+  EXPECT_GT(air, 0);  // the left foot swings
+}
