@@ -23,6 +23,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -272,19 +273,27 @@ int main(int argc, char** argv) {
   client.joint_states().clear();
   const pid_t replay = spawn(
       {(build / "host/plantard/plantard").string(), "--config", (tmp / "plantard.toml").string(),
-       "--sim", "--replay", log_file.string(), "--replay-speed", "1"},
+       "--sim", "--replay", log_file.string(), "--replay-speed", "0.5"},
       (tmp / "replay.log").string());
   int replay_status = 0;
   while (waitpid(replay, &replay_status, WNOHANG) == 0) client.wait([] { return false; }, 0.05);
   client.wait([] { return false; }, 0.5);
   std::map<std::int64_t, const JointStateSample*> replayed;
   for (const JointStateSample& s : client.joint_states()) replayed[s.stamp_ns] = &s;
+  // The replay runs at half speed: it publishes every completed cycle (live: one per burst),
+  // and a best-effort reader in User-Mode Linux loses samples at full speed.
   // Compared up to the kill: from there on which cycles complete depends on when the daemon's
   // tick declared the node lost, and tick times are not in the log (the replay's ticks fall on
   // the frames' clock). Before it, every live sample must come back bit for bit.
   std::size_t compared = 0, matched = 0, differing = 0;
   for (const JointStateSample& s : live) {
     if (s.stamp_ns >= killed_realtime_ns) continue;
+    // A sample with a joint unknown (NaN) comes from a cycle around a node reported lost, and
+    // when that happens also depends on the tick (a stall on a loaded machine can do it).
+    if (std::any_of(s.position_rad.begin(), s.position_rad.end(),
+                    [](double p) { return std::isnan(p); })) {
+      continue;
+    }
     ++compared;
     const auto it = replayed.find(s.stamp_ns);
     if (it == replayed.end()) continue;
@@ -300,7 +309,7 @@ int main(int argc, char** argv) {
   const double match_pct =
       compared == 0 ? 0 : 100.0 * static_cast<double>(matched) / static_cast<double>(compared);
   check(WIFEXITED(replay_status) && WEXITSTATUS(replay_status) == 0, "replay ran to the end");
-  check(match_pct >= 99.0 && differing == 0,
+  check(compared >= 20 && match_pct >= 99.0 && differing == 0,
         "replay: " + std::to_string(matched) + " of " + std::to_string(compared) +
             " live joint states before the kill re-published (" + std::to_string(match_pct) +
             " %), " + std::to_string(differing) + " differ");
