@@ -1,18 +1,18 @@
 // plantard end to end (issue 11), inside the vcan kernel: the simulated robot of
-// config/plantard.toml (one plantar-sim-motor process per joint), the daemon, and this program
-// as a DDS client on loopback. Checks:
+// config/plantard.toml (plantar-sim-motor processes: one per bus, and the victim of check 5
+// alone), the daemon, and this program as a DDS client on loopback. Checks:
 //  1. boot: every node alive and operational on rt/plantar/health;
 //  2. a DDS JointCommand moves a simulated joint to the target (rt/plantar/joint_states);
 //  3. a command outside the joint's limits is rejected (rt/plantar/command_rejections, and the
 //     node's health alarm) and the joint does not move;
-//  4. a killed motor-driver process is reported lost within 3 heartbeat periods, the others
+//  4. parameters read and written through the daemon (the CLI's path);
+//  5. a killed motor-driver process is reported lost within 3 heartbeat periods, the others
 //     stay alive; restarted, it rejoins and is operational again;
-//  5. SIGTERM stops the daemon cleanly (exit 0, summary written);
-//  6. replaying the recorded log publishes the same joint states as the live run;
-//  8. parameters read and written through the daemon (the CLI's path);
-//  7. an independent subscriber built from the IDL alone (idl_subscriber.c) reads every topic
-//     the daemon publishes here (the IMU topics need the IMU-board simulation).
-// Figures go to the JSON file given as the second argument.
+//  6. an independent subscriber built from the IDL alone (idl_subscriber.c) reads every topic
+//     the daemon publishes here (the IMU topics need the IMU-board simulation);
+//  7. SIGTERM stops the daemon cleanly (exit 0, summary written);
+//  8. replaying the recorded log publishes the same joint states as the live run.
+// Figures go to the JSON file given as the third argument.
 //
 //   vcan_daemon BUILD_DIR SOURCE_DIR OUT_JSON [NODES_PER_BUS]
 // NODES_PER_BUS keeps only the first nodes of each bus (a smaller robot: User-Mode Linux has one
