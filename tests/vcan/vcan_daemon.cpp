@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
   const int nodes = static_cast<int>(config.nodes.size());
   check(client.wait([&] { return static_cast<int>(client.nodes().size()) == nodes; }, 20),
         "the daemon reports all " + std::to_string(nodes) + " configured nodes");
-  // 7. The independent subscriber (tests/vcan/idl_subscriber.c) listens from the start.
+  // 6. The independent subscriber (tests/vcan/idl_subscriber.c) listens from the start.
   const fs::path idl_json = tmp / "idl_subscriber.json";
   const pid_t idl_subscriber =
       spawn({(build / "tests/vcan/idl_subscriber").string(), idl_json.string()},
@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
   client.wait([] { return false; }, 0.5);
   check(std::fabs(client.position(joint) - 0.3) < 0.02, joint + " stayed at 0.3 rad");
 
-  // 8. Parameters through the daemon (plantar-cli param): the boards run with a 1 s command
+  // 4. Parameters through the daemon (plantar-cli param): the boards run with a 1 s command
   // timeout (parameter 0x2204, f32), a write while the drive is enabled is refused as busy, and
   // a node that does not exist gets no CAN request at all.
   const auto& first = config.nodes.front();
@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
   check(nobody && nobody->result == 255,
         "param get on node 63: " + (nobody ? nobody->reason : std::string("no answer")));
 
-  // 4. Kill the last node: lost within 3 heartbeat periods, the others stay.
+  // 5. Kill the last node: lost within 3 heartbeat periods, the others stay.
   // The daemon's report time (the health sample's stamp) against the kill, both realtime: what
   // the daemon decided, without the DDS transit and this client's polling (User-Mode Linux adds
   // tens of ms of those on a loaded machine).
@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
         "restarted, it rejoined and is operational");
   client.on_health = nullptr;
 
-  // 7. What the IDL-only subscriber read: every topic the daemon published here. One more
+  // 6. What the IDL-only subscriber read: every topic the daemon published here. One more
   // rejection first, now that discovery has certainly matched it (a slow UML may not have when
   // the first one went out).
   client.command({joint}, {3.0});
@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
             std::to_string(idl_health) + ", command_rejections " + std::to_string(idl_rejections) +
             " (" + std::to_string(nodes) + " joints per state)");
 
-  // 5. SIGTERM.
+  // 7. SIGTERM.
   kill(daemon, SIGTERM);
   int status = 0;
   waitpid(daemon, &status, 0);
@@ -267,7 +267,7 @@ int main(int argc, char** argv) {
     waitpid(pid, nullptr, 0);
   }
 
-  // 6. Replay the log: the same joint states.
+  // 8. Replay the log: the same joint states.
   fs::path log_file;
   for (const auto& e : fs::directory_iterator(tmp / "log")) log_file = e.path();
   client.joint_states().clear();
