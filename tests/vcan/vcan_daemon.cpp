@@ -80,9 +80,6 @@ int main(int argc, char** argv) {
   std::stringstream text;
   text << in.rdbuf();
   std::string cfg = replace(text.str(), "enable_on_start = false", "enable_on_start = true");
-  if (const char* tick = std::getenv("PLANTAR_DAEMON_TICK_HZ")) {
-    cfg = replace(cfg, "tick_hz = 1000 ", std::string("tick_hz = ") + tick + " ");
-  }
   cfg = replace(cfg, "dds_config = \"cyclonedds-loopback.xml\"",
                 "dds_config = \"" + (source / "config/cyclonedds-loopback.xml").string() + "\"");
   cfg = replace(cfg, "log_dir = \"out/plantard\"", "log_dir = \"" + (tmp / "log").string() + "\"");

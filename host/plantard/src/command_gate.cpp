@@ -59,13 +59,16 @@ std::string CommandGate::check(const NodeConfig& joint, const JointTarget& previ
   return "";
 }
 
+bool CommandGate::well_formed(const JointCommandView& c) {
+  const std::size_t n = c.names.size();
+  return c.position_rad.size() == n && (c.velocity_rad_s.empty() || c.velocity_rad_s.size() == n) &&
+         (c.torque_ff_Nm.empty() || c.torque_ff_Nm.size() == n);
+}
+
 std::vector<Rejection> CommandGate::apply(const JointCommandView& c, std::int64_t now_ns) {
   std::vector<Rejection> rejections;
   const std::size_t n = c.names.size();
-  const bool shape_ok = c.position_rad.size() == n &&
-                        (c.velocity_rad_s.empty() || c.velocity_rad_s.size() == n) &&
-                        (c.torque_ff_Nm.empty() || c.torque_ff_Nm.size() == n);
-  if (!shape_ok) {
+  if (!well_formed(c)) {
     ++rejected_;
     return {{"", "name, position_rad, velocity_rad_s and torque_ff_Nm lengths differ"}};
   }

@@ -333,23 +333,17 @@ struct Daemon::Impl {
       merged.torque_ff_Nm.push_back(0);
       return merged.names.size() - 1;
     };
-    const auto value = [](const auto& seq, std::uint32_t i) {
-      return i < seq._length ? seq._buffer[i] : 0.0;
-    };
     const int taken = commands.take([&](const Command& c, const dds_sample_info_t&) {
-      const std::uint32_t n = c.name._length;
-      const bool shape_ok = c.position_rad._length == n &&
-                            (c.velocity_rad_s._length == 0 || c.velocity_rad_s._length == n) &&
-                            (c.torque_ff_Nm._length == 0 || c.torque_ff_Nm._length == n);
-      if (!shape_ok) {  // the gate's own check rejects and reports it, on its own
-        for (const Rejection& r : gate.apply(view_of(c), now_ns)) report_rejection(r, now_ns);
+      const JointCommandView v = view_of(c);
+      if (!CommandGate::well_formed(v)) {  // rejected and reported on its own
+        for (const Rejection& r : gate.apply(v, now_ns)) report_rejection(r, now_ns);
         return;
       }
-      for (std::uint32_t i = 0; i < n; ++i) {
-        const std::size_t k = slot_of(c.name._buffer[i]);
-        merged.position_rad[k] = c.position_rad._buffer[i];
-        merged.velocity_rad_s[k] = value(c.velocity_rad_s, i);
-        merged.torque_ff_Nm[k] = value(c.torque_ff_Nm, i);
+      for (std::size_t i = 0; i < v.names.size(); ++i) {
+        const std::size_t k = slot_of(v.names[i]);
+        merged.position_rad[k] = v.position_rad[i];
+        merged.velocity_rad_s[k] = v.velocity_rad_s.empty() ? 0.0 : v.velocity_rad_s[i];
+        merged.torque_ff_Nm[k] = v.torque_ff_Nm.empty() ? 0.0 : v.torque_ff_Nm[i];
       }
     });
     if (taken == 0) return;

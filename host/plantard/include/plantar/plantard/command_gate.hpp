@@ -40,6 +40,8 @@ class CommandGate {
   explicit CommandGate(const PlantardConfig& config);
 
   std::vector<Rejection> apply(const JointCommandView& command, std::int64_t now_ns);
+  // Names and values line up (velocity and torque may be empty: 0); apply() rejects otherwise.
+  static bool well_formed(const JointCommandView& command);
   // Targets of joints whose commands timed out become "hold here" (latched from the feedback).
   void expire(std::int64_t now_ns);
   // Latches position_rad as a joint's hold target unless it is commanded or latched already; a
