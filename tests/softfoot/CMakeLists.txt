@@ -5,3 +5,5 @@ plantar_add_host_test(NAME softfoot_statics_lu SOURCES test_statics_lu.cpp LIBS 
                       LABELS unit)
 plantar_add_host_test(NAME softfoot_imu_frame_can SOURCES test_imu_frame_can.cpp
                       LIBS plantar::softfoot plantar::sim LABELS unit)
+plantar_add_host_test(NAME softfoot_model_config SOURCES test_model_config.cpp
+                      LIBS plantar::softfoot plantar::sim LABELS unit)
