@@ -1,10 +1,12 @@
 # The simulated robot's nodes: node firmware (motor driver + bootloader) on the sim port with
 # the SUNDIALS plants, reachable over CAN like real boards. Used by tests and the demo; it sits
 # above firmware/ and hw/sim, nothing below depends on it.
-add_library(plantar_simnode STATIC src/motor_node_runtime.cpp src/robot_harness.cpp)
+add_library(plantar_simnode STATIC src/motor_node_runtime.cpp src/robot_harness.cpp
+                                   src/foot_load.cpp)
 add_library(plantar::simnode ALIAS plantar_simnode)
 target_include_directories(plantar_simnode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(plantar_simnode PUBLIC plantar::motor_driver plantar::boot plantar::hw_sim)
+target_link_libraries(plantar_simnode PUBLIC plantar::motor_driver plantar::imu_board plantar::boot
+                                             plantar::hw_sim plantar::sim)
 plantar_host_warnings(plantar_simnode)
 
 # One simulated motor driver on a SocketCAN interface, paced to real time.
@@ -12,11 +14,16 @@ add_executable(plantar-sim-motor src/sim_motor_main.cpp)
 target_link_libraries(plantar-sim-motor PRIVATE plantar::simnode plantar::flash)
 plantar_host_warnings(plantar-sim-motor)
 
+# Simulated IMU boards (13 IMUs each) on SoftFeet under a load profile, on a SocketCAN interface.
+add_executable(plantar-sim-imu src/sim_imu_main.cpp)
+target_link_libraries(plantar-sim-imu PRIVATE plantar::simnode plantar::can)
+plantar_host_warnings(plantar-sim-imu)
+
 # The simulated robot of a plantard configuration: one node process per configured node.
 add_executable(plantar-sim-robot src/sim_robot_main.cpp)
 target_link_libraries(plantar-sim-robot PRIVATE plantar::plantard plantar::simnode)
 plantar_host_warnings(plantar-sim-robot)
-add_dependencies(plantar-sim-robot plantar-sim-motor)
+add_dependencies(plantar-sim-robot plantar-sim-motor plantar-sim-imu)
 
 # ./plantar demo: plantard + the simulated robot + a scripted DDS client (run inside a kernel
 # with vcan). Writes out/demo/summary.json and plots.

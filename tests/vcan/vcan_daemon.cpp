@@ -79,11 +79,9 @@ int main(int argc, char** argv) {
   std::ifstream in(source / "config/plantard.toml");
   std::stringstream text;
   text << in.rdbuf();
-  std::string cfg = replace(text.str(), "enable_on_start = false", "enable_on_start = true");
-  cfg = replace(cfg, "dds_config = \"cyclonedds-loopback.xml\"",
-                "dds_config = \"" + (source / "config/cyclonedds-loopback.xml").string() + "\"");
-  cfg = replace(cfg, "log_dir = \"out/plantard\"", "log_dir = \"" + (tmp / "log").string() + "\"");
-  if (argc == 5) cfg = keep_nodes_per_bus(cfg, std::atoi(argv[4]));
+  const std::string cfg = plantar::simnode::config_for_run(
+      replace(text.str(), "enable_on_start = false", "enable_on_start = true"), source, tmp / "log",
+      argc == 5 ? std::atoi(argv[4]) : 0);
   std::ofstream(tmp / "plantard.toml") << cfg;
   const auto config = plantar::plantard::load_config(tmp / "plantard.toml", true);
   const plantar::plantard::NodeConfig& victim = config.nodes.back();

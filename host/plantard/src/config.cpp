@@ -95,13 +95,15 @@ std::vector<const toml::table*> array_of_tables(const toml::table& root, std::st
 }
 
 DaemonConfig parse_daemon(const Table& t, const std::filesystem::path& base) {
-  t.only({"dds_config", "log_dir", "log_rotate_mb", "tick_hz", "heartbeat_timeout_periods",
-          "enable_on_start", "command_timeout_s", "max_command_rate_hz", "max_position_step_rad"});
+  t.only({"dds_config", "log_dir", "log_rotate_mb", "tick_hz", "imu_publish_hz",
+          "heartbeat_timeout_periods", "enable_on_start", "command_timeout_s",
+          "max_command_rate_hz", "max_position_step_rad"});
   DaemonConfig d;
   d.dds_config = base / t.get<std::string>("dds_config");
   d.log_dir = t.get_or<std::string>("log_dir", "out/plantard");
   d.log_rotate_bytes = static_cast<std::uint64_t>(t.integer("log_rotate_mb", 64, 1, 65536)) << 20;
   d.tick_hz = static_cast<int>(t.integer("tick_hz", 1000, 10, 4000));
+  d.imu_publish_hz = static_cast<int>(t.integer("imu_publish_hz", 100, 1, 500));
   d.heartbeat_timeout_periods = static_cast<int>(t.integer("heartbeat_timeout_periods", 3, 2, 100));
   d.enable_on_start = t.get_or<bool>("enable_on_start", false);
   d.command_timeout_s = t.number("command_timeout_s", 0.05, 0.002, 10);
@@ -139,6 +141,16 @@ NodeConfig parse_node(const Table& t, const PlantardConfig& cfg) {
   return n;
 }
 
+SoftFootSchedule parse_softfoot(const Table& t, const std::filesystem::path& base) {
+  t.only({"model", "rate_hz", "settle_s", "calibration_s"});
+  SoftFootSchedule s;
+  s.model = base / t.get<std::string>("model");
+  s.rate_hz = t.number("rate_hz", 100, 1, 500);
+  s.settle_s = t.number("settle_s", 0.5, 0, 60);
+  s.calibration_s = t.number("calibration_s", 1.0, 0.01, 60);
+  return s;
+}
+
 }  // namespace
 
 const BusConfig* PlantardConfig::bus(const std::string& name) const {
@@ -160,11 +172,15 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
     throw ConfigError(m.str());
   }
   const Table top(root, "", file);
-  top.only({"daemon", "bus", "node"});
+  top.only({"daemon", "softfoot", "bus", "node"});
   const toml::table* daemon = root["daemon"].as_table();
   if (daemon == nullptr) top.fail("daemon", "missing [daemon] table");
   PlantardConfig cfg;
   cfg.daemon = parse_daemon(Table(*daemon, "daemon", file), origin.parent_path());
+  if (const toml::node* sf = root.get("softfoot")) {
+    if (!sf->is_table()) top.fail("softfoot", "must be a [softfoot] table");
+    cfg.softfoot = parse_softfoot(Table(*sf->as_table(), "softfoot", file), origin.parent_path());
+  }
   const auto buses = array_of_tables(root, "bus", file);
   if (buses.empty()) top.fail("bus", "no [[bus]] declared");
   for (std::size_t i = 0; i < buses.size(); ++i) {
@@ -199,7 +215,15 @@ PlantardConfig load_config(const std::filesystem::path& path, bool sim) {
   if (!in) throw ConfigError(path.string() + ": cannot open");
   std::stringstream text;
   text << in.rdbuf();
-  return parse_config(text.str(), path, sim);
+  PlantardConfig cfg = parse_config(text.str(), path, sim);
+  if (cfg.softfoot) {
+    try {
+      cfg.softfoot->foot = softfoot::load_softfoot_config(cfg.softfoot->model);
+    } catch (const softfoot::ModelConfigError& e) {
+      throw ConfigError(path.string() + ": softfoot.model: " + e.what());
+    }
+  }
+  return cfg;
 }
 
 }  // namespace plantar::plantard

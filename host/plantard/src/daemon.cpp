@@ -21,6 +21,7 @@
 #include "plantar/can/socketcan.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/command_gate.hpp"
+#include "plantar/plantard/foot_contact.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/plantard/systemd.hpp"
@@ -38,6 +39,8 @@ using Command = plantar_msg_JointCommand;
 using Request = plantar_msg_NodeRequest;
 using ParamIn = plantar_msg_ParamRequest;
 using ParamOut = plantar_msg_ParamResponse;
+using Contact = plantar_msg_FootContact;
+using Wrench = geometry_msgs_msg_dds__WrenchStamped_;
 
 constexpr std::uint8_t kParamNoAnswer = 254;
 constexpr std::uint8_t kParamNoSuchNode = 255;
@@ -62,12 +65,6 @@ struct PendingParam {
 };
 
 constexpr int kImusPerBoard = 13;
-
-std::int64_t realtime_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
-  return static_cast<std::int64_t>(t.tv_sec) * 1000000000 + t.tv_nsec;
-}
 
 void set_header(std_msgs_msg_dds__Header_& h, std::int64_t ns, const std::string& frame) {
   const dds::Stamp s = dds::stamp_from_ns(ns);
@@ -131,14 +128,19 @@ struct PendingJointStates {
   std::vector<double> position_rad, velocity_rad_s, effort_Nm;
 };
 
-struct ImuFrameLayout {
-  std::uint32_t base_id;
-  int first_imu;
-  int count;
+// The SoftFoot pads in softfoot::SoftFootForces::contact_N order, as FootContact names them.
+constexpr std::array<const char*, softfoot::kPadCount> kPadNames = {
+    "heel",      "phalanx_1", "phalanx_2",  "phalanx_3", "phalanx_4",
+    "phalanx_5", "phalanx_6", "metacarpus", "toe_tip"};
+
+// What the daemon runs and publishes for one IMU board with [softfoot] configured.
+struct Foot {
+  std::string frame;  // "<foot>_foot"
+  std::unique_ptr<FootContactTracker> tracker;
+  std::unique_ptr<dds::Writer<Contact>> contact;
+  std::array<std::unique_ptr<dds::Writer<Wrench>>, softfoot::kPadCount> wrenches;
+  std::array<std::string, softfoot::kPadCount> pad_frames;
 };
-constexpr std::array<ImuFrameLayout, 3> kImuFrames{{{can::ImuQuatA::kInfo.base_id, 0, 5},
-                                                    {can::ImuQuatB::kInfo.base_id, 5, 5},
-                                                    {can::ImuQuatC::kInfo.base_id, 10, 3}}};
 
 }  // namespace
 
@@ -172,6 +174,7 @@ struct Daemon::Impl {
           imu_writers[{n.foot, k}] = std::make_unique<dds::Writer<Imu>>(
               dp, &sensor_msgs_msg_dds__Imu__desc, topic, dds::QosProfile::kStream);
         }
+        if (cfg.softfoot) add_foot(n);
       }
     }
     cycle_seen.resize(cfg.buses.size());
@@ -252,44 +255,93 @@ struct Daemon::Impl {
 
   void on_imu_frame(const NodeStatus& node, const can::Frame& f, std::int64_t frame_ns) {
     const std::uint32_t base = f.id & ~can::kNodeIdMask;
-    for (const ImuFrameLayout& layout : kImuFrames) {
-      if (base != layout.base_id) continue;
-      std::array<double, 5 * 5 + 2> values{};
-      bool ok = false;
-      if (base == can::ImuQuatA::kInfo.base_id) ok = decode_values<can::ImuQuatA>(f, values);
-      if (base == can::ImuQuatB::kInfo.base_id) ok = decode_values<can::ImuQuatB>(f, values);
-      if (base == can::ImuQuatC::kInfo.base_id) ok = decode_values<can::ImuQuatC>(f, values);
-      if (!ok) return;
-      for (int j = 0; j < layout.count; ++j) {
-        const double* q = &values[2 + 5 * static_cast<std::size_t>(j)];
-        if (static_cast<int>(q[4]) != static_cast<int>(can::ImuStatus::kOk)) continue;
-        publish_imu(node.config->foot, layout.first_imu + j, q, frame_ns);
-      }
+    if (base == can::ImuQuatA::kInfo.base_id) on_quaternions<can::ImuQuatA>(node, f, frame_ns, 0);
+    if (base == can::ImuQuatB::kInfo.base_id) on_quaternions<can::ImuQuatB>(node, f, frame_ns, 5);
+    if (base == can::ImuQuatC::kInfo.base_id) on_quaternions<can::ImuQuatC>(node, f, frame_ns, 10);
+  }
+
+  // One ImuQuatA/B/C: each IMU's orientation on its Imu_ topic, and the set to the foot's
+  // estimator. Signals: crc, alive counter, then per IMU w x y z status.
+  template <typename Message>
+  void on_quaternions(const NodeStatus& node, const can::Frame& f, std::int64_t frame_ns,
+                      int first_imu) {
+    Message m{};
+    if (!can::decode(f, m).ok()) return;
+    for (std::size_t j = 0; 2 + 5 * j + 4 < Message::kSignals.size(); ++j) {
+      std::array<double, 5> q{};
+      for (std::size_t i = 0; i < 5; ++i) q[i] = can::get_signal(m, 2 + 5 * j + i);
+      if (static_cast<int>(q[4]) != static_cast<int>(can::ImuStatus::kOk)) continue;
+      publish_imu(node.config->foot, first_imu + static_cast<int>(j), q.data(), frame_ns);
+    }
+    const auto foot = feet.find({node.config->bus, node.config->id});
+    if (foot == feet.end()) return;
+    if (auto estimate = foot->second.tracker->on_message(m, 1e-9 * static_cast<double>(frame_ns))) {
+      publish_foot(foot->second, *estimate, frame_ns);
     }
   }
 
-  template <typename Message>
-  bool decode_values(const can::Frame& f, std::array<double, 27>& values) {
-    Message m{};
-    if (!can::decode(f, m).ok()) return false;
-    for (std::size_t i = 0; i < Message::kSignals.size() && i < values.size(); ++i) {
-      values[i] = can::get_signal(m, i);
+  void add_foot(const NodeConfig& n) {
+    Foot& foot = feet[{n.bus, n.id}];
+    foot.frame = n.foot + "_foot";
+    foot.tracker = std::make_unique<FootContactTracker>(*cfg.softfoot->foot, *cfg.softfoot);
+    foot.contact = std::make_unique<dds::Writer<Contact>>(dp, &plantar_msg_FootContact_desc,
+                                                          "rt/plantar/" + foot.frame + "/contact",
+                                                          dds::QosProfile::kStream);
+    for (int k = 0; k < softfoot::kPadCount; ++k) {
+      foot.pad_frames[k] = foot.frame + "_" + kPadNames[k];
+      foot.wrenches[k] = std::make_unique<dds::Writer<Wrench>>(
+          dp, &geometry_msgs_msg_dds__WrenchStamped__desc,
+          "rt/plantar/" + foot.frame + "/" + kPadNames[k] + "/wrench", dds::QosProfile::kStream);
     }
-    return true;
+  }
+
+  // The estimate on the foot's FootContact topic and as one WrenchStamped_ per pad (the vertical
+  // force, up; no torque: the pads are frictionless points in the sagittal model).
+  void publish_foot(Foot& foot, const softfoot::SoftFootEstimate& e, std::int64_t frame_ns) {
+    std::vector<char*> names;
+    for (const char* n : kPadNames) names.push_back(const_cast<char*>(n));
+    std::vector<double> forces(e.forces.contact_N.begin(), e.forces.contact_N.end());
+    Contact c{};
+    set_header(c.header, frame_ns, foot.frame);
+    view(c.body, names);
+    view(c.normal_force_N, forces);
+    c.tendon_tension_N = e.forces.tendon_N;
+    c.load_N = e.forces.load_N;
+    c.cop_x_m = e.forces.cop_x_m;
+    c.contact_body = e.has_forces && e.forces.contact_phalanx > 0
+                         ? softfoot::kFirstFasciaPad + e.forces.contact_phalanx - 1
+                         : -1;
+    c.valid = e.valid;
+    c.reason = const_cast<char*>(e.valid ? "" : softfoot::status_name(e.status));
+    c.age_s = e.age_s;
+    foot.contact->write(c, frame_ns);
+    ++summary.foot_contacts;
+    if (!e.has_forces) return;
+    for (int k = 0; k < softfoot::kPadCount; ++k) {
+      Wrench w{};
+      set_header(w.header, frame_ns, foot.pad_frames[k]);
+      w.wrench.force.z = e.forces.contact_N[k];
+      foot.wrenches[k]->write(w, frame_ns);
+    }
   }
 
   void publish_imu(const std::string& foot, int k, const double* q, std::int64_t frame_ns) {
     const auto key = std::make_pair(foot, k);
     auto writer = imu_writers.find(key);
     if (writer == imu_writers.end()) return;
+    std::int64_t& next_ns = imu_next_publish_ns[key];
+    if (frame_ns < next_ns) return;  // at most daemon.imu_publish_hz per IMU
+    const std::int64_t period_ns = 1000000000 / cfg.daemon.imu_publish_hz;
+    next_ns = next_ns + period_ns >= frame_ns ? next_ns + period_ns : frame_ns + period_ns;
     Imu m{};
     set_header(m.header, frame_ns, imu_frames[key]);
     m.orientation = {q[1], q[2], q[3], q[0]};  // x, y, z, w
     m.angular_velocity_covariance[0] = -1;     // not provided (ROS convention)
     m.linear_acceleration_covariance[0] = -1;
-    writer->second->write(m);
+    // Stamped with the frame's time: Cyclone then reads no clock (a system call per sample in
+    // User-Mode Linux, 13 per frame here).
+    writer->second->write(m, frame_ns);
     ++summary.imu_samples;
-    if (!opt.replay_log) note_latency(frame_ns, realtime_ns());
   }
 
   void note_latency(std::int64_t frame_ns, std::int64_t now_ns) {
@@ -758,6 +810,8 @@ struct Daemon::Impl {
   std::map<std::pair<std::string, int>, std::uint8_t> param_sequences;
   std::map<std::pair<std::string, int>, std::unique_ptr<dds::Writer<Imu>>> imu_writers;
   std::map<std::pair<std::string, int>, std::string> imu_frames;
+  std::map<std::pair<std::string, int>, std::int64_t> imu_next_publish_ns;
+  std::map<std::pair<std::string, int>, Foot> feet;  // by bus and node id
   std::vector<std::string> joint_names;
   std::vector<std::set<std::uint8_t>> cycle_seen;
   std::vector<std::unique_ptr<can::SocketCanBus>> buses;
@@ -843,6 +897,7 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"cpu_share\": " << s.cpu_share << ",\n"
       << "  \"joint_states\": " << s.joint_states << ",\n"
       << "  \"imu_samples\": " << s.imu_samples << ",\n"
+      << "  \"foot_contacts\": " << s.foot_contacts << ",\n"
       << "  \"health_samples\": " << s.health_samples << ",\n"
       << "  \"commands_accepted\": " << s.commands_accepted << ",\n"
       << "  \"commands_rejected\": " << s.commands_rejected << ",\n"

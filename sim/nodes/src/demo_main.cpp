@@ -83,13 +83,8 @@ fs::path write_config(const Options& o) {
   if (!in) usage("no " + (o.source / "config/plantard.toml").string());
   std::stringstream text;
   text << in.rdbuf();
-  using plantar::simnode::replace_once;
-  std::string cfg = replace_once(
-      text.str(), "dds_config = \"cyclonedds-loopback.xml\"",
-      "dds_config = \"" + (o.source / "config/cyclonedds-loopback.xml").string() + "\"");
-  cfg = replace_once(cfg, "log_dir = \"out/plantard\"",
-                     "log_dir = \"" + (o.out / "can").string() + "\"");
-  cfg = plantar::simnode::keep_nodes_per_bus(cfg, o.per_bus);
+  const std::string cfg =
+      plantar::simnode::config_for_run(text.str(), o.source, o.out / "can", o.per_bus);
   const fs::path path = o.out / "plantard.toml";
   std::ofstream(path) << cfg;
   return path;

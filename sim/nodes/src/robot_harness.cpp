@@ -57,4 +57,16 @@ std::string replace_once(std::string text, const std::string& from, const std::s
   return text;
 }
 
+std::string config_for_run(const std::string& config_text, const std::filesystem::path& source,
+                           const std::filesystem::path& log_dir, int per_bus) {
+  const std::filesystem::path config_dir = source / "config";
+  std::string cfg =
+      replace_once(config_text, "dds_config = \"cyclonedds-loopback.xml\"",
+                   "dds_config = \"" + (config_dir / "cyclonedds-loopback.xml").string() + "\"");
+  cfg = replace_once(cfg, "model = \"softfoot.toml\"",
+                     "model = \"" + (config_dir / "softfoot.toml").string() + "\"");
+  cfg = replace_once(cfg, "log_dir = \"out/plantard\"", "log_dir = \"" + log_dir.string() + "\"");
+  return keep_nodes_per_bus(cfg, per_bus);
+}
+
 }  // namespace plantar::simnode

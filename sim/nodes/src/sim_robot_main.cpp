@@ -1,11 +1,13 @@
 // plantar-sim-robot: the simulated robot of a plantard configuration (config/plantard.toml with
 // each bus's sim_interface): one plantar-sim-motor process per bus for that bus's motor drivers
 // (processes are expensive in User-Mode Linux; see plantar-sim-motor), with their flash under
-// DIR.
+// DIR, and one plantar-sim-imu process per bus for its IMU boards, their feet under the load
+// profile --load (plantar-sim-imu's default if absent; --truth: its equilibria as JSON).
 // Runs until SIGTERM/SIGINT or --duration, then stops the nodes. A node process that dies is
 // reported (not restarted: that is what tests of node loss need).
 //
 //   plantar-sim-robot --config FILE --flash-dir DIR [--duration S] [--command-timeout S]
+//                     [--load t:W,...] [--truth FILE]
 #include <sys/wait.h>
 #include <unistd.h>
 #include <csignal>
@@ -37,7 +39,7 @@ struct Child {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_path, flash_dir, command_timeout;
+  std::string config_path, flash_dir, command_timeout, load, truth;
   double duration_s = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -49,6 +51,10 @@ int main(int argc, char** argv) {
       duration_s = std::atof(argv[i + 1]);
     else if (a == "--command-timeout")
       command_timeout = argv[i + 1];  // checked by plantar-sim-motor
+    else if (a == "--load")
+      load = argv[i + 1];  // checked by plantar-sim-imu
+    else if (a == "--truth")
+      truth = argv[i + 1];
     else {
       std::cerr << "plantar-sim-robot: unknown option " << a << "\n";
       return 2;
@@ -56,7 +62,7 @@ int main(int argc, char** argv) {
   }
   if (config_path.empty() || flash_dir.empty()) {
     std::cerr << "usage: plantar-sim-robot --config FILE --flash-dir DIR [--duration S]\n"
-                 "                         [--command-timeout S]\n";
+                 "                         [--command-timeout S] [--load t:W,...] [--truth FILE]\n";
     return 2;
   }
   plantar::plantard::PlantardConfig config;
@@ -68,15 +74,23 @@ int main(int argc, char** argv) {
   }
   const auto here = std::filesystem::canonical("/proc/self/exe").parent_path();
   std::map<std::string, std::vector<const plantar::plantard::NodeConfig*>> per_bus;
+  std::map<std::string, std::string> imu_boards;  // bus -> "33,34"
   for (const auto& n : config.nodes) {
-    if (n.kind != plantar::plantard::NodeKind::kMotorDriver) {
-      std::cerr << "plantar-sim-robot: " << n.bus << " node " << int(n.id)
-                << ": no simulation for IMU boards yet, skipped\n";
+    if (n.kind == plantar::plantard::NodeKind::kImuBoard) {
+      std::string& ids = imu_boards[n.bus];
+      ids += (ids.empty() ? "" : ",") + std::to_string(n.id);
       continue;
     }
     per_bus[n.bus].push_back(&n);
   }
   std::vector<Child> children;
+  for (const auto& [bus, ids] : imu_boards) {
+    std::vector<std::string> args{(here / "plantar-sim-imu").string(), "--bus",
+                                  config.bus(bus)->interface, "--node", ids};
+    if (!load.empty()) args.insert(args.end(), {"--load", load});
+    if (!truth.empty()) args.insert(args.end(), {"--truth", truth});
+    children.push_back({plantar::simnode::spawn(args), bus + " IMU boards " + ids});
+  }
   for (const auto& [bus, nodes] : per_bus) {
     std::string ids, joints;
     for (const auto* n : nodes) {

@@ -6,9 +6,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "plantar/softfoot/model_config.hpp"
 
 namespace plantar::plantard {
 
@@ -47,6 +50,7 @@ struct DaemonConfig {
   std::filesystem::path log_dir;     // candump logs of every frame
   std::uint64_t log_rotate_bytes = 64ull << 20;
   int tick_hz = 1000;                  // command transmission and scheduling
+  int imu_publish_hz = 100;            // each IMU's Imu_ sample at most this often (stream: 500)
   int heartbeat_timeout_periods = 3;   // node lost after this many missing heartbeats
   bool enable_on_start = false;        // enable every motor driver once all are alive
   double command_timeout_s = 0.05;     // a joint with no DDS command for this long holds
@@ -54,15 +58,26 @@ struct DaemonConfig {
   double max_position_step_rad = 0.5;  // a command further than this from the last: rejected
 };
 
+// [softfoot]: the SoftFoot estimator for every IMU board (host/plantard foot_contact.hpp).
+struct SoftFootSchedule {
+  std::filesystem::path model;  // config/softfoot.toml (resolved against the config's directory)
+  double rate_hz = 100;         // estimates (and DDS samples) per second and foot
+  double settle_s = 0.5;        // every IMU valid this long before the calibration starts
+  double calibration_s = 1.0;   // frames averaged for the mounting offsets (foot unloaded)
+  std::optional<softfoot::SoftFootConfig> foot;  // the model, read by load_config
+};
+
 struct PlantardConfig {
   DaemonConfig daemon;
+  std::optional<SoftFootSchedule> softfoot;  // absent: IMU orientations only, no forces
   std::vector<BusConfig> buses;
   std::vector<NodeConfig> nodes;
 
   const BusConfig* bus(const std::string& name) const;
 };
 
-// sim: every bus uses its sim_interface (the simulated robot on vcan).
+// sim: every bus uses its sim_interface (the simulated robot on vcan). load_config also reads
+// the files the configuration names ([softfoot] model); parse_config reads nothing else.
 PlantardConfig load_config(const std::filesystem::path& path, bool sim = false);
 PlantardConfig parse_config(const std::string& text, const std::filesystem::path& origin,
                             bool sim = false);

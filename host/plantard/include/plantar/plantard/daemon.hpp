@@ -3,6 +3,8 @@
 // the buses (then it sends nothing). Topics (host/dds/README.md):
 //   rt/plantar/joint_states        sensor_msgs JointState_     each completed leg-bus cycle
 //   rt/plantar/<foot>/imu_<k>      sensor_msgs Imu_            each IMU orientation received
+//   rt/plantar/<foot>_foot/contact plantar FootContact         [softfoot] rate_hz per foot
+//   rt/plantar/<foot>_foot/<pad>/wrench  geometry_msgs WrenchStamped_  with each FootContact
 //   rt/plantar/health              plantar NodeHealth          on change and at 1 Hz
 //   rt/plantar/command_rejections  plantar CommandRejection    each rejected command
 //   rt/plantar/joint_command  (in) plantar JointCommand
@@ -44,6 +46,7 @@ struct DaemonSummary {
   double duration_s = 0;
   double cpu_share = 0;  // (user + system) / wall
   std::uint64_t joint_states = 0, imu_samples = 0, health_samples = 0;
+  std::uint64_t foot_contacts = 0;  // FootContact samples (SoftFoot estimates)
   std::uint64_t commands_accepted = 0, commands_rejected = 0;
   int node_losses = 0;
   std::uint64_t ticks = 0;
