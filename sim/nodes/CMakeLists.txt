@@ -2,11 +2,13 @@
 # the SUNDIALS plants, reachable over CAN like real boards. Used by tests and the demo; it sits
 # above firmware/ and hw/sim, nothing below depends on it.
 add_library(plantar_simnode STATIC src/motor_node_runtime.cpp src/robot_harness.cpp
-                                   src/foot_load.cpp)
+                                   src/foot_load.cpp src/foot_truth.cpp)
 add_library(plantar::simnode ALIAS plantar_simnode)
 target_include_directories(plantar_simnode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(plantar_simnode PUBLIC plantar::motor_driver plantar::imu_board plantar::boot
-                                             plantar::hw_sim plantar::sim)
+                                             plantar::hw_sim plantar::sim
+                                      PRIVATE nlohmann_json::nlohmann_json)
 plantar_host_warnings(plantar_simnode)
 
 # One simulated motor driver on a SocketCAN interface, paced to real time.
@@ -27,7 +29,6 @@ add_dependencies(plantar-sim-robot plantar-sim-motor plantar-sim-imu)
 
 # ./plantar demo: plantard + the simulated robot + a scripted DDS client (run inside a kernel
 # with vcan). Writes out/demo/summary.json and plots.
-find_package(nlohmann_json 3 REQUIRED)
 add_executable(plantar-demo src/demo_main.cpp)
 target_link_libraries(plantar-demo PRIVATE plantar::simnode plantar::cli plantar::plantard
                                            nlohmann_json::nlohmann_json)

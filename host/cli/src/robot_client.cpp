@@ -1,6 +1,7 @@
 #include "plantar/cli/robot_client.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 namespace plantar::cli {
@@ -53,6 +54,69 @@ void RobotClient::pump() {
     ++counts_["command_rejections"];
   });
   take_joint_states();
+  take_feet();
+}
+
+namespace {
+std::int64_t stamp_ns(const builtin_interfaces_msg_dds__Time_& t) {
+  return std::int64_t{t.sec} * 1000000000 + t.nanosec;
+}
+}  // namespace
+
+void RobotClient::watch_foot(const std::string& foot) {
+  if (contact_readers_.count(foot)) return;
+  contact_readers_[foot] = std::make_unique<dds::Reader<plantar_msg_FootContact>>(
+      dp_, &plantar_msg_FootContact_desc, "rt/plantar/" + foot + "_foot/contact",
+      QosProfile::kStream);
+}
+
+void RobotClient::watch_imus(const std::string& foot, int count) {
+  for (int k = 0; k < count; ++k) {
+    char topic[64];
+    std::snprintf(topic, sizeof topic, "rt/plantar/%s_foot/imu_%02d", foot.c_str(), k);
+    auto& reader = imu_readers_[{foot, k}];
+    if (!reader) {
+      reader = std::make_unique<dds::Reader<sensor_msgs_msg_dds__Imu_>>(
+          dp_, &sensor_msgs_msg_dds__Imu__desc, topic, QosProfile::kStream);
+    }
+  }
+}
+
+void RobotClient::take_feet() {
+  for (auto& [foot, reader] : contact_readers_) {
+    reader->take([&, foot = foot](const plantar_msg_FootContact& c, const dds_sample_info_t&) {
+      FootContactView v;
+      v.foot = foot;
+      v.stamp_ns = stamp_ns(c.header.stamp);
+      v.valid = c.valid;
+      v.reason = c.reason;
+      v.load_N = c.load_N;
+      v.tendon_N = c.tendon_tension_N;
+      v.cop_x_m = c.cop_x_m;
+      v.age_s = c.age_s;
+      v.contact_body = c.contact_body;
+      for (std::uint32_t k = 0; k < c.body._length; ++k) v.body.emplace_back(c.body._buffer[k]);
+      v.force_N.assign(c.normal_force_N._buffer,
+                       c.normal_force_N._buffer + c.normal_force_N._length);
+      if (foot_contacts_.size() >= 200000) foot_contacts_.pop_front();
+      foot_contacts_.push_back(std::move(v));
+      ++counts_["foot_contacts"];
+    });
+  }
+  for (auto& [key, reader] : imu_readers_) {
+    reader->take([&, key = key](const sensor_msgs_msg_dds__Imu_& m, const dds_sample_info_t&) {
+      imus_[key] = {stamp_ns(m.header.stamp), m.orientation.w, m.orientation.x, m.orientation.y,
+                    m.orientation.z};
+      ++counts_["imu"];
+    });
+  }
+}
+
+const FootContactView* RobotClient::latest_contact(const std::string& foot) const {
+  for (auto it = foot_contacts_.rbegin(); it != foot_contacts_.rend(); ++it) {
+    if (it->foot == foot) return &*it;
+  }
+  return nullptr;
 }
 
 void RobotClient::take_joint_states() {

@@ -1,12 +1,17 @@
 // plantar-demo: the README's main job, run inside a kernel with vcan (./plantar demo puts it in
 // User-Mode Linux). It starts plantard on the robot's configuration and the simulated robot
 // (plantar-sim-robot), then plays a short scenario as a DDS client on loopback - enable every
-// drive, stand (all joints to their stand posture), move every joint on a slow sine - printing
-// the live rates each second; it stops the daemon (SIGTERM) and the robot, and writes
+// drive, stand (all joints to their stand posture), move every joint on a slow sine - while the
+// simulated feet hang unloaded (the daemon calibrates their IMUs), then carry 6 N and 12 N
+// (kFootLoad) - printing the live rates and foot loads each second; it stops the daemon
+// (SIGTERM) and the robot, and writes
 //   OUT/summary.json   nodes_operational, frames_lost, latency_us_median, latency_us_p99,
 //                      duration_s (the daemon's), tracking and sample-rate figures
 //   OUT/joints.csv     per sample: time, each joint's target and position
 //   OUT/joints.png     the same as a plot (python3 + matplotlib, when present)
+//   OUT/feet.csv       every SoftFoot estimate (load, tendon, heel and metacarpus forces)
+//   OUT/feet.png       the estimates against the simulated loads; summary.json "feet": each
+//                      held load, estimated against the simulated equilibrium
 //   OUT/can/*.log      every CAN frame (candump -l), OUT/*.log the processes' logs
 //
 //   plantar-demo --build DIR --source DIR --out DIR [--per-bus N] [--move-s S]
@@ -33,11 +38,16 @@
 #include "plantar/cli/robot_client.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/config.hpp"
+#include "plantar/simnode/foot_truth.hpp"
 #include "plantar/simnode/robot_harness.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+
+// The load on each simulated foot over time (plantar-sim-imu --load): in the air for the IMU
+// calibration, then 6 N, then 12 N (seed 001's experiment load).
+constexpr char kFootLoad[] = "0:0,4:0,5:6,8:6,9:12,600:12";
 using Clock = std::chrono::steady_clock;
 
 struct Options {
@@ -109,6 +119,7 @@ struct Scenario {
     const auto start = Clock::now();
     auto next_send = start, next_print = start + std::chrono::seconds(1);
     std::uint64_t states_at_print = client.samples("joint_states");
+    std::uint64_t contacts_at_print = client.samples("foot_contacts");
     while (Clock::now() - start < std::chrono::duration<double>(seconds)) {
       client.pump();
       const auto now = Clock::now();
@@ -119,16 +130,38 @@ struct Scenario {
       }
       if (now >= next_print) {
         const std::uint64_t states = client.samples("joint_states");
-        std::printf("plantar-demo: %-6s t=%5.1f s  joint_states %4llu /s  operational %d/%zu\n",
-                    phase.c_str(), std::chrono::duration<double>(now - t0).count(),
-                    static_cast<unsigned long long>(states - states_at_print), client.operational(),
-                    client.nodes().size());
+        const std::uint64_t contacts = client.samples("foot_contacts");
+        std::printf(
+            "plantar-demo: %-6s t=%5.1f s  joint_states %4llu /s  foot_contacts %4llu /s  "
+            "operational %d/%zu%s\n",
+            phase.c_str(), std::chrono::duration<double>(now - t0).count(),
+            static_cast<unsigned long long>(states - states_at_print),
+            static_cast<unsigned long long>(contacts - contacts_at_print), client.operational(),
+            client.nodes().size(), feet_line().c_str());
+        contacts_at_print = contacts;
         std::fflush(stdout);
         states_at_print = states;
         next_print += std::chrono::seconds(1);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+  }
+
+  // "  left 11.9 N  right 12.1 N" (the latest estimates' loads), or why not valid.
+  std::string feet_line() const {
+    std::string line;
+    for (const char* foot : {"left", "right"}) {
+      const plantar::cli::FootContactView* c = client.latest_contact(foot);
+      if (c == nullptr) continue;
+      char item[96];
+      if (c->valid) {
+        std::snprintf(item, sizeof item, "  %s %.1f N", foot, c->load_N);
+      } else {
+        std::snprintf(item, sizeof item, "  %s (%s)", foot, c->reason.c_str());
+      }
+      line += item;
+    }
+    return line;
   }
 
   void send(const std::string& phase, double t,
@@ -150,6 +183,47 @@ struct Scenario {
     client.command(names, targets);
   }
 };
+
+// Every contact estimate to feet.csv, and each hold of the load profile: the estimates against
+// the simulated equilibrium (plantar-sim-imu --truth).
+nlohmann::json feet_summary(plantar::cli::RobotClient& client, const Options& o) {
+  std::vector<plantar::simnode::ContactSample> samples;
+  std::ofstream csv(o.out / "feet.csv");
+  csv << "foot,t_s,valid,load_N,tendon_N,heel_N,metacarpus_N\n";
+  plantar::simnode::FootTruth truth;
+  try {
+    truth = plantar::simnode::read_foot_truth((o.out / "feet_truth.json").string());
+  } catch (const std::exception& e) {
+    std::printf("plantar-demo: feet: %s\n", e.what());
+    return nullptr;
+  }
+  for (const plantar::cli::FootContactView& c : client.foot_contacts()) {
+    samples.push_back({c.foot, c.stamp_ns, c.valid, c.load_N, c.tendon_N, c.force_N});
+    csv << c.foot << "," << 1e-9 * static_cast<double>(c.stamp_ns - truth.start_realtime_ns) << ","
+        << c.valid << "," << c.load_N << "," << c.tendon_N << ","
+        << (c.force_N.size() == 9 ? c.force_N[0] : NAN) << ","
+        << (c.force_N.size() == 9 ? c.force_N[7] : NAN) << "\n";
+  }
+  plantar::simnode::compare_holds(truth, samples);
+  nlohmann::json holds = nlohmann::json::array();
+  for (const auto& h : truth.holds) {
+    if (h.samples == 0) continue;  // the demo ended before this hold
+    holds.push_back({{"foot", h.foot},
+                     {"load_true_N", h.load_N},
+                     {"load_estimated_N", h.load_est_N},
+                     {"tendon_true_N", h.tendon_N},
+                     {"tendon_estimated_N", h.tendon_est_N},
+                     {"max_pad_error_N", h.max_pad_error_N},
+                     {"samples", h.samples},
+                     {"valid", h.valid}});
+    std::printf(
+        "plantar-demo: feet: %-5s held at %5.2f N: estimated %6.3f N, tendon %.3f N "
+        "(true %.3f), largest pad error %.3f N, %d of %d valid\n",
+        h.foot.c_str(), h.load_N, h.load_est_N, h.tendon_est_N, h.tendon_N, h.max_pad_error_N,
+        h.valid, h.samples);
+  }
+  return holds;
+}
 
 int wait_exit(pid_t pid, double seconds) {
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
@@ -189,9 +263,14 @@ int main(int argc, char** argv) {
   std::printf("plantar-demo: plantard up, %zu nodes configured; starting the simulated robot\n", n);
   // The drives' command timeout is 1 s here: User-Mode Linux stalls longer than the 100 ms
   // default on a loaded machine (tests/vcan/README.md).
+  // The feet: in the air while the daemon calibrates their IMUs, then loaded (kFootLoad).
+  for (const auto& node : config.nodes) {
+    if (node.kind == plantar::plantard::NodeKind::kImuBoard) client.watch_foot(node.foot);
+  }
   const pid_t robot = plantar::simnode::spawn(
       {(o.build / "sim/nodes/plantar-sim-robot").string(), "--config", config_path.string(),
-       "--flash-dir", (o.out / "flash").string(), "--command-timeout", "1.0"},
+       "--flash-dir", (o.out / "flash").string(), "--command-timeout", "1.0", "--load", kFootLoad,
+       "--truth", (o.out / "feet_truth.json").string()},
       (o.out / "sim.log").string());
   const auto alive = [&] {
     return std::count_if(client.nodes().begin(), client.nodes().end(),
@@ -218,7 +297,6 @@ int main(int argc, char** argv) {
       return stand_rad(j) + 0.2 * std::sin(2 * M_PI * 0.25 * t);  // 0.2 rad at 0.25 Hz
     });
   }
-  std::printf("plantar-demo: feet: no IMU-board simulation yet, no contact forces to load\n");
   scenario.csv.close();
 
   kill(daemon, SIGTERM);  // first: its summary is of a running robot
@@ -238,6 +316,7 @@ int main(int argc, char** argv) {
           : nlohmann::json(
                 std::sqrt(scenario.sum_sq_error / static_cast<double>(scenario.error_samples)));
   summary["client_joint_states"] = client.samples("joint_states");
+  summary["feet"] = feet_summary(client, o);
   summary["demo_wall_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
   std::printf("plantar-demo: summary %s\n%s\n", (o.out / "summary.json").c_str(),
@@ -245,6 +324,9 @@ int main(int argc, char** argv) {
   const std::string plot = "python3 " + (o.source / "sim/nodes/plot_demo.py").string() + " " +
                            (o.out / "joints.csv").string() + " " + (o.out / "joints.png").string();
   if (std::system(plot.c_str()) != 0) std::printf("plantar-demo: no plot (python3/matplotlib)\n");
+  const std::string plot_feet = "python3 " + (o.source / "sim/nodes/plot_feet.py").string() + " " +
+                                (o.out / "feet.csv").string() + " " + (o.out / "feet.png").string();
+  if (std::system(plot_feet.c_str()) != 0) std::printf("plantar-demo: no feet plot\n");
   const bool ok = booted && enabled && summary.value("daemon_exit_ok", false) &&
                   summary.value("nodes_operational", 0) == static_cast<int>(n);
   std::printf("plantar-demo: %s\n", ok ? "done" : "FAILED (logs in the out directory)");

@@ -9,14 +9,15 @@ namespace plantar::simnode {
 
 class FootLoadScenario::ImuMotion final : public sim::MotionSource {
  public:
-  ImuMotion(const FootLoadScenario& s, int imu) : s_(s), mount_(s.params_.model.imus[imu]) {}
+  ImuMotion(const FootLoadScenario& s, int imu, double heading_rad)
+      : s_(s), mount_(s.params_.model.imus[imu]), heading_rad_(heading_rad) {}
   sim::MotionState at(double t_s) const override {
     constexpr double kDt_s =
         1e-4;  // the rate by central difference of the (piecewise-linear) angle
     const double angle = link_angle(t_s);
     const double rate = (link_angle(t_s + kDt_s) - link_angle(t_s - kDt_s)) / (2 * kDt_s);
     sim::MotionState m;
-    m.q_earth_link = softfoot::imu_orientation(angle, s_.heading_rad_);
+    m.q_earth_link = softfoot::imu_orientation(angle, heading_rad_);
     // q = Rz(heading) Ry(-angle): the body rate is about the link's y axis, -angle'.
     m.omega_link_rad_s = Eigen::Vector3d(0, -rate, 0);
     m.accel_earth_mps2 = Eigen::Vector3d::Zero();
@@ -29,6 +30,7 @@ class FootLoadScenario::ImuMotion final : public sim::MotionSource {
   }
   const FootLoadScenario& s_;
   softfoot::ImuMount mount_;
+  double heading_rad_;
 };
 
 std::vector<LoadPoint> parse_load_profile(const std::string& text) {
@@ -62,9 +64,8 @@ sim::Terrain experiment_terrain(const softfoot::SoftFootModel& m) {
 }
 
 FootLoadScenario::FootLoadScenario(const sim::SoftFootParams& params, sim::Terrain terrain,
-                                   std::vector<LoadPoint> profile, double heading_rad,
-                                   double step_N)
-    : params_(params), profile_(std::move(profile)), heading_rad_(heading_rad) {
+                                   std::vector<LoadPoint> profile, double step_N)
+    : params_(params), profile_(std::move(profile)) {
   if (profile_.empty()) throw std::invalid_argument("FootLoadScenario: empty load profile");
   if (!(step_N > 0)) throw std::invalid_argument("FootLoadScenario: step_N must be > 0");
   double max_N = 0;
@@ -83,9 +84,15 @@ FootLoadScenario::FootLoadScenario(const sim::SoftFootParams& params, sim::Terra
     equilibria_.push_back(w > 0 ? simulator.solve(terrain, w) : simulator.zero_load());
     grid_angles_.push_back(equilibria_.back().angles());
   }
+}
+
+std::vector<std::unique_ptr<sim::MotionSource>> FootLoadScenario::imu_motions(
+    double heading_rad) const {
+  std::vector<std::unique_ptr<sim::MotionSource>> out;
   for (int k = 0; k < softfoot::kImuCount; ++k) {
-    motions_.push_back(std::make_unique<ImuMotion>(*this, k));
+    out.push_back(std::make_unique<ImuMotion>(*this, k, heading_rad));
   }
+  return out;
 }
 
 double FootLoadScenario::load_N(double t_s) const {

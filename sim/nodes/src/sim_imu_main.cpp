@@ -10,7 +10,8 @@
 //
 // --load: the load on each foot in newtons over time (default 0:0,3:0,4:12: in the air for 3 s,
 // then 12 N within 1 s). --truth FILE writes, per board, the simulated equilibrium (pad forces,
-// tendon tension, contact phalanx) at each load of the profile, as JSON. SIGTERM/SIGINT end it
+// tendon tension) at each load of the profile, and the wall time of the profile's t = 0, as JSON
+// (simnode/foot_truth.hpp reads it). SIGTERM/SIGINT end it
 // cleanly (exit 0); bad options exit 2.
 #include <algorithm>
 #include <csignal>
@@ -73,9 +74,10 @@ void accept_addressed_frames_only(plantar::can::SocketCanController& can, int no
   if (ec) throw std::system_error(ec, "CAN acceptance filter");
 }
 
-std::vector<const plantar::sim::MotionSource*> motions_of(const ps::FootLoadScenario& s) {
+std::vector<const plantar::sim::MotionSource*> pointers(
+    const std::vector<std::unique_ptr<plantar::sim::MotionSource>>& motions) {
   std::vector<const plantar::sim::MotionSource*> out;
-  for (int k = 0; k < plantar::softfoot::kImuCount; ++k) out.push_back(&s.motion(k));
+  for (const auto& m : motions) out.push_back(m.get());
   return out;
 }
 
@@ -85,14 +87,16 @@ plantar::imu_board::ImuBoardConfig config_for(int node_id) {
   return c;
 }
 
-// One board on its foot: the scenario, the chips, the socket, the firmware.
+// One board on its foot: the foot's motion (both feet share one scenario: the same load, the
+// equilibria solved once), the chips, the socket, the firmware.
 struct SimImuBoard {
-  SimImuBoard(const std::string& bus, int node_id, const plantar::sim::SoftFootParams& foot,
-              const std::vector<ps::LoadPoint>& load, std::uint64_t seed)
+  SimImuBoard(const std::string& bus, int node_id, const ps::FootLoadScenario& foot,
+              std::uint64_t seed)
       : node(node_id),
-        scenario(foot, ps::experiment_terrain(foot.model), load, node_id == 33 ? 0.3 : -0.3),
+        scenario(foot),
+        motions(foot.imu_motions(node_id == 33 ? 0.3 : -0.3)),
         chips(plantar::sim::load_imu_sensor_params(plantar::sim::default_imu_config_path()),
-              motions_of(scenario), seed + static_cast<std::uint64_t>(node_id)),
+              pointers(motions), seed + static_cast<std::uint64_t>(node_id)),
         can(bus),
         firmware(can, chips.spi(), nullptr, config_for(node_id)) {
     can.open();
@@ -108,16 +112,25 @@ struct SimImuBoard {
     t_us += firmware.cycle_period_us();
   }
   int node;
-  ps::FootLoadScenario scenario;
+  const ps::FootLoadScenario& scenario;
+  std::vector<std::unique_ptr<plantar::sim::MotionSource>> motions;
   plantar::hw::sim::SimImuBoard chips;
   plantar::can::SocketCanController can;
   plantar::imu_board::ImuBoardNode firmware;
   std::uint64_t t_us = 0;
 };
 
-void write_truth(const std::string& path, const std::vector<std::unique_ptr<SimImuBoard>>& boards) {
+std::int64_t realtime_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_REALTIME, &t);
+  return std::int64_t{t.tv_sec} * 1000000000 + t.tv_nsec;
+}
+
+// start_realtime_ns: the wall time of the boards' t = 0 (the profile's clock).
+void write_truth(const std::string& path, const std::vector<std::unique_ptr<SimImuBoard>>& boards,
+                 std::int64_t start_realtime_ns) {
   std::ofstream out(path);
-  out << "{\"boards\": [";
+  out << "{\"start_realtime_ns\": " << start_realtime_ns << ", \"boards\": [";
   for (std::size_t b = 0; b < boards.size(); ++b) {
     const ps::FootLoadScenario& s = boards[b]->scenario;
     out << (b ? ", " : "") << "{\"node\": " << boards[b]->node << ", \"foot\": \""
@@ -182,15 +195,16 @@ int main(int argc, char** argv) {
   try {
     const plantar::sim::SoftFootParams foot =
         plantar::sim::load_softfoot_params(plantar::sim::default_softfoot_config_path());
+    const ps::FootLoadScenario scenario(foot, ps::experiment_terrain(foot.model), load);
     std::vector<std::unique_ptr<SimImuBoard>> boards;
     for (const int node : nodes) {
-      boards.push_back(std::make_unique<SimImuBoard>(bus, node, foot, load, seed));
+      boards.push_back(std::make_unique<SimImuBoard>(bus, node, scenario, seed));
     }
-    if (!truth.empty()) write_truth(truth, boards);
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
     timespec t{};
     clock_gettime(CLOCK_MONOTONIC, &t);
+    if (!truth.empty()) write_truth(truth, boards, realtime_ns());
     const long slices = duration_s > 0 ? static_cast<long>(duration_s * 1000.0 / kSliceMs) : -1;
     for (long done = 0; !g_stop && (slices < 0 || done < slices); ++done) {
       for (auto& b : boards) {

@@ -5,8 +5,10 @@
 
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -45,6 +47,24 @@ struct JointStateSample {
   std::vector<double> position_rad, velocity_rad_s, effort_Nm;
 };
 
+// One SoftFoot estimate (rt/plantar/<foot>_foot/contact).
+struct FootContactView {
+  std::string foot;
+  std::int64_t stamp_ns = 0;  // the IMU frame's time (daemon clock, realtime)
+  bool valid = false;
+  std::string reason;
+  double load_N = 0, tendon_N = 0, cop_x_m = 0, age_s = 0;
+  int contact_body = -1;  // index into body
+  std::vector<std::string> body;
+  std::vector<double> force_N;
+};
+
+// One IMU's latest orientation (rt/plantar/<foot>_foot/imu_NN), w x y z.
+struct ImuView {
+  std::int64_t stamp_ns = 0;
+  double w = 1, x = 0, y = 0, z = 0;
+};
+
 class RobotClient {
  public:
   RobotClient();
@@ -73,10 +93,19 @@ class RobotClient {
   std::vector<std::string>& rejections() { return rejections_; }
   std::uint64_t samples(const std::string& topic) const;
 
+  // Subscribes to a foot's contact estimates ("left", "right"); every sample is kept.
+  void watch_foot(const std::string& foot);
+  std::deque<FootContactView>& foot_contacts() { return foot_contacts_; }
+  const FootContactView* latest_contact(const std::string& foot) const;
+  // Subscribes to a foot's 13 IMU topics; latest orientation per IMU.
+  void watch_imus(const std::string& foot, int count = 13);
+  const std::map<std::pair<std::string, int>, ImuView>& imus() const { return imus_; }
+
   std::function<void(const NodeView&)> on_health;
 
  private:
   void take_joint_states();
+  void take_feet();
 
   dds::Participant dp_;
   dds::Reader<plantar_msg_NodeHealth> health_;
@@ -92,6 +121,11 @@ class RobotClient {
   std::vector<JointStateSample> joint_states_;
   std::vector<std::string> rejections_;
   std::map<std::string, std::uint64_t> counts_;
+  std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_FootContact>>> contact_readers_;
+  std::deque<FootContactView> foot_contacts_;  // the newest 200 000
+  std::map<std::pair<std::string, int>, std::unique_ptr<dds::Reader<sensor_msgs_msg_dds__Imu_>>>
+      imu_readers_;
+  std::map<std::pair<std::string, int>, ImuView> imus_;
 };
 
 }  // namespace plantar::cli

@@ -36,16 +36,15 @@ class FootLoadScenario {
   // Solves the equilibria at every multiple of step_N up to the profile's largest load and at each
   // of its loads. Throws what the simulator throws for a load it cannot carry.
   FootLoadScenario(const sim::SoftFootParams& params, sim::Terrain terrain,
-                   std::vector<LoadPoint> profile, double heading_rad, double step_N = 1.0);
+                   std::vector<LoadPoint> profile, double step_N = 2.0);
 
   double load_N(double t_s) const;
   softfoot::BodyAngles angles(double t_s) const;
   // The solved equilibrium at the grid load nearest to load_N (zero load: the foot in the air).
   const sim::SoftFootEquilibrium& equilibrium(double load_N) const;
-  // What IMU `imu` measures: its link's motion (no linear acceleration: quasi-static).
-  const sim::MotionSource& motion(int imu) const {
-    return *motions_.at(static_cast<std::size_t>(imu));
-  }
+  // What each IMU measures: its link's motion (no linear acceleration: quasi-static), the foot
+  // turned by heading_rad about the vertical. The sources refer to this scenario.
+  std::vector<std::unique_ptr<sim::MotionSource>> imu_motions(double heading_rad) const;
   const softfoot::SoftFootModel& model() const { return params_.model; }
   const std::vector<LoadPoint>& profile() const { return profile_; }
 
@@ -53,11 +52,9 @@ class FootLoadScenario {
   class ImuMotion;
   sim::SoftFootParams params_;
   std::vector<LoadPoint> profile_;
-  double heading_rad_;
   std::vector<double> grid_N_;
   std::vector<sim::SoftFootEquilibrium> equilibria_;
   std::vector<softfoot::BodyAngles> grid_angles_;
-  std::vector<std::unique_ptr<sim::MotionSource>> motions_;  // ImuMotion
 };
 
 }  // namespace plantar::simnode
