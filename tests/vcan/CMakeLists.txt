@@ -50,7 +50,7 @@ target_link_libraries(idl_subscriber PRIVATE idl_subscriber_types CycloneDDS::dd
 add_executable(vcan_daemon vcan_daemon.cpp)
 target_link_libraries(vcan_daemon PRIVATE plantar::plantard plantar::cli plantar::simnode)
 plantar_host_warnings(vcan_daemon)
-add_dependencies(vcan_daemon plantard plantar-sim-motor idl_subscriber)
+add_dependencies(vcan_daemon plantard plantar-sim-motor plantar-sim-imu idl_subscriber)
 # Two boards per leg bus: User-Mode Linux, where vcan lives on this machine, has one CPU at
 # ~70 us per system call, and eight boards at nominal rates overload it (tests/vcan/README.md).
 #   tests/vcan/uml_run.sh -- build/host/tests/vcan/vcan_daemon build/host . out/daemon.json [N]

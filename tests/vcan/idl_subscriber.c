@@ -1,13 +1,17 @@
 /* An independent subscriber built from the IDL alone (issue 11): C, the Cyclone DDS C API and
  * the types idlc generates from host/dds/idl/*.idl - none of plantar's code. It reads
- * plantard's topics until SIGTERM, then writes what it received:
+ * every topic plantard publishes (host/dds/README.md: joint states, health, rejections, parameter
+ * answers, and for both feet the 13 IMUs, the contact estimate and a wrench per pad) until
+ * SIGTERM, then writes what it received:
  *   {"rt/plantar/joint_states": {"samples": N, "joints": J}, ...}
+ * ("joints": the names in the last JointState_, or the bodies in the last FootContact).
  *
  *   idl_subscriber OUT_JSON
  * The Cyclone DDS configuration comes from CYCLONEDDS_URI (the loopback one in tests). */
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "dds/dds.h"
@@ -21,7 +25,7 @@ static void on_signal(int sig) {
 }
 
 struct topic {
-  const char* name;
+  char name[64];
   const dds_topic_descriptor_t* type;
   int reliable; /* the topic's documented QoS (host/dds/README.md): events and state reliable */
   dds_entity_t reader;
@@ -53,6 +57,9 @@ static void take_all(struct topic* t) {
       if (t->type == &sensor_msgs_msg_dds__JointState__desc) {
         t->joints = ((const sensor_msgs_msg_dds__JointState_*)samples[i])->name._length;
       }
+      if (t->type == &plantar_msg_FootContact_desc) {
+        t->joints = ((const plantar_msg_FootContact*)samples[i])->body._length;
+      }
     }
     dds_return_loan(t->reader, samples, n);
     if (n < 64) return;
@@ -64,12 +71,35 @@ int main(int argc, char** argv) {
     fprintf(stderr, "usage: idl_subscriber OUT_JSON\n");
     return 2;
   }
-  struct topic topics[] = {
-      {"rt/plantar/joint_states", &sensor_msgs_msg_dds__JointState__desc, 0, 0, 0, 0},
-      {"rt/plantar/health", &plantar_msg_NodeHealth_desc, 1, 0, 0, 0},
-      {"rt/plantar/command_rejections", &plantar_msg_CommandRejection_desc, 1, 0, 0, 0},
-  };
-  const size_t count = sizeof topics / sizeof topics[0];
+  static const char* const kFeet[] = {"left", "right"};
+  static const char* const kPads[] = {"heel",      "phalanx_1",  "phalanx_2",
+                                      "phalanx_3", "phalanx_4",  "phalanx_5",
+                                      "phalanx_6", "metacarpus", "toe_tip"};
+  struct topic topics[4 + 2 * (13 + 1 + 9)];
+  size_t count = 0;
+  memset(topics, 0, sizeof topics);
+#define ADD(type_desc, is_reliable, ...)                                  \
+  do {                                                                    \
+    snprintf(topics[count].name, sizeof topics[count].name, __VA_ARGS__); \
+    topics[count].type = (type_desc);                                     \
+    topics[count].reliable = (is_reliable);                               \
+    ++count;                                                              \
+  } while (0)
+  ADD(&sensor_msgs_msg_dds__JointState__desc, 0, "rt/plantar/joint_states");
+  ADD(&plantar_msg_NodeHealth_desc, 1, "rt/plantar/health");
+  ADD(&plantar_msg_CommandRejection_desc, 1, "rt/plantar/command_rejections");
+  ADD(&plantar_msg_ParamResponse_desc, 1, "rt/plantar/param_response");
+  for (size_t f = 0; f < 2; ++f) {
+    for (int k = 0; k < 13; ++k) {
+      ADD(&sensor_msgs_msg_dds__Imu__desc, 0, "rt/plantar/%s_foot/imu_%02d", kFeet[f], k);
+    }
+    ADD(&plantar_msg_FootContact_desc, 0, "rt/plantar/%s_foot/contact", kFeet[f]);
+    for (size_t p = 0; p < 9; ++p) {
+      ADD(&geometry_msgs_msg_dds__WrenchStamped__desc, 0, "rt/plantar/%s_foot/%s/wrench", kFeet[f],
+          kPads[p]);
+    }
+  }
+#undef ADD
   const dds_entity_t participant = dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL);
   if (participant < 0) {
     fprintf(stderr, "idl_subscriber: %s\n", dds_strretcode(participant));

@@ -1,17 +1,22 @@
 // plantard end to end (issue 11), inside the vcan kernel: the simulated robot of
 // config/plantard.toml (plantar-sim-motor processes: one per bus, and the victim of check 5
-// alone), the daemon, and this program as a DDS client on loopback. Checks:
+// alone; plantar-sim-imu for the IMU boards, their feet unloaded for 3 s and then carrying 12 N),
+// the daemon, and this program as a DDS client on loopback. Checks:
 //  1. boot: every node alive and operational on rt/plantar/health;
 //  2. a DDS JointCommand moves a simulated joint to the target (rt/plantar/joint_states);
 //  3. a command outside the joint's limits is rejected (rt/plantar/command_rejections, and the
 //     node's health alarm) and the joint does not move;
 //  4. parameters read and written through the daemon (the CLI's path);
+//  4b. the IMU stream becomes contact forces on DDS: each foot's SoftFoot estimate over the 12 N
+//     hold against the simulated equilibrium (plantar-sim-imu --truth);
 //  5. a killed motor-driver process is reported lost within 3 heartbeat periods, the others
 //     stay alive; restarted, it rejoins and is operational again;
 //  6. an independent subscriber built from the IDL alone (idl_subscriber.c) reads every topic
-//     the daemon publishes here (the IMU topics need the IMU-board simulation);
+//     the daemon publishes (joint states, health, rejections, parameter answers, IMUs, contacts,
+//     wrenches);
 //  7. SIGTERM stops the daemon cleanly (exit 0, summary written);
-//  8. replaying the recorded log publishes the same joint states as the live run.
+//  8. replaying the recorded log publishes the same joint states and foot contacts as the live
+//     run.
 // Figures go to the JSON file given as the third argument.
 //
 //   vcan_daemon BUILD_DIR SOURCE_DIR OUT_JSON [NODES_PER_BUS]
@@ -28,6 +33,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -40,6 +46,7 @@
 #include "plantar/cli/robot_client.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/config.hpp"
+#include "plantar/simnode/foot_truth.hpp"
 #include "plantar/simnode/robot_harness.hpp"
 
 namespace {
@@ -55,9 +62,80 @@ void check(bool ok, const std::string& what) {
   if (!ok) ++g_failures;
 }
 
-using plantar::simnode::keep_nodes_per_bus;
 using plantar::simnode::spawn;
 const auto& replace = plantar::simnode::replace_once;
+
+// The feet's load (plantar-sim-imu --load): unloaded for the daemon's IMU calibration (0.5 s
+// settle + 1 s), then 12 N, seed 001's experiment load.
+constexpr char kFootLoad[] = "0:0,3:0,4:12,600:12";
+
+// Waits for 2 s of estimates in the 12 N hold, then compares each foot with the simulation.
+// Bounds: the estimator recovers the load to within 1 % in the softfoot-table3 experiment (mean
+// |e_T| 0.97 %) from the same kind of IMUs; 3 % on the load and tendon, 0.3 N (2.5 % of W) on
+// any pad leave room for the firmware's continuous filtering, never for a wrong model.
+void check_feet(RobotClient& client, const fs::path& truth_json, std::size_t feet) {
+  plantar::simnode::FootTruth truth;
+  try {
+    truth = plantar::simnode::read_foot_truth(truth_json.string());
+  } catch (const std::exception& e) {
+    check(false, std::string("feet: ") + e.what());
+    return;
+  }
+  const std::int64_t enough_ns = truth.start_realtime_ns + 7'000'000'000;  // 4 s + 0.7 + 2
+  check(client.wait(
+            [&] {
+              std::size_t done = 0;
+              for (const auto* foot : {"left", "right"}) {
+                const auto* c = client.latest_contact(foot);
+                done += c != nullptr && c->stamp_ns >= enough_ns;
+              }
+              return done == feet;
+            },
+            20),
+        "feet: 2 s of contact estimates in the 12 N hold");
+  std::vector<plantar::simnode::ContactSample> samples;
+  for (const auto& c : client.foot_contacts()) {
+    samples.push_back({c.foot, c.stamp_ns, c.valid, c.load_N, c.tendon_N, c.force_N});
+  }
+  plantar::simnode::compare_holds(truth, samples);
+  for (const auto& h : truth.holds) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "feet: %s at %.1f N: %d of %d estimates valid, load %.3f N, tendon %.3f N "
+                  "(simulated %.3f), largest pad error %.3f N",
+                  h.foot.c_str(), h.load_N, h.valid, h.samples, h.load_est_N, h.tendon_est_N,
+                  h.tendon_N, h.max_pad_error_N);
+    check(h.samples >= 40 && h.valid == h.samples &&
+              std::abs(h.load_est_N - h.load_N) <= 0.03 * h.load_N &&
+              std::abs(h.tendon_est_N - h.tendon_N) <= 0.03 * h.tendon_N &&
+              h.max_pad_error_N <= 0.3,
+          line);
+  }
+}
+
+// Every live foot contact (before the replay) comes back from the replay, bit for bit: the
+// estimator runs on the frames' times, so the log holds all it needs.
+void check_replayed_contacts(const std::deque<plantar::cli::FootContactView>& live,
+                             const std::deque<plantar::cli::FootContactView>& replayed) {
+  std::map<std::pair<std::string, std::int64_t>, const plantar::cli::FootContactView*> by_stamp;
+  for (const auto& c : replayed) by_stamp[{c.foot, c.stamp_ns}] = &c;
+  std::size_t matched = 0, differing = 0;
+  for (const auto& c : live) {
+    const auto it = by_stamp.find({c.foot, c.stamp_ns});
+    if (it == by_stamp.end()) continue;
+    ++matched;
+    if (it->second->load_N != c.load_N || it->second->force_N != c.force_N ||
+        it->second->valid != c.valid) {
+      ++differing;
+    }
+  }
+  const double pct =
+      live.empty() ? 0 : 100.0 * static_cast<double>(matched) / static_cast<double>(live.size());
+  check(live.size() >= 20 && pct >= 99.0 && differing == 0,
+        "replay: " + std::to_string(matched) + " of " + std::to_string(live.size()) +
+            " live foot contacts re-published (" + std::to_string(pct) + " %), " +
+            std::to_string(differing) + " differ");
+}
 
 }  // namespace
 
@@ -79,12 +157,30 @@ int main(int argc, char** argv) {
   std::ifstream in(source / "config/plantard.toml");
   std::stringstream text;
   text << in.rdbuf();
-  const std::string cfg = plantar::simnode::config_for_run(
-      replace(text.str(), "enable_on_start = false", "enable_on_start = true"), source, tmp / "log",
-      argc == 5 ? std::atoi(argv[4]) : 0);
+  // The IDL-only subscriber reads all 50 topics: at the robot's rates (IMUs 100 Hz, feet 100 Hz)
+  // that is ~4 600 samples/s, two system calls each, which one User-Mode Linux CPU cannot carry
+  // next to the boards. Lower rates here; what is checked does not depend on them.
+  std::string text_for_uml =
+      replace(text.str(), "enable_on_start = false", "enable_on_start = true");
+  text_for_uml = replace(text_for_uml, "imu_publish_hz = 100", "imu_publish_hz = 10");
+  text_for_uml = replace(text_for_uml, "\nrate_hz = 100", "\nrate_hz = 25");
+  // One IMU board (the left foot's) with the motor boards: its 1 500 frames/s are what one UML
+  // CPU has left (./plantar demo runs both feet, without the IDL subscriber and the victim).
+  text_for_uml =
+      replace(text_for_uml,
+              "[[node]]\nbus = \"feet\"\nid = 34\ntype = \"imu_board\"\nfoot = \"right\"\n", "");
+  const std::string cfg = plantar::simnode::config_for_run(text_for_uml, source, tmp / "log",
+                                                           argc == 5 ? std::atoi(argv[4]) : 0);
   std::ofstream(tmp / "plantard.toml") << cfg;
   const auto config = plantar::plantard::load_config(tmp / "plantard.toml", true);
-  const plantar::plantard::NodeConfig& victim = config.nodes.back();
+  using plantar::plantard::NodeKind;
+  const plantar::plantard::NodeConfig* last_motor = nullptr;
+  std::vector<const plantar::plantard::NodeConfig*> imu_boards;
+  for (const auto& n : config.nodes) {
+    if (n.kind == NodeKind::kMotorDriver) last_motor = &n;
+    if (n.kind == NodeKind::kImuBoard) imu_boards.push_back(&n);
+  }
+  const plantar::plantard::NodeConfig& victim = *last_motor;
   const std::string joint = config.nodes.front().joint;  // commanded; its limits hold 0.3 rad
   plantar::dds::use_config_unless_set((source / "config/cyclonedds-loopback.xml").string());
 
@@ -118,10 +214,23 @@ int main(int argc, char** argv) {
   };
   std::map<std::string, std::vector<int>> others;
   for (const auto& n : config.nodes) {
-    if (n.id != victim.id) others[n.bus].push_back(n.id);
+    if (n.kind == NodeKind::kMotorDriver && n.id != victim.id) others[n.bus].push_back(n.id);
   }
   for (const auto& [bus, ids] : others) start_motors(bus, ids);
   start_motors(victim.bus, {victim.id});
+  // The IMU boards, in one process; their feet hang unloaded while the daemon calibrates.
+  std::string imu_ids;
+  for (const auto* n : imu_boards) {
+    imu_ids += (imu_ids.empty() ? "" : ",") + std::to_string(n->id);
+    client.watch_foot(n->foot);
+  }
+  const fs::path truth_json = tmp / "feet_truth.json";
+  const pid_t imus = imu_boards.empty()
+                         ? -1
+                         : spawn({(build / "sim/nodes/plantar-sim-imu").string(), "--bus",
+                                  config.bus(imu_boards.front()->bus)->interface, "--node", imu_ids,
+                                  "--load", kFootLoad, "--truth", truth_json.string()},
+                                 (tmp / "sim_imu.log").string());
   const auto operational = [&] { return client.operational(); };
   const auto t0 = Clock::now();
   const bool booted = client.wait([&] { return operational() == nodes; }, 30);
@@ -133,6 +242,7 @@ int main(int argc, char** argv) {
     std::system(("tail -20 " + (tmp / "plantard.log").string()).c_str());
     kill(daemon, SIGTERM);
     for (auto& [id, pid] : motors) kill(pid, SIGTERM);
+    if (imus > 0) kill(imus, SIGTERM);
     while (wait(nullptr) > 0) {
     }
     std::printf("vcan_daemon: FAIL (logs kept in %s)\n", tmp.c_str());
@@ -196,7 +306,10 @@ int main(int argc, char** argv) {
   check(nobody && nobody->result == 255,
         "param get on node 63: " + (nobody ? nobody->reason : std::string("no answer")));
 
-  // 5. Kill the last node: lost within 3 heartbeat periods, the others stay.
+  // 4b. The feet: every estimate over the 12 N hold valid and close to the simulated equilibrium.
+  if (!imu_boards.empty()) check_feet(client, truth_json, imu_boards.size());
+
+  // 5. Kill the last motor driver: lost within 3 heartbeat periods, the others stay.
   // The daemon's report time (the health sample's stamp) against the kill, both realtime: what
   // the daemon decided, without the DDS transit and this client's polling (User-Mode Linux adds
   // tens of ms of those on a loaded machine).
@@ -239,15 +352,28 @@ int main(int argc, char** argv) {
     const auto at = idl.find("\"" + topic + "\": {\"samples\": ");
     return at == std::string::npos ? -1L : std::atol(idl.c_str() + at + topic.size() + 16);
   };
-  const long idl_states = samples_of("rt/plantar/joint_states");
-  const long idl_health = samples_of("rt/plantar/health");
-  const long idl_rejections = samples_of("rt/plantar/command_rejections");
-  check(WIFEXITED(idl_status) && WEXITSTATUS(idl_status) == 0 && idl_states > 0 && idl_health > 0 &&
-            idl_rejections > 0 &&
-            idl.find("\"joints\": " + std::to_string(nodes)) != std::string::npos,
-        "IDL-only subscriber read joint_states " + std::to_string(idl_states) + ", health " +
-            std::to_string(idl_health) + ", command_rejections " + std::to_string(idl_rejections) +
-            " (" + std::to_string(nodes) + " joints per state)");
+  std::vector<std::string> topics = {"rt/plantar/joint_states", "rt/plantar/health",
+                                     "rt/plantar/command_rejections", "rt/plantar/param_response"};
+  for (const auto* n : imu_boards) {
+    const std::string foot = "rt/plantar/" + n->foot + "_foot/";
+    topics.push_back(foot + "contact");
+    for (int k = 0; k < 13; ++k)
+      topics.push_back(foot + (k < 10 ? "imu_0" : "imu_") + std::to_string(k));
+    for (const char* pad : {"heel", "phalanx_3", "metacarpus", "toe_tip"}) {
+      topics.push_back(foot + pad + "/wrench");
+    }
+  }
+  std::string silent;
+  for (const std::string& t : topics) {
+    if (samples_of(t) <= 0) silent += " " + t;
+  }
+  const int joints = static_cast<int>(nodes - imu_boards.size());
+  check(WIFEXITED(idl_status) && WEXITSTATUS(idl_status) == 0 && silent.empty() &&
+            idl.find("\"joints\": " + std::to_string(joints)) != std::string::npos,
+        "IDL-only subscriber read all " + std::to_string(topics.size()) +
+            " topics checked (joint_states " +
+            std::to_string(samples_of("rt/plantar/joint_states")) + " with " +
+            std::to_string(joints) + " joints)" + (silent.empty() ? "" : "; nothing on" + silent));
 
   // 7. SIGTERM.
   kill(daemon, SIGTERM);
@@ -257,15 +383,21 @@ int main(int argc, char** argv) {
   check(fs::exists(tmp / "summary.json"), "summary written");
   client.wait([] { return false; }, 0.3);
   std::vector<JointStateSample> live = client.joint_states();
+  const std::deque<plantar::cli::FootContactView> live_contacts = client.foot_contacts();
   for (auto& [id, pid] : motors) {
     kill(pid, SIGTERM);
     waitpid(pid, nullptr, 0);
+  }
+  if (imus > 0) {
+    kill(imus, SIGTERM);
+    waitpid(imus, nullptr, 0);
   }
 
   // 8. Replay the log: the same joint states.
   fs::path log_file;
   for (const auto& e : fs::directory_iterator(tmp / "log")) log_file = e.path();
   client.joint_states().clear();
+  client.foot_contacts().clear();
   const pid_t replay = spawn(
       {(build / "host/plantard/plantard").string(), "--config", (tmp / "plantard.toml").string(),
        "--sim", "--replay", log_file.string(), "--replay-speed", "0.5"},
@@ -308,6 +440,8 @@ int main(int argc, char** argv) {
         "replay: " + std::to_string(matched) + " of " + std::to_string(compared) +
             " live joint states before the kill re-published (" + std::to_string(match_pct) +
             " %), " + std::to_string(differing) + " differ");
+
+  if (!imu_boards.empty()) check_replayed_contacts(live_contacts, client.foot_contacts());
 
   std::ifstream summary(tmp / "summary.json");
   std::stringstream summary_text;
