@@ -4,11 +4,15 @@
 //   plantar-cli enable|disable|quick-stop|fault-reset [--bus B] [--node N]
 //   plantar-cli move JOINT=RAD[,JOINT=RAD...] [--time S]   ramp there, wait until reached
 //   plantar-cli watch [--duration S]                   live rates and joint positions
+//   plantar-cli feet [--foot left|right] [--duration S] [--imus yes]
+//                                                      live contact forces (and IMU pitch)
 //   plantar-cli record --duration S --csv FILE         joint states to CSV
 //   plantar-cli wait-operational [--count N] [--timeout S]
 //   plantar-cli param get BUS NODE INDEX[.SUB]                a node's parameter
 //   plantar-cli param set BUS NODE INDEX[.SUB] VALUE --type u32|i32|f32|bool
 // Each subcommand takes --help. Exit codes: 0 done, 1 not reached / timed out, 2 bad usage.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -59,6 +63,10 @@ const std::map<std::string, std::string> kHelp = {
      "plantar-cli move JOINT=RAD[,JOINT=RAD...] [--time S]: ramp the joints there in S s (default "
      "2)"},
     {"watch", "plantar-cli watch [--duration S]: rates and joint positions, once a second"},
+    {"feet",
+     "plantar-cli feet [--foot left|right] [--duration S] [--imus yes]: each foot's SoftFoot "
+     "estimate twice a second (load, tendon, centre of pressure, a bar per pad; --imus: every "
+     "IMU's pitch in degrees); until Ctrl-C or S seconds"},
     {"record",
      "plantar-cli record --duration S --csv FILE: joint states (time, position per joint)"},
     {"wait-operational", "plantar-cli wait-operational [--count N] [--timeout S]"},
@@ -114,6 +122,71 @@ int nodes(RobotClient& c, const Args& a) {
                 n.fault_code, n.alarm.c_str());
   }
   return c.nodes().empty() ? 1 : 0;
+}
+
+// "heel      3.12 N ########" : one bar character per 0.25 N, at most 40.
+std::string pad_bar(const std::string& name, double force_N) {
+  char head[40];
+  std::snprintf(head, sizeof head, "    %-11s %7.3f N ", name.c_str(), force_N);
+  const int n = std::clamp(static_cast<int>(std::lround(force_N / 0.25)), 0, 40);
+  return head + std::string(static_cast<std::size_t>(n), '#');
+}
+
+// The pitch of an IMU's x axis above the horizontal, degrees (the SoftFoot's sagittal angle
+// plus the mounting; heading-free).
+double pitch_deg(const plantar::cli::ImuView& q) {
+  const double x_z = 2.0 * (q.x * q.z - q.w * q.y);  // z component of the rotated x axis
+  return std::asin(std::clamp(x_z, -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+void print_foot(const RobotClient& c, const std::string& foot, bool imus) {
+  const plantar::cli::FootContactView* e = c.latest_contact(foot);
+  if (e == nullptr) {
+    std::printf("%s foot: no estimate yet\n", foot.c_str());
+    return;
+  }
+  std::printf("%s foot: %s  load %.3f N  tendon %.3f N  CoP x %.1f mm  age %.2f s\n", foot.c_str(),
+              e->valid ? "valid" : ("NOT VALID (" + e->reason + ")").c_str(), e->load_N,
+              e->tendon_N, 1e3 * e->cop_x_m, e->age_s);
+  for (std::size_t k = 0; k < e->body.size() && k < e->force_N.size(); ++k) {
+    std::printf("%s%s\n", pad_bar(e->body[k], e->force_N[k]).c_str(),
+                static_cast<int>(k) == e->contact_body ? "  <- main contact" : "");
+  }
+  if (!imus) return;
+  std::printf("    IMU pitch [deg]:");
+  for (int k = 0; k < 13; ++k) {
+    const auto it = c.imus().find({foot, k});
+    if (it == c.imus().end()) {
+      std::printf("    -  ");
+    } else {
+      std::printf(" %6.2f", pitch_deg(it->second));
+    }
+  }
+  std::printf("\n");
+}
+
+int feet(RobotClient& c, const Args& a) {
+  const std::string only = a.text("foot");
+  if (!only.empty() && only != "left" && only != "right") usage("feet: --foot left|right");
+  const bool imus = a.text("imus") == "yes";
+  std::vector<std::string> which;
+  for (const char* f : {"left", "right"}) {
+    if (only.empty() || only == f) which.emplace_back(f);
+  }
+  for (const std::string& f : which) {
+    c.watch_foot(f);
+    if (imus) c.watch_imus(f);
+  }
+  const double duration_s = a.number("duration", 0);
+  const auto start = std::chrono::steady_clock::now();
+  while (duration_s <= 0 ||
+         std::chrono::steady_clock::now() - start < std::chrono::duration<double>(duration_s)) {
+    c.wait([] { return false; }, 0.5);
+    for (const std::string& f : which) print_foot(c, f, imus);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  return c.foot_contacts().empty() ? 1 : 0;
 }
 
 int request(RobotClient& c, const Args& a, int command) {
@@ -302,6 +375,7 @@ int main(int argc, char** argv) {
     if (a.command == "move") return move(c, a);
     if (a.command == "watch") return watch(c, a);
     if (a.command == "record") return record(c, a);
+    if (a.command == "feet") return feet(c, a);
     if (a.command == "param") return param(c, a);
     if (a.command == "wait-operational") {
       const int count = static_cast<int>(a.number("count", 1));
