@@ -6,3 +6,5 @@ if(TARGET test_plantard_threads)
   target_compile_definitions(test_plantard_threads PRIVATE
     PLANTAR_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}" PLANTAR_DDS_LOOPBACK="${PLANTAR_DDS_LOOPBACK_CONFIG}")
 endif()
+plantar_add_host_test(NAME plantard_foot_estimators SOURCES test_foot_estimators.cpp
+                      LIBS plantar::plantard plantar::sim LABELS unit)

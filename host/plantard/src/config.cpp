@@ -1,5 +1,7 @@
 #include "plantar/plantard/config.hpp"
 
+#include "plantar/sole/errors.hpp"
+
 #include <toml++/toml.h>
 #include <cstdint>
 #include <fstream>
@@ -151,6 +153,15 @@ SoftFootSchedule parse_softfoot(const Table& t, const std::filesystem::path& bas
   return s;
 }
 
+SoleSchedule parse_sole(const Table& t, const std::filesystem::path& base) {
+  t.only({"config", "material", "rate_hz"});
+  SoleSchedule s;
+  s.config = base / t.get<std::string>("config");
+  s.material = t.get_or<std::string>("material", "");
+  s.rate_hz = t.number("rate_hz", 200, 1, 1000);
+  return s;
+}
+
 }  // namespace
 
 const BusConfig* PlantardConfig::bus(const std::string& name) const {
@@ -172,7 +183,7 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
     throw ConfigError(m.str());
   }
   const Table top(root, "", file);
-  top.only({"daemon", "softfoot", "bus", "node"});
+  top.only({"daemon", "softfoot", "sole", "bus", "node"});
   const toml::table* daemon = root["daemon"].as_table();
   if (daemon == nullptr) top.fail("daemon", "missing [daemon] table");
   PlantardConfig cfg;
@@ -180,6 +191,10 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
   if (const toml::node* sf = root.get("softfoot")) {
     if (!sf->is_table()) top.fail("softfoot", "must be a [softfoot] table");
     cfg.softfoot = parse_softfoot(Table(*sf->as_table(), "softfoot", file), origin.parent_path());
+  }
+  if (const toml::node* so = root.get("sole")) {
+    if (!so->is_table()) top.fail("sole", "must be a [sole] table");
+    cfg.sole = parse_sole(Table(*so->as_table(), "sole", file), origin.parent_path());
   }
   const auto buses = array_of_tables(root, "bus", file);
   if (buses.empty()) top.fail("bus", "no [[bus]] declared");
@@ -221,6 +236,15 @@ PlantardConfig load_config(const std::filesystem::path& path, bool sim) {
       cfg.softfoot->foot = softfoot::load_softfoot_config(cfg.softfoot->model);
     } catch (const softfoot::ModelConfigError& e) {
       throw ConfigError(path.string() + ": softfoot.model: " + e.what());
+    }
+  }
+  if (cfg.sole) {
+    try {
+      cfg.sole->loaded = plantar::sole::load_sole_config(cfg.sole->config.string());
+      if (cfg.sole->material.empty()) cfg.sole->material = cfg.sole->loaded->default_material;
+      cfg.sole->loaded->material(cfg.sole->material);  // throws for an unknown one
+    } catch (const plantar::sole::SoleError& e) {
+      throw ConfigError(path.string() + ": sole: " + e.what());
     }
   }
   return cfg;

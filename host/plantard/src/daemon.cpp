@@ -22,6 +22,7 @@
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/foot_contact.hpp"
+#include "plantar/plantard/foot_sole.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/plantard/systemd.hpp"
@@ -41,6 +42,8 @@ using ParamIn = plantar_msg_ParamRequest;
 using ParamOut = plantar_msg_ParamResponse;
 using Contact = plantar_msg_FootContact;
 using Wrench = geometry_msgs_msg_dds__WrenchStamped_;
+using StanceIn = plantar_msg_StanceReference;
+using SoleOut = plantar_msg_SoleDeformation;
 
 constexpr std::uint8_t kParamNoAnswer = 254;
 constexpr std::uint8_t kParamNoSuchNode = 255;
@@ -133,6 +136,18 @@ constexpr std::array<const char*, softfoot::kPadCount> kPadNames = {
     "heel",      "phalanx_1", "phalanx_2",  "phalanx_3", "phalanx_4",
     "phalanx_5", "phalanx_6", "metacarpus", "toe_tip"};
 
+// The sole estimator of one foot and its topics.
+struct Sole {
+  std::string frame;  // "<foot>_foot"
+  std::unique_ptr<SoleTracker> tracker;
+  std::unique_ptr<dds::Reader<StanceIn>> references;
+  std::unique_ptr<dds::Writer<SoleOut>> estimates;
+};
+
+geometry_msgs_msg_dds__Vector3_ vector3(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
 // What the daemon runs and publishes for one IMU board with [softfoot] configured.
 struct Foot {
   std::string frame;  // "<foot>_foot"
@@ -177,6 +192,7 @@ struct Daemon::Impl {
         if (cfg.softfoot) add_foot(n);
       }
     }
+    if (cfg.sole) add_soles();
     cycle_seen.resize(cfg.buses.size());
     if (opt.record && !opt.replay_log) {
       recorder.emplace(cfg.daemon.log_dir, cfg.daemon.log_rotate_bytes);
@@ -280,6 +296,71 @@ struct Daemon::Impl {
     }
   }
 
+  // Both feet share one condensed sole (the same mesh and material).
+  void add_soles() {
+    const sole::SoleConfig& sc = *cfg.sole->loaded;
+    const auto condensed =
+        std::make_shared<const sole::CondensedSole>(sole::condense(sc, cfg.sole->material));
+    for (const char* foot : {"left", "right"}) {
+      Sole& s = soles.emplace_back();
+      s.frame = std::string(foot) + "_foot";
+      s.tracker = std::make_unique<SoleTracker>(
+          condensed, sc.material(cfg.sole->material).friction_coefficient, sc.ankle_in_sole_m,
+          sc.pose, sc.contact, cfg.sole->rate_hz);
+      s.references = std::make_unique<dds::Reader<StanceIn>>(
+          dp, &plantar_msg_StanceReference_desc, "rt/plantar/" + s.frame + "/stance_reference",
+          dds::QosProfile::kStream);
+      s.estimates = std::make_unique<dds::Writer<SoleOut>>(dp, &plantar_msg_SoleDeformation_desc,
+                                                           "rt/plantar/" + s.frame + "/sole",
+                                                           dds::QosProfile::kStream);
+    }
+    log.info("sole", {{"material", cfg.sole->material},
+                      {"contact_nodes", std::to_string(condensed->contact_count())}});
+  }
+
+  // The newest stance reference of each foot, stepped when due; estimates published.
+  void run_soles(std::int64_t now_ns) {
+    for (Sole& s : soles) {
+      s.references->take([&](const StanceIn& r, const dds_sample_info_t&) {
+        StanceInput in;
+        in.in_stance = r.in_stance;
+        in.target.force_N = {r.force_N.x, r.force_N.y, r.force_N.z};
+        in.target.zmp_m = {r.zmp_x_m, r.zmp_y_m};
+        in.touchdown_origin_m = {r.touchdown_x_m, r.touchdown_y_m};
+        in.touchdown_yaw_rad = r.touchdown_yaw_rad;
+        in.time_s = r.header.stamp.sec + 1e-9 * r.header.stamp.nanosec;
+        s.tracker->set_reference(in);
+      });
+      if (auto out = s.tracker->step(1e-9 * static_cast<double>(now_ns)))
+        publish_sole(s, *out, now_ns);
+    }
+  }
+
+  void publish_sole(Sole& s, const SoleOutput& out, std::int64_t now_ns) {
+    SoleOut m{};
+    set_header(m.header, now_ns, s.frame);
+    m.valid = out.valid;
+    m.reason = const_cast<char*>(out.reason.c_str());
+    if (out.valid) {
+      const sole::PoseSolution& p = out.solution;
+      m.ankle_reference_m = vector3(p.ankle_position_m);
+      m.sole_origin_m = vector3(p.pose.origin_m);
+      m.roll_rad = p.pose.orientation.roll_rad;
+      m.pitch_rad = p.pose.orientation.pitch_rad;
+      m.yaw_rad = p.pose.orientation.yaw_rad;
+      m.max_compression_m = p.max_compression_m;
+      m.max_displacement_m = p.max_displacement_m;
+      m.contact_area_m2 = p.contact_area_m2;
+      m.total_force_N = vector3(p.total_force_N);
+      m.zmp_x_m = p.zmp_m.x();
+      m.zmp_y_m = p.zmp_m.y();
+      m.iterations = p.iterations;
+    }
+    s.estimates->write(m, now_ns);
+    ++summary.sole_estimates;
+    if (!out.valid) log.warn("sole_step_failed", {{"foot", s.frame}, {"reason", out.reason}});
+  }
+
   void add_foot(const NodeConfig& n) {
     Foot& foot = feet[{n.bus, n.id}];
     foot.frame = n.foot + "_foot";
@@ -359,6 +440,7 @@ struct Daemon::Impl {
     take_param_requests(now_ns);
     expire_param_requests(now_ns);
     gate.expire(now_ns);
+    run_soles(now_ns);
     enable_on_start();
     if (!opt.replay_log) send_commands(now_ns);
     flush_tx();
@@ -812,6 +894,7 @@ struct Daemon::Impl {
   std::map<std::pair<std::string, int>, std::string> imu_frames;
   std::map<std::pair<std::string, int>, std::int64_t> imu_next_publish_ns;
   std::map<std::pair<std::string, int>, Foot> feet;  // by bus and node id
+  std::vector<Sole> soles;
   std::vector<std::string> joint_names;
   std::vector<std::set<std::uint8_t>> cycle_seen;
   std::vector<std::unique_ptr<can::SocketCanBus>> buses;
@@ -898,6 +981,7 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"joint_states\": " << s.joint_states << ",\n"
       << "  \"imu_samples\": " << s.imu_samples << ",\n"
       << "  \"foot_contacts\": " << s.foot_contacts << ",\n"
+      << "  \"sole_estimates\": " << s.sole_estimates << ",\n"
       << "  \"health_samples\": " << s.health_samples << ",\n"
       << "  \"commands_accepted\": " << s.commands_accepted << ",\n"
       << "  \"commands_rejected\": " << s.commands_rejected << ",\n"

@@ -65,6 +65,8 @@ std::string config_for_run(const std::string& config_text, const std::filesystem
                    "dds_config = \"" + (config_dir / "cyclonedds-loopback.xml").string() + "\"");
   cfg = replace_once(cfg, "model = \"softfoot.toml\"",
                      "model = \"" + (config_dir / "softfoot.toml").string() + "\"");
+  cfg = replace_once(cfg, "config = \"sole.toml\"",
+                     "config = \"" + (config_dir / "sole.toml").string() + "\"");
   cfg = replace_once(cfg, "log_dir = \"out/plantard\"", "log_dir = \"" + log_dir.string() + "\"");
   return keep_nodes_per_bus(cfg, per_bus);
 }

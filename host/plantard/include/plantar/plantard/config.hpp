@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "plantar/softfoot/model_config.hpp"
+#include "plantar/sole/config.hpp"
 
 namespace plantar::plantard {
 
@@ -67,9 +68,18 @@ struct SoftFootSchedule {
   std::optional<softfoot::SoftFootConfig> foot;  // the model, read by load_config
 };
 
+// [sole]: the sole deformation estimator for both feet (host/plantard foot_sole.hpp).
+struct SoleSchedule {
+  std::filesystem::path config;  // config/sole.toml (resolved against the config's directory)
+  std::string material;          // one of its [materials]; empty: its [sole] material
+  double rate_hz = 200;          // estimates per second and foot, at most
+  std::optional<sole::SoleConfig> loaded;  // read by load_config
+};
+
 struct PlantardConfig {
   DaemonConfig daemon;
   std::optional<SoftFootSchedule> softfoot;  // absent: IMU orientations only, no forces
+  std::optional<SoleSchedule> sole;          // absent: no sole estimation
   std::vector<BusConfig> buses;
   std::vector<NodeConfig> nodes;
 

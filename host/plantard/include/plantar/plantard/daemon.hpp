@@ -5,6 +5,8 @@
 //   rt/plantar/<foot>/imu_<k>      sensor_msgs Imu_            each IMU orientation received
 //   rt/plantar/<foot>_foot/contact plantar FootContact         [softfoot] rate_hz per foot
 //   rt/plantar/<foot>_foot/<pad>/wrench  geometry_msgs WrenchStamped_  with each FootContact
+//   rt/plantar/<foot>_foot/sole    plantar SoleDeformation     per stance reference, [sole] rate_hz
+//   rt/plantar/<foot>_foot/stance_reference (in) plantar StanceReference
 //   rt/plantar/health              plantar NodeHealth          on change and at 1 Hz
 //   rt/plantar/command_rejections  plantar CommandRejection    each rejected command
 //   rt/plantar/joint_command  (in) plantar JointCommand
@@ -46,7 +48,8 @@ struct DaemonSummary {
   double duration_s = 0;
   double cpu_share = 0;  // (user + system) / wall
   std::uint64_t joint_states = 0, imu_samples = 0, health_samples = 0;
-  std::uint64_t foot_contacts = 0;  // FootContact samples (SoftFoot estimates)
+  std::uint64_t foot_contacts = 0;   // FootContact samples (SoftFoot estimates)
+  std::uint64_t sole_estimates = 0;  // SoleDeformation samples
   std::uint64_t commands_accepted = 0, commands_rejected = 0;
   int node_losses = 0;
   std::uint64_t ticks = 0;

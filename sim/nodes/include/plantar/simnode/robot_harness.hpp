@@ -24,7 +24,7 @@ std::string keep_nodes_per_bus(const std::string& config_text, int per_bus);
 std::string replace_once(std::string text, const std::string& from, const std::string& to);
 
 // The repository's config/plantard.toml text made ready for a run: the files it names relative
-// to itself (DDS configuration, SoftFoot model) resolved in source/config, the CAN logs under
+// to itself (DDS configuration, SoftFoot model, sole) resolved in source/config, the CAN logs under
 // log_dir, cut to per_bus boards per bus (keep_nodes_per_bus).
 std::string config_for_run(const std::string& config_text, const std::filesystem::path& source,
                            const std::filesystem::path& log_dir, int per_bus);
