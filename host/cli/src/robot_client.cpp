@@ -103,6 +103,14 @@ void RobotClient::take_feet() {
       ++counts_["foot_contacts"];
     });
   }
+  for (auto& [foot, reader] : sole_readers_) {
+    reader->take([&, foot = foot](const plantar_msg_SoleDeformation& m, const dds_sample_info_t&) {
+      soles_[foot] = {
+          stamp_ns(m.header.stamp), m.valid,           m.reason,    m.ankle_reference_m.z,
+          m.max_compression_m,      m.contact_area_m2, m.pitch_rad, m.roll_rad};
+      ++counts_["sole"];
+    });
+  }
   for (auto& [key, reader] : imu_readers_) {
     reader->take([&, key = key](const sensor_msgs_msg_dds__Imu_& m, const dds_sample_info_t&) {
       imus_[key] = {stamp_ns(m.header.stamp), m.orientation.w, m.orientation.x, m.orientation.y,
@@ -110,6 +118,35 @@ void RobotClient::take_feet() {
       ++counts_["imu"];
     });
   }
+}
+
+void RobotClient::stance_reference(const std::string& foot, bool in_stance, const double force_N[3],
+                                   double zmp_x_m, double zmp_y_m, double touchdown_x_m,
+                                   double touchdown_y_m) {
+  auto& w = stance_writers_[foot];
+  if (!w) {
+    w = std::make_unique<dds::Writer<plantar_msg_StanceReference>>(
+        dp_, &plantar_msg_StanceReference_desc, "rt/plantar/" + foot + "_foot/stance_reference",
+        QosProfile::kStream);
+  }
+  plantar_msg_StanceReference r{};
+  const dds::Stamp s = dds::stamp_from_ns(dds::monotonic_ns());
+  r.header.stamp = {s.sec, s.nanosec};
+  r.header.frame_id = const_cast<char*>("world");
+  r.in_stance = in_stance;
+  r.force_N = {force_N[0], force_N[1], force_N[2]};
+  r.zmp_x_m = zmp_x_m;
+  r.zmp_y_m = zmp_y_m;
+  r.touchdown_x_m = touchdown_x_m;
+  r.touchdown_y_m = touchdown_y_m;
+  w->write(r);
+}
+
+void RobotClient::watch_sole(const std::string& foot) {
+  if (sole_readers_.count(foot)) return;
+  sole_readers_[foot] = std::make_unique<dds::Reader<plantar_msg_SoleDeformation>>(
+      dp_, &plantar_msg_SoleDeformation_desc, "rt/plantar/" + foot + "_foot/sole",
+      QosProfile::kStream);
 }
 
 const FootContactView* RobotClient::latest_contact(const std::string& foot) const {

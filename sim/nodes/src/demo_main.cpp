@@ -181,6 +181,17 @@ struct Scenario {
     }
     csv << "\n";
     client.command(names, targets);
+    stand_on_soles();
+  }
+
+  // Standing in double support: each sole carries half of the sole model's robot weight, the
+  // ZMP under its centre (feet 0.19 m apart); the daemon's sole estimator answers with the foot
+  // pose and ankle reference.
+  void stand_on_soles() {
+    constexpr double kHalfWeight_N = 0.5 * 39.0 * 9.81;  // config/sole.toml [walk] body mass
+    const double force[3] = {0.0, 0.0, kHalfWeight_N};
+    client.stance_reference("left", true, force, 0.0, 0.095, 0.0, 0.095);
+    client.stance_reference("right", true, force, 0.0, -0.095, 0.0, -0.095);
   }
 };
 
@@ -225,6 +236,27 @@ nlohmann::json feet_summary(plantar::cli::RobotClient& client, const Options& o)
   return holds;
 }
 
+// The last sole estimate of each foot: how far the soft sole lowers the ankle under half the
+// weight (against a rigid sole's 0.09 m: config/sole.toml [foot]).
+nlohmann::json soles_summary(const plantar::cli::RobotClient& client) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [foot, s] : client.soles()) {
+    out[foot] = {{"valid", s.valid},
+                 {"reason", s.reason},
+                 {"ankle_z_m", s.ankle_z_m},
+                 {"ankle_lowered_mm", 1e3 * (0.09 - s.ankle_z_m)},
+                 {"max_compression_mm", 1e3 * s.max_compression_m},
+                 {"contact_area_cm2", 1e4 * s.contact_area_m2}};
+    std::printf(
+        "plantar-demo: sole: %-5s %s ankle %.4f m (lowered %.3f mm), compression %.3f mm, "
+        "contact %.1f cm2\n",
+        foot.c_str(), s.valid ? "valid" : ("NOT VALID: " + s.reason).c_str(), s.ankle_z_m,
+        1e3 * (0.09 - s.ankle_z_m), 1e3 * s.max_compression_m, 1e4 * s.contact_area_m2);
+  }
+  out["estimates"] = client.samples("sole");
+  return out;
+}
+
 int wait_exit(pid_t pid, double seconds) {
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   int status = 0;
@@ -263,6 +295,8 @@ int main(int argc, char** argv) {
   std::printf("plantar-demo: plantard up, %zu nodes configured; starting the simulated robot\n", n);
   // The drives' command timeout is 1 s here: User-Mode Linux stalls longer than the 100 ms
   // default on a loaded machine (tests/vcan/README.md).
+  client.watch_sole("left");
+  client.watch_sole("right");
   // The feet: in the air while the daemon calibrates their IMUs, then loaded (kFootLoad).
   for (const auto& node : config.nodes) {
     if (node.kind == plantar::plantard::NodeKind::kImuBoard) client.watch_foot(node.foot);
@@ -317,6 +351,7 @@ int main(int argc, char** argv) {
                 std::sqrt(scenario.sum_sq_error / static_cast<double>(scenario.error_samples)));
   summary["client_joint_states"] = client.samples("joint_states");
   summary["feet"] = feet_summary(client, o);
+  summary["soles"] = soles_summary(client);
   summary["demo_wall_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
   std::printf("plantar-demo: summary %s\n%s\n", (o.out / "summary.json").c_str(),

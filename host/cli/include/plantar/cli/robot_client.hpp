@@ -65,6 +65,14 @@ struct ImuView {
   double w = 1, x = 0, y = 0, z = 0;
 };
 
+// One sole deformation estimate (rt/plantar/<foot>_foot/sole).
+struct SoleView {
+  std::int64_t stamp_ns = 0;
+  bool valid = false;
+  std::string reason;
+  double ankle_z_m = 0, max_compression_m = 0, contact_area_m2 = 0, pitch_rad = 0, roll_rad = 0;
+};
+
 class RobotClient {
  public:
   RobotClient();
@@ -101,6 +109,14 @@ class RobotClient {
   void watch_imus(const std::string& foot, int count = 13);
   const std::map<std::pair<std::string, int>, ImuView>& imus() const { return imus_; }
 
+  // A walking reference for a foot (rt/plantar/<foot>_foot/stance_reference): the ground's
+  // force on the sole and the ZMP, world; in the air when !in_stance.
+  void stance_reference(const std::string& foot, bool in_stance, const double force_N[3],
+                        double zmp_x_m, double zmp_y_m, double touchdown_x_m, double touchdown_y_m);
+  // Subscribes to a foot's sole estimates; the latest is kept.
+  void watch_sole(const std::string& foot);
+  const std::map<std::string, SoleView>& soles() const { return soles_; }
+
   std::function<void(const NodeView&)> on_health;
 
  private:
@@ -126,6 +142,9 @@ class RobotClient {
   std::map<std::pair<std::string, int>, std::unique_ptr<dds::Reader<sensor_msgs_msg_dds__Imu_>>>
       imu_readers_;
   std::map<std::pair<std::string, int>, ImuView> imus_;
+  std::map<std::string, std::unique_ptr<dds::Writer<plantar_msg_StanceReference>>> stance_writers_;
+  std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_SoleDeformation>>> sole_readers_;
+  std::map<std::string, SoleView> soles_;
 };
 
 }  // namespace plantar::cli
