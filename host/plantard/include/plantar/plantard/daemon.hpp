@@ -1,6 +1,8 @@
 // plantard: owns the CAN buses, supervises the nodes, turns their frames into DDS topics and
 // DDS commands into CAN frames, records every frame, and can replay a recorded log instead of
-// the buses (then it sends nothing). Topics (host/dds/README.md):
+// the buses (then it sends nothing). A replay reproduces what comes from CAN bit for bit (joint
+// states, IMUs, foot contacts: the estimators run on the frames' times); the sole estimates
+// answer DDS stance references, which are not in the log. Topics (host/dds/README.md):
 //   rt/plantar/joint_states        sensor_msgs JointState_     each completed leg-bus cycle
 //   rt/plantar/<foot>/imu_<k>      sensor_msgs Imu_            each IMU orientation received
 //   rt/plantar/<foot>_foot/contact plantar FootContact         [softfoot] rate_hz per foot
