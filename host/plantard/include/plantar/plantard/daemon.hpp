@@ -4,7 +4,7 @@
 // states, IMUs, foot contacts: the estimators run on the frames' times); the sole estimates
 // answer DDS stance references, which are not in the log. Topics (host/dds/README.md):
 //   rt/plantar/joint_states        sensor_msgs JointState_     each completed leg-bus cycle
-//   rt/plantar/<foot>/imu_<k>      sensor_msgs Imu_            each IMU orientation received
+//   rt/plantar/<foot>_foot/imu_<k> sensor_msgs Imu_            at most daemon.imu_publish_hz
 //   rt/plantar/<foot>_foot/contact plantar FootContact         [softfoot] rate_hz per foot
 //   rt/plantar/<foot>_foot/<pad>/wrench  geometry_msgs WrenchStamped_  with each FootContact
 //   rt/plantar/<foot>_foot/sole    plantar SoleDeformation     per stance reference, [sole] rate_hz
