@@ -55,6 +55,16 @@ can::Frame heartbeat(std::uint8_t node) {
   return f;
 }
 
+can::Frame feedback(std::uint8_t node, std::uint8_t counter, float position_rad) {
+  can::MotorFeedback fb{};
+  fb.alive_counter = counter;
+  fb.position_rad = position_rad;
+  fb.state = can::State::kOperationEnabled;
+  can::Frame f{};
+  EXPECT_TRUE(can::encode(fb, f, node).ok());
+  return f;
+}
+
 }  // namespace
 
 TEST(PlantardConfig, ParsesAndResolvesPaths) {
@@ -188,4 +198,54 @@ TEST(NodeSupervisor, AliveOnHeartbeatLostAfterThreePeriodsRejoins) {
   EXPECT_TRUE(s.nodes()[0].alive);
   EXPECT_EQ(s.nodes()[0].losses, 1u);
   EXPECT_EQ(s.nodes()[0].alarm, "");
+}
+
+// Fault-injection findings (issue 12, tests/faults): the supervisor used every MotorFeedback that
+// decoded, so a frame that arrived late (behind newer ones) rolled the joint state back, a
+// duplicate was taken twice and a corrupted frame was dropped without a count; and only
+// heartbeats kept a node alive, so at 20 % frame loss three lost heartbeats in a row (0.8 % of
+// heartbeats) declared a node lost whose feedback kept coming, and the daemon stopped its
+// commands. Each is a regression test here.
+TEST(NodeSupervisor, LateDuplicateAndCorruptedFeedbackIsCountedNeverUsed) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  s.on_frame(0, heartbeat(3), 1000000);
+  pd::NodeStatus& n = s.nodes()[0];
+  const auto take = [&](const can::Frame& f) {
+    s.on_frame(0, f, 2000000);
+    return n.frame_used;
+  };
+  EXPECT_TRUE(take(feedback(3, 5, 0.5f)));
+  EXPECT_TRUE(take(feedback(3, 6, 0.6f)));
+  EXPECT_FALSE(take(feedback(3, 6, 0.6f)));  // duplicate
+  EXPECT_EQ(n.e2e_repeated, 1u);
+  EXPECT_TRUE(take(feedback(3, 8, 0.8f)));   // one lost in between: usable
+  EXPECT_FALSE(take(feedback(3, 7, 0.7f)));  // the lost one, late: out of sequence
+  EXPECT_EQ(n.e2e_wrong_sequence, 1u);
+  EXPECT_NEAR(n.position_rad, 0.8, 1e-4) << "a late frame rolled the position back";
+  can::Frame corrupted = feedback(3, 9, 0.9f);
+  corrupted.data[4] ^= 0x10;
+  EXPECT_FALSE(take(corrupted));
+  EXPECT_EQ(n.e2e_crc_errors, 1u);
+  EXPECT_NEAR(n.position_rad, 0.8, 1e-4);
+}
+
+TEST(NodeSupervisor, ANodeHeardThroughItsFeedbackIsNotLostWithItsHeartbeats) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  s.on_frame(0, heartbeat(3), 0);
+  // Heartbeats lost for 1 s; the feedback (1 kHz, here every 10 ms) gets through.
+  for (int k = 1; k <= 100; ++k) {
+    const std::int64_t t = k * 10000000LL;
+    s.on_frame(0, feedback(3, static_cast<std::uint8_t>(k % 16), 0.1f), t);
+    EXPECT_EQ(s.poll(t), 0) << t;
+  }
+  EXPECT_TRUE(s.nodes()[0].alive);
+  // Silent: lost 3 heartbeat periods after the last frame, not before.
+  EXPECT_EQ(s.poll(1000000000 + 300000000), 0);
+  EXPECT_EQ(s.poll(1000000000 + 300000001), 1);
+  // A node that is not alive becomes alive by its heartbeat only.
+  s.on_frame(0, feedback(3, 5, 0.1f), 1400000000);
+  s.on_frame(0, feedback(3, 6, 0.1f), 1401000000);
+  EXPECT_FALSE(s.nodes()[0].alive);
 }

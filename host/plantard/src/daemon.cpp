@@ -187,7 +187,7 @@ struct Daemon::Impl {
     if (tf.is_error_frame() || tf.is_extended() || tf.is_remote()) return;
     const can::Frame& f = tf.frame;
     NodeStatus* node = supervisor.on_frame(bus, f, now_ns);
-    if (node == nullptr) return;
+    if (node == nullptr || !node->frame_used) return;  // unknown node, or refused (E2E)
     const std::uint32_t base = f.id & ~can::kNodeIdMask;
     if (base == can::MotorFeedback::kInfo.base_id) {
       gate.hold(node->config->joint, node->position_rad);
@@ -816,6 +816,9 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
                          n.drive_state == static_cast<std::uint8_t>(can::State::kOperationEnabled);
     if (n.alive && n.node_state == can::NodeState::kOperational && enabled) ++s.nodes_operational;
     s.node_losses += static_cast<int>(n.losses);
+    s.e2e_crc_errors += n.e2e_crc_errors;
+    s.e2e_repeated += n.e2e_repeated;
+    s.e2e_wrong_sequence += n.e2e_wrong_sequence;
   }
   s.commands_accepted = d.gate.accepted();
   s.commands_rejected = d.gate.rejected();
@@ -847,6 +850,9 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"commands_accepted\": " << s.commands_accepted << ",\n"
       << "  \"commands_rejected\": " << s.commands_rejected << ",\n"
       << "  \"node_losses\": " << s.node_losses << ",\n"
+      << "  \"e2e_crc_errors\": " << s.e2e_crc_errors << ",\n"
+      << "  \"e2e_repeated\": " << s.e2e_repeated << ",\n"
+      << "  \"e2e_wrong_sequence\": " << s.e2e_wrong_sequence << ",\n"
       << "  \"ticks\": " << s.ticks << ",\n"
       << "  \"ticks_skipped\": " << s.ticks_skipped << "\n"
       << "}\n";

@@ -8,7 +8,41 @@ std::string version(const can::Heartbeat& hb) {
          std::to_string(hb.fw_patch);
 }
 
+// Refuses (and counts) a protected frame that fails the E2E check. Data usable: CRC good and
+// the counter one ahead of the last, or two (one frame lost); a repeated counter is a
+// duplicate, any other jump a frame out of order or too many lost.
+bool e2e_accept(NodeStatus& s, std::uint32_t base, const can::Frame& frame, std::int64_t now_ns) {
+  const auto status = s.e2e[base].on_frame(frame, static_cast<std::uint64_t>(now_ns / 1000));
+  switch (status) {
+    case can::E2eStatus::kOk:
+    case can::E2eStatus::kOkSomeLost:
+      return true;
+    case can::E2eStatus::kCrcError:
+      ++s.e2e_crc_errors;
+      return false;
+    case can::E2eStatus::kRepeated:
+      ++s.e2e_repeated;
+      return false;
+    case can::E2eStatus::kWrongSequence:
+    case can::E2eStatus::kTimeout:
+      ++s.e2e_wrong_sequence;
+      return false;
+  }
+  return false;
+}
+
 }  // namespace
+
+bool e2e_protected(std::uint32_t base_id) {
+  static_assert(can::MotorFeedback::kInfo.e2e && can::ImuQuatA::kInfo.e2e &&
+                can::ImuQuatB::kInfo.e2e && can::ImuQuatC::kInfo.e2e && can::ImuRaw::kInfo.e2e);
+  for (const std::uint32_t b :
+       {can::MotorFeedback::kInfo.base_id, can::ImuQuatA::kInfo.base_id,
+        can::ImuQuatB::kInfo.base_id, can::ImuQuatC::kInfo.base_id, can::ImuRaw::kInfo.base_id}) {
+    if (b == base_id) return true;
+  }
+  return false;
+}
 
 NodeSupervisor::NodeSupervisor(const PlantardConfig& config)
     : config_(&config),
@@ -57,6 +91,11 @@ NodeStatus* NodeSupervisor::on_frame(std::size_t bus_index, const can::Frame& fr
   const std::uint32_t base = frame.id & ~can::kNodeIdMask;
   NodeStatus* s = find(bus_index, node_id);
   if (s == nullptr) return nullptr;
+  s->frame_used = false;
+  if (e2e_protected(base)) {
+    if (!e2e_accept(*s, base, frame, now_ns)) return s;
+    if (s->alive) s->last_heard_ns = now_ns;
+  }
   if (base == can::Heartbeat::kInfo.base_id) {
     can::Heartbeat hb{};
     if (!can::decode(frame, hb).ok()) return s;
@@ -66,6 +105,7 @@ NodeStatus* NodeSupervisor::on_frame(std::size_t bus_index, const can::Frame& fr
     s->alive = true;
     s->ever_seen = true;
     s->last_heartbeat_ns = now_ns;
+    s->last_heard_ns = now_ns;
     s->node_state = hb.node_state;
     s->firmware_version = v;
     if (s->alarm == "not seen yet" || s->alarm.rfind("lost", 0) == 0) set_alarm(*s, "");
@@ -87,19 +127,20 @@ NodeStatus* NodeSupervisor::on_frame(std::size_t bus_index, const can::Frame& fr
     if (code != s->fault_code) s->changed = true;
     s->fault_code = code;
   }
+  s->frame_used = true;
   return s;
 }
 
 int NodeSupervisor::poll(std::int64_t now_ns) {
   int changed = 0;
   for (NodeStatus& s : nodes_) {
-    if (s.alive && now_ns - s.last_heartbeat_ns > timeout_ns_) {
+    if (s.alive && now_ns - s.last_heard_ns > timeout_ns_) {
       s.alive = false;
       ++s.losses;
       s.drive_state = kNoDriveState;
       s.has_feedback = false;
-      set_alarm(s, "lost: no heartbeat for " +
-                       std::to_string((now_ns - s.last_heartbeat_ns) / 1000000) + " ms");
+      set_alarm(s, "lost: nothing heard for " +
+                       std::to_string((now_ns - s.last_heard_ns) / 1000000) + " ms");
       s.changed = true;
       ++changed;
     }

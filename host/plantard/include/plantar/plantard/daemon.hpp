@@ -46,6 +46,8 @@ struct DaemonSummary {
   std::uint64_t joint_states = 0, imu_samples = 0, health_samples = 0;
   std::uint64_t commands_accepted = 0, commands_rejected = 0;
   int node_losses = 0;
+  // Received E2E-protected frames refused (never used): CRC wrong, duplicate, out of sequence.
+  std::uint64_t e2e_crc_errors = 0, e2e_repeated = 0, e2e_wrong_sequence = 0;
   std::uint64_t ticks = 0;
   std::uint64_t ticks_skipped = 0;  // ticks that came too late and were dropped (overruns)
 };

@@ -1,15 +1,22 @@
 // Node supervision: what each configured node last said (heartbeat: node state and firmware
 // version; MotorFeedback: drive state, joint state; MotorStatus: fault code) and whether it is
-// alive (a heartbeat within heartbeat_timeout_periods x the DBC's heartbeat period). Changes are
-// reported so the daemon publishes NodeHealth on change. Time is any monotonic nanosecond
-// clock: the kernel receive time of frames live, the log's time in replay.
+// alive: a heartbeat makes it alive, and it stays alive while it is heard - a heartbeat or an
+// E2E-valid frame - within heartbeat_timeout_periods x the DBC's heartbeat period (a lossy bus
+// that takes three heartbeats in a row while the 1 kHz feedback gets through is not a lost
+// node). E2E-protected frames (MotorFeedback, ImuQuatA/B/C, ImuRaw) are used only when their
+// CRC holds and their alive counter follows the last one; the others are counted and dropped
+// (a corrupted, duplicated or late frame never reaches a topic). Changes are reported so the
+// daemon publishes NodeHealth on change. Time is any monotonic nanosecond clock: the kernel
+// receive time of frames live, the log's time in replay.
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "plantar/can/e2e.hpp"
 #include "plantar/can/messages.hpp"
 #include "plantar/plantard/config.hpp"
 
@@ -33,7 +40,18 @@ struct NodeStatus {
   std::int64_t feedback_ns = 0;
   std::uint32_t losses = 0;  // times it was declared lost
   bool changed = true;       // to publish
+  // Liveness: the last heartbeat or E2E-valid frame.
+  std::int64_t last_heard_ns = 0;
+  // Whether the frame on_frame last handled was used (false: not decodable, or refused by E2E).
+  bool frame_used = false;
+  // E2E receivers of the protected messages it sends, by base id.
+  std::map<std::uint32_t, can::E2eReceiver> e2e;
+  // Protected frames refused: CRC wrong, alive counter repeated, or out of sequence.
+  std::uint64_t e2e_crc_errors = 0, e2e_repeated = 0, e2e_wrong_sequence = 0;
 };
+
+// Whether frames of this base id carry E2E protection (CRC-8 + alive counter, the DBC's).
+bool e2e_protected(std::uint32_t base_id);
 
 class NodeSupervisor {
  public:
