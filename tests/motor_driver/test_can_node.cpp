@@ -193,6 +193,30 @@ TEST(MotorCanNode, DropsCorruptedAndReplayedCommandFrames) {
   EXPECT_EQ(rig.node.counters().e2e_errors, 2u);
 }
 
+// Fault-injection finding (issue 12, tests/faults: host crash): the command receivers stayed
+// synchronised to a crashed plantard's counters for ever, so the first NodeControl of the
+// restarted daemon (counters from 0 again) was refused as a repeat or out of sequence - the
+// operator's fault reset after the restart was silently dropped.
+TEST(MotorCanNode, ARestartedMastersFirstControlFrameIsHeard) {
+  SimFlashStorage flash(kFlashBytes);
+  MotorNodeRig rig(flash);
+  rig.node.boot();
+  rig.control(can::Command::kEnable);  // the old master: counter 0
+  rig.run(0.01);
+  ASSERT_EQ(rig.app.driver().status().state, md::DriveState::kOperationEnabled);
+  rig.run(0.2);  // it crashed: no commands, the drive times out
+  ASSERT_EQ(rig.app.driver().status().state, md::DriveState::kFault);
+  can::NodeControl reset{};
+  reset.command = can::Command::kFaultReset;
+  reset.alive_counter = 0;  // the new master's first frame: the old one's last counter
+  can::Frame f{};
+  ASSERT_TRUE(can::encode(reset, f, 1).ok());
+  rig.send_raw(f);
+  rig.run(0.01);
+  EXPECT_EQ(rig.app.driver().status().state, md::DriveState::kSwitchOnDisabled);
+  EXPECT_EQ(rig.node.counters().e2e_errors, 0u);
+}
+
 TEST(MotorCanNode, ParametersAreTypedRangeCheckedAndLeftUnchangedOnError) {
   SimFlashStorage flash(kFlashBytes);
   MotorNodeRig rig(flash);

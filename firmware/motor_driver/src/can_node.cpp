@@ -24,8 +24,11 @@ PLANTAR_SAME_CODE(kInvalidSensorData, kInvalidSensorData);
 PLANTAR_SAME_CODE(kCalibrationFailed, kCalibrationFailed);
 #undef PLANTAR_SAME_CODE
 
-// Commands may drop a frame or two (1 kHz stream); the command timeout guards staleness.
-constexpr can::E2eConfig kCommandE2e{3, 0xFFFFFFFFu};
+// Commands may drop a frame or two (1 kHz stream); the command timeout guards staleness. A
+// master silent for 100 ms is gone (the drive's default command timeout): the next frame starts
+// a new sequence, so that a restarted plantard, whose counters start again at 0, is heard at
+// its first frame - its fault reset is not refused as a repeat of the old master's last one.
+constexpr can::E2eConfig kCommandE2e{3, 100000u};
 
 std::uint32_t cycle_us(const can::MessageInfo& info) {
   return static_cast<std::uint32_t>(info.cycle_time_ms) * 1000u;
@@ -108,6 +111,9 @@ node::StoreResult MotorDriverNode::boot() {
 
 void MotorDriverNode::poll(std::uint32_t max_frames) {
   const std::uint64_t now_us = clock_->now_us();
+  control_rx_.poll(now_us);  // a silent master: the next frame starts a new sequence
+  command_rx_.poll(now_us);
+  group_rx_.poll(now_us);
   can::Frame frame{};
   for (std::uint32_t n = 0; n < max_frames && port_.receive(frame); ++n) {
     on_frame(frame, now_us);
