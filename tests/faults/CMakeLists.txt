@@ -2,3 +2,11 @@
 # injected into the simulated robot in process (its vcan counterpart: tests/vcan/vcan_faults.cpp).
 plantar_add_host_test(NAME fault_injecting_can SOURCES test_fault_injecting_can.cpp
                       LIBS plantar::hw_sim)
+plantar_add_host_test(NAME faults_in_process SOURCES test_faults_in_process.cpp
+                      LIBS plantar::plantard plantar::simnode plantar::hw_sim LABELS integration
+                      TIMEOUT 120)
+if(TARGET test_faults_in_process)
+  target_compile_definitions(test_faults_in_process PRIVATE
+    PLANTAR_FAULTS_JSON="${CMAKE_BINARY_DIR}/faults_in_process.json"
+    PLANTAR_FAULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/faults_in_process")
+endif()
