@@ -3,7 +3,8 @@
 plantar_add_host_test(NAME fault_injecting_can SOURCES test_fault_injecting_can.cpp
                       LIBS plantar::hw_sim)
 plantar_add_host_test(NAME faults_in_process SOURCES test_faults_in_process.cpp
-                      LIBS plantar::plantard plantar::simnode plantar::hw_sim LABELS integration
+                      LIBS plantar::plantard plantar::simnode plantar::imu_board plantar::hw_sim
+                      LABELS integration
                       TIMEOUT 120)
 if(TARGET test_faults_in_process)
   target_compile_definitions(test_faults_in_process PRIVATE

@@ -19,6 +19,8 @@
 #include <tuple>
 #include <vector>
 
+#include "imu_board_rig.hpp"
+#include "plantar/imu_board/imu_board_node.hpp"
 #include "sim_robot_rig.hpp"
 
 namespace {
@@ -490,4 +492,140 @@ TEST(FaultsInProcess, HostCrashDrivesStopAndRecoverAfterRestart) {
                                   kv("operational_after_restart_and_reset_ms",
                                      double(heard_ms + kStatusMs + operational_ms)));
   expect_log_holds_every_frame(robot);
+}
+
+// ---- IMU board ----------------------------------------------------------------------------
+// The IMU board (firmware ImuBoardNode over 13 simulated MPU-9250s) on its own bus, the host's
+// supervisor taking its frames as plantard does: an IMU's orientation is published only while its
+// status on the wire is ok.
+namespace {
+
+namespace ib = plantar::imu_board;
+namespace ps = plantar::sim;
+
+struct ImuBoardOnBus {
+  ImuBoardOnBus()
+      : config(pd::parse_config(
+            "[daemon]\ndds_config = \"dds.xml\"\n[[bus]]\nname = \"feet\"\ninterface = \"can2\"\n"
+            "sim_interface = \"vcan2\"\nfd = true\n[[node]]\nbus = \"feet\"\nid = " +
+                std::to_string(ib::kDefaultConfig.node_id) +
+                "\ntype = \"imu_board\"\nfoot = \"left\"\n",
+            "/tmp/plantard.toml")),
+        supervisor(config) {
+    std::vector<const ps::MotionSource*> sources;
+    for (const auto& p : rest_profiles()) {
+      motions.push_back(std::make_unique<ps::ProfileMotion>(p));
+      sources.push_back(motions.back().get());
+    }
+    board = std::make_unique<plantar::hw::sim::SimImuBoard>(params, sources, 5);
+    node = std::make_unique<ib::ImuBoardNode>(node_end, board->spi(), nullptr, ib::kDefaultConfig);
+    node->set_supply_voltage(5.0f);
+    if (!node->start(0)) throw std::runtime_error("IMU board did not start");
+  }
+  // One acquisition cycle (1 ms at the default 1 kHz), then the host's tick.
+  void cycle() {
+    board->advance_to(static_cast<double>(t_us) * 1e-6);
+    node->on_cycle(t_us);
+    t_us += node->cycle_period_us();
+    plantar::hw::CanFrame raw{};
+    while (host_end.receive(raw)) {
+      const can::Frame f = plantar::node::to_protocol(raw);
+      pd::NodeStatus* s = supervisor.on_frame(0, f, static_cast<std::int64_t>(t_us) * 1000);
+      if (s != nullptr && s->frame_used) take_statuses(f);
+    }
+  }
+  void take_statuses(const can::Frame& f) {
+    const std::uint32_t base = f.id & ~can::kNodeIdMask;
+    if (base == can::ImuQuatA::kInfo.base_id) read<can::ImuQuatA>(f, 0, 5);
+    if (base == can::ImuQuatB::kInfo.base_id) read<can::ImuQuatB>(f, 5, 5);
+    if (base == can::ImuQuatC::kInfo.base_id) read<can::ImuQuatC>(f, 10, 3);
+  }
+  template <typename Message>
+  void read(const can::Frame& f, std::size_t first, std::size_t count) {
+    Message m{};
+    if (!can::decode(f, m).ok()) return;
+    for (std::size_t j = 0; j < count; ++j) {
+      wire_status[first + j] = static_cast<int>(can::get_signal(m, 2 + 5 * j + 4));
+    }
+  }
+  bool published(std::size_t k) const {  // plantard's rule (daemon.cpp on_imu_frame)
+    return wire_status[k] == static_cast<int>(can::ImuStatus::kOk);
+  }
+  long run_until(const std::function<bool()>& done, long max_cycles) {
+    for (long k = 1; k <= max_cycles; ++k) {
+      cycle();
+      if (done()) return k;
+    }
+    return -1;
+  }
+
+  pd::PlantardConfig config;
+  pd::NodeSupervisor supervisor;
+  ps::ImuSensorParams params = ps::load_imu_sensor_params(ps::default_imu_config_path());
+  std::vector<std::unique_ptr<ps::ProfileMotion>> motions;
+  std::unique_ptr<plantar::hw::sim::SimImuBoard> board;
+  plantar::hw::sim::SimCanBus bus{true};
+  plantar::hw::sim::SimCanEndpoint& node_end = bus.attach(1024);
+  plantar::hw::sim::SimCanEndpoint& host_end = bus.attach(100000);
+  std::unique_ptr<ib::ImuBoardNode> node;
+  std::uint64_t t_us = 0;
+  std::array<int, ib::kImuCount> wire_status{};
+};
+
+}  // namespace
+
+// IMU 11 absent (its chip stops answering: MISO idle) and IMU 4 stuck (registers frozen).
+// Expected: absent is flagged at once, stuck after stuck_samples identical samples (5 at
+// 1 kHz); each reaches the host in the next frame of its group (500 Hz: <= 2 ms more) and is no
+// longer published; the 12 others stay ok throughout. Recovery: the absent chip is probed again
+// within reprobe_period_ms (100 ms) and published again after its gyro calibration (a still
+// window); the stuck one as soon as its data moves again.
+TEST(FaultsInProcess, ImuAbsentOrStuckIsFlaggedAndTheOthersStayOk) {
+  ImuBoardOnBus rig;
+  ASSERT_GT(rig.run_until(
+                [&] {
+                  for (std::size_t k = 0; k < ib::kImuCount; ++k)
+                    if (!rig.published(k)) return false;
+                  return true;
+                },
+                3000),
+            0)
+      << "the IMUs never all became ok";
+  const auto others_ok = [&](std::size_t a, std::size_t b) {
+    for (std::size_t k = 0; k < ib::kImuCount; ++k)
+      if (k != a && k != b && !rig.published(k)) return false;
+    return true;
+  };
+  const long frame_ms = can::ImuQuatA::kInfo.cycle_time_ms;
+  const long stuck_samples = ib::kDefaultConfig.stuck_samples;
+  rig.board->imu(11).set_fault(ps::ImuFault::kAbsent);
+  rig.board->imu(4).set_fault(ps::ImuFault::kStuck);
+  long absent_ms = -1, stuck_ms = -1;
+  for (long k = 1; k <= 50; ++k) {
+    rig.cycle();
+    ASSERT_TRUE(others_ok(11, 4)) << "another IMU affected at " << k << " ms";
+    if (absent_ms < 0 && !rig.published(11)) absent_ms = k;
+    if (stuck_ms < 0 && !rig.published(4)) stuck_ms = k;
+  }
+  EXPECT_GE(absent_ms, 1);
+  EXPECT_LE(absent_ms, 1 + frame_ms);
+  EXPECT_EQ(rig.wire_status[11], static_cast<int>(can::ImuStatus::kAbsent));
+  EXPECT_GE(stuck_ms, stuck_samples - 1);
+  EXPECT_LE(stuck_ms, stuck_samples + frame_ms);
+  EXPECT_EQ(rig.wire_status[4], static_cast<int>(can::ImuStatus::kStale));
+  rig.board->imu(11).set_fault(ps::ImuFault::kNone);
+  rig.board->imu(4).set_fault(ps::ImuFault::kNone);
+  const long stuck_back_ms = rig.run_until([&] { return rig.published(4); }, 3000);
+  const long absent_back_ms = rig.run_until([&] { return rig.published(11); }, 5000);
+  EXPECT_GT(stuck_back_ms, 0);
+  EXPECT_GT(absent_back_ms, 0);
+  EXPECT_TRUE(others_ok(99, 99));
+  EXPECT_TRUE(rig.supervisor.nodes()[0].alive);
+  EXPECT_EQ(rig.supervisor.nodes()[0].e2e_crc_errors + rig.supervisor.nodes()[0].e2e_wrong_sequence,
+            0u);
+  record("imu_failure", kv("absent_detected_ms", double(absent_ms)) + ", " +
+                            kv("stuck_detected_ms", double(stuck_ms)) + ", " +
+                            kv("stuck_recovered_ms", double(stuck_back_ms)) + ", " +
+                            kv("absent_recovered_ms", double(stuck_back_ms + absent_back_ms)) +
+                            ", " + kv("other_imus_affected", 0));
 }
