@@ -524,15 +524,16 @@ struct ImuBoardOnBus {
   }
   // One acquisition cycle (1 ms at the default 1 kHz), then the host's tick.
   void cycle() {
-    board->advance_to(static_cast<double>(t_us) * 1e-6);
-    node->on_cycle(t_us);
+    const std::uint64_t now_us = t_us;
     t_us += node->cycle_period_us();
-    plantar::hw::CanFrame raw{};
-    while (host_end.receive(raw)) {
-      const can::Frame f = plantar::node::to_protocol(raw);
-      pd::NodeStatus* s = supervisor.on_frame(0, f, static_cast<std::int64_t>(t_us) * 1000);
-      if (s != nullptr && s->frame_used) take_statuses(f);
-    }
+    board->advance_to(static_cast<double>(now_us) * 1e-6);
+    node->on_cycle(now_us);
+    for (plantar::hw::CanFrame raw{}; host_end.receive(raw);) host_take(raw);
+  }
+  void host_take(const plantar::hw::CanFrame& raw) {
+    const can::Frame f = plantar::node::to_protocol(raw);
+    pd::NodeStatus* s = supervisor.on_frame(0, f, static_cast<std::int64_t>(t_us) * 1000);
+    if (s != nullptr && s->frame_used) take_statuses(f);
   }
   void take_statuses(const can::Frame& f) {
     const std::uint32_t base = f.id & ~can::kNodeIdMask;
