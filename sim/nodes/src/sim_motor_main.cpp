@@ -6,14 +6,16 @@
 //
 //   plantar-sim-motor --bus IFACE --node N[,N...] --flash-dir DIR
 //                     [--provision IMAGE | --factory-image] [--power-loss-after-blocks K]
-//                     [--duration S] [--command-timeout S]
+//                     [--duration S] [--command-timeout S] [--fault-* ...]
 //
 // DIR holds the board's flash across runs: node<N>_slot.bin (the application slot) and
 // node<N>_params.bin (the parameter sector). --provision writes IMAGE into an empty slot, as
 // the factory programmer would; --factory-image writes an image of this build's version
 // (payload: a marker, the sim runs this build's firmware anyway). --power-loss-after-blocks K cuts
-// the power after K blocks of an update (the process exits with code 3). SIGTERM/SIGINT end it
-// cleanly (code 0).
+// the power after K blocks of an update (the process exits with code 3). The --fault-* options
+// put a seeded fault layer (hw/sim/fault_injecting_can.hpp) between each board and its socket:
+// frame loss, corruption, duplication, delay, bus-off, a reboot (simnode/can_faults.hpp; a
+// summary of what was injected goes to stderr at exit). SIGTERM/SIGINT end it cleanly (code 0).
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -30,6 +32,7 @@
 #include "plantar/can/socketcan_controller.hpp"
 #include "plantar/flash/image_file.hpp"
 #include "plantar/motor_driver/can_node.hpp"
+#include "plantar/simnode/can_faults.hpp"
 #include "plantar/simnode/motor_node_runtime.hpp"
 
 namespace {
@@ -43,12 +46,17 @@ constexpr std::size_t kSimSectorBytes = 16 * 1024;
 constexpr std::size_t kParamBytes = 16 * 1024;
 constexpr int kAppSliceMs = 10;
 
+std::string usage_text() {
+  return std::string(
+             "usage: plantar-sim-motor --bus IFACE --node N[,N...] --flash-dir DIR\n"
+             "                         [--provision IMAGE | --factory-image]\n"
+             "                         [--power-loss-after-blocks K] [--duration S]\n"
+             "                         [--command-timeout S] [--fault-* ...]\n") +
+         plantar::simnode::kCanFaultOptionsHelp;
+}
+
 [[noreturn]] void usage(const std::string& error) {
-  std::cerr << "plantar-sim-motor: " << error << "\n"
-            << "usage: plantar-sim-motor --bus IFACE --node N[,N...] --flash-dir DIR\n"
-            << "                         [--provision IMAGE | --factory-image]\n"
-            << "                         [--power-loss-after-blocks K] [--duration S]\n"
-            << "                         [--command-timeout S]\n";
+  std::cerr << "plantar-sim-motor: " << error << "\n" << usage_text();
   std::exit(2);
 }
 
@@ -114,15 +122,27 @@ void accept_addressed_frames_only(plantar::can::SocketCanController& can, int no
   if (ec) throw std::system_error(ec, "CAN acceptance filter");
 }
 
-// One board: its flash (files under the flash directory), its CAN socket, its firmware.
+// The boards' time for the fault layer: simulated milliseconds since start (a clock read per
+// frame would cost ~70 us each in User-Mode Linux).
+struct StepClock final : plantar::hw::Clock {
+  std::uint64_t now_us() const override { return us; }
+  std::uint64_t us = 0;
+};
+
+// One board: its flash (files under the flash directory), its CAN socket (behind the fault
+// layer when faults are asked for), its firmware.
 struct SimBoard {
   SimBoard(const std::string& bus, const std::string& dir, int node_id,
-           plantar::simnode::MotorNodeOptions options, const std::string& image, bool factory)
+           plantar::simnode::MotorNodeOptions options, const std::string& image, bool factory,
+           const plantar::simnode::CanFaultOptions& fault_options)
       : node(node_id),
         slot(stem(dir, node_id) + "_slot.bin", plantar::boot::kSlotBytes, kSimSectorBytes),
         params(stem(dir, node_id) + "_params.bin", kParamBytes, kParamBytes),
         can(bus),
-        runtime(can, slot, params, with_node(options, node_id)) {
+        faults(fault_options),
+        faulty(faulty_link(can, clock, fault_options, node_id)),
+        runtime(faulty ? static_cast<plantar::hw::CanController&>(*faulty) : can, slot, params,
+                with_node(options, node_id)) {
     if (!image.empty() || factory) provision(slot, image);
     can.open();
     accept_addressed_frames_only(can, node_id);
@@ -141,10 +161,53 @@ struct SimBoard {
     o.node_id = static_cast<std::uint8_t>(node_id);
     return o;
   }
+  static std::unique_ptr<plantar::hw::sim::FaultInjectingCan> faulty_link(
+      plantar::can::SocketCanController& can, const StepClock& clock,
+      const plantar::simnode::CanFaultOptions& o, int node_id) {
+    if (!o.any()) return nullptr;
+    plantar::hw::sim::CanFaultSpec spec = o.spec;
+    spec.seed += static_cast<std::uint64_t>(node_id);
+    return std::make_unique<plantar::hw::sim::FaultInjectingCan>(
+        can, clock, spec, plantar::simnode::e2e_protected_frame);
+  }
+  // One millisecond: the scheduled faults, then the firmware.
+  void step_1ms() {
+    clock.us += 1000;
+    const double t_s = static_cast<double>(clock.us) * 1e-6;
+    if (faulty && faults.bus_off_at_s >= 0 && t_s >= faults.bus_off_at_s) {
+      faulty->bus_off_until(clock.us + static_cast<std::uint64_t>(faults.bus_off_ms * 1000.0));
+      std::fprintf(stderr, "plantar-sim-motor: node %d: bus-off for %.0f ms (injected)\n", node,
+                   faults.bus_off_ms);
+      faults.bus_off_at_s = -1;
+    }
+    if (faults.reboot_at_s >= 0 && t_s >= faults.reboot_at_s) {
+      std::fprintf(stderr, "plantar-sim-motor: node %d: reboot (injected)\n", node);
+      runtime.reset();
+      faults.reboot_at_s = -1;
+    }
+    runtime.step_1ms();
+    if (faulty) faulty->release_due();
+  }
+  void report_faults() const {
+    if (!faulty) return;
+    const auto& tx = faulty->tx_counters();
+    const auto& rx = faulty->rx_counters();
+    std::fprintf(stderr,
+                 "plantar-sim-motor: node %d faults: tx %llu frames, lost %llu, corrupted %llu, "
+                 "duplicated %llu, delayed %llu, bus-off %llu; rx %llu frames, lost %llu, "
+                 "corrupted %llu, duplicated %llu, delayed %llu, bus-off %llu\n",
+                 node, ull(tx.frames), ull(tx.lost), ull(tx.corrupted), ull(tx.duplicated),
+                 ull(tx.delayed), ull(tx.bus_off), ull(rx.frames), ull(rx.lost), ull(rx.corrupted),
+                 ull(rx.duplicated), ull(rx.delayed), ull(rx.bus_off));
+  }
+  static unsigned long long ull(std::uint64_t v) { return v; }
   int node;
   plantar::hw::sim::SimFlashStorage slot;
   plantar::hw::sim::SimFlashStorage params;
   plantar::can::SocketCanController can;
+  StepClock clock;
+  plantar::simnode::CanFaultOptions faults;
+  std::unique_ptr<plantar::hw::sim::FaultInjectingCan> faulty;
   plantar::simnode::MotorNodeRuntime runtime;
 };
 
@@ -155,15 +218,25 @@ int main(int argc, char** argv) {
   bool factory = false;
   std::vector<int> nodes;
   plantar::simnode::MotorNodeOptions options;
+  plantar::simnode::CanFaultOptions faults;
   double duration_s = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << usage_text();
+      return 0;
+    }
     if (arg == "--factory-image") {
       factory = true;
       continue;
     }
     if (i + 1 >= argc) usage(arg + " needs a value");
     const std::string v = argv[++i];
+    try {
+      if (faults.parse(arg, v)) continue;
+    } catch (const std::invalid_argument& e) {
+      usage(e.what());
+    }
     if (arg == "--bus")
       bus = v;
     else if (arg == "--node")
@@ -190,7 +263,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir);
     std::vector<std::unique_ptr<SimBoard>> boards;
     for (const int node : nodes) {
-      boards.push_back(std::make_unique<SimBoard>(bus, dir, node, options, image, factory));
+      boards.push_back(std::make_unique<SimBoard>(bus, dir, node, options, image, factory, faults));
     }
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
@@ -209,7 +282,7 @@ int main(int argc, char** argv) {
       // Compute the slice, then send its frames and sleep at once: a receiver then runs while
       // this process sleeps, instead of waiting for the next slice's computation.
       for (auto& b : boards) {
-        for (int k = 0; k < slice; ++k) b->runtime.step_1ms();
+        for (int k = 0; k < slice; ++k) b->step_1ms();
         if (b->runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kPoweredOff) {
           std::fprintf(stderr, "plantar-sim-motor: node %d: power lost (injected)\n", b->node);
           return 3;
@@ -219,7 +292,10 @@ int main(int argc, char** argv) {
       done += slice;
       sleep_until(t, 1000000L * slice);
     }
-    for (auto& b : boards) b->can.pump();
+    for (auto& b : boards) {
+      b->can.pump();
+      b->report_faults();
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "plantar-sim-motor: " << e.what() << "\n";
