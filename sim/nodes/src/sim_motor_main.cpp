@@ -41,6 +41,12 @@ volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) {
   g_stop = 1;
 }
+// SIGUSR1: every board of the process goes bus-off now (for --fault-bus-off-ms); SIGUSR2: every
+// board reboots now. Tests trigger faults at a moment of their choosing this way.
+volatile std::sig_atomic_t g_bus_off_now = 0, g_reboot_now = 0;
+void on_fault_signal(int signal) {
+  (signal == SIGUSR1 ? g_bus_off_now : g_reboot_now) = 1;
+}
 
 constexpr std::size_t kSimSectorBytes = 16 * 1024;
 constexpr std::size_t kParamBytes = 16 * 1024;
@@ -129,8 +135,8 @@ struct StepClock final : plantar::hw::Clock {
   std::uint64_t us = 0;
 };
 
-// One board: its flash (files under the flash directory), its CAN socket (behind the fault
-// layer when faults are asked for), its firmware.
+// One board: its flash (files under the flash directory), its CAN socket behind the fault
+// layer (which passes every frame unchanged unless faults are asked for), its firmware.
 struct SimBoard {
   SimBoard(const std::string& bus, const std::string& dir, int node_id,
            plantar::simnode::MotorNodeOptions options, const std::string& image, bool factory,
@@ -141,8 +147,7 @@ struct SimBoard {
         can(bus),
         faults(fault_options),
         faulty(faulty_link(can, clock, fault_options, node_id)),
-        runtime(faulty ? static_cast<plantar::hw::CanController&>(*faulty) : can, slot, params,
-                with_node(options, node_id)) {
+        runtime(*faulty, slot, params, with_node(options, node_id)) {
     if (!image.empty() || factory) provision(slot, image);
     can.open();
     accept_addressed_frames_only(can, node_id);
@@ -164,7 +169,6 @@ struct SimBoard {
   static std::unique_ptr<plantar::hw::sim::FaultInjectingCan> faulty_link(
       plantar::can::SocketCanController& can, const StepClock& clock,
       const plantar::simnode::CanFaultOptions& o, int node_id) {
-    if (!o.any()) return nullptr;
     plantar::hw::sim::CanFaultSpec spec = o.spec;
     spec.seed += static_cast<std::uint64_t>(node_id);
     return std::make_unique<plantar::hw::sim::FaultInjectingCan>(
@@ -174,7 +178,7 @@ struct SimBoard {
   void step_1ms() {
     clock.us += 1000;
     const double t_s = static_cast<double>(clock.us) * 1e-6;
-    if (faulty && faults.bus_off_at_s >= 0 && t_s >= faults.bus_off_at_s) {
+    if (faults.bus_off_at_s >= 0 && t_s >= faults.bus_off_at_s) {
       faulty->bus_off_until(clock.us + static_cast<std::uint64_t>(faults.bus_off_ms * 1000.0));
       std::fprintf(stderr, "plantar-sim-motor: node %d: bus-off for %.0f ms (injected)\n", node,
                    faults.bus_off_ms);
@@ -186,10 +190,10 @@ struct SimBoard {
       faults.reboot_at_s = -1;
     }
     runtime.step_1ms();
-    if (faulty) faulty->release_due();
+    faulty->release_due();
   }
   void report_faults() const {
-    if (!faulty) return;
+    if (!faults.any() && faulty->tx_counters().bus_off == 0) return;
     const auto& tx = faulty->tx_counters();
     const auto& rx = faulty->rx_counters();
     std::fprintf(stderr,
@@ -267,6 +271,8 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
+    std::signal(SIGUSR1, on_fault_signal);
+    std::signal(SIGUSR2, on_fault_signal);
     timespec t{};
     clock_gettime(CLOCK_MONOTONIC, &t);
     // The application advances in slices of kAppSliceMs (its frames leave in one batch per
@@ -282,12 +288,16 @@ int main(int argc, char** argv) {
       // Compute the slice, then send its frames and sleep at once: a receiver then runs while
       // this process sleeps, instead of waiting for the next slice's computation.
       for (auto& b : boards) {
+        if (g_bus_off_now) b->faults.bus_off_at_s = 0;  // the next step: now
+        if (g_reboot_now) b->faults.reboot_at_s = 0;
         for (int k = 0; k < slice; ++k) b->step_1ms();
         if (b->runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kPoweredOff) {
           std::fprintf(stderr, "plantar-sim-motor: node %d: power lost (injected)\n", b->node);
           return 3;
         }
       }
+      g_bus_off_now = 0;
+      g_reboot_now = 0;
       for (auto& b : boards) b->can.pump();
       done += slice;
       sleep_until(t, 1000000L * slice);

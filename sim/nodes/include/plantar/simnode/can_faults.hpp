@@ -37,7 +37,9 @@ inline constexpr const char* kCanFaultOptionsHelp =
     "    --fault-seed N          random seed (default 1; board k uses N + k)\n"
     "    --fault-bus-off-at S    go bus-off S seconds after start ...\n"
     "    --fault-bus-off-ms MS   ... for MS milliseconds (default 1000), then recover\n"
-    "    --fault-reboot-at S     reset the boards S seconds after start (a watchdog reset)\n";
+    "    --fault-reboot-at S     reset the boards S seconds after start (a watchdog reset)\n"
+    "  Signals: SIGUSR1 puts every board bus-off now (for --fault-bus-off-ms), SIGUSR2\n"
+    "  reboots every board now.\n";
 
 struct CanFaultOptions {
   CanFaultOptions() { spec.delay_us = 5000; }
