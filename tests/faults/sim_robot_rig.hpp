@@ -2,7 +2,7 @@
 // (SUNDIALS plant + firmware + CAN node, as in plantar-sim-motor) each behind a fault layer
 // (FaultInjectingCan) on one SimCanBus, and a host that runs plantard's own supervision and
 // recording (NodeSupervisor, Recorder) with the daemon's command policy: every tick (1 ms) it
-// reads what arrived, supervises, enables a switch-on-disabled drive once per alive episode and
+// reads what arrived, supervises, enables a switch-on-disabled drive (EnableRetry) and
 // sends each commandable drive its target (MotorCommand, E2E). The bus's tap keeps every frame
 // it carried, with its time, to compare with the host's log.
 #pragma once
@@ -26,6 +26,7 @@
 #include "plantar/motor_driver/config_defaults.hpp"
 #include "plantar/node/can_port.hpp"
 #include "plantar/plantard/config.hpp"
+#include "plantar/plantard/enable_policy.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/sim/pmsm_joint_params.hpp"
@@ -118,10 +119,8 @@ struct SimHost {
     supervisor.poll(now_ns);
     for (pd::NodeStatus& s : supervisor.nodes()) {
       const int id = s.config->id;
-      if (s.alive && s.drive_state == static_cast<std::uint8_t>(can::State::kSwitchOnDisabled) &&
-          enable_sent[id] != s.losses + 1) {
-        enable_sent[id] = s.losses + 1;  // once per alive episode, as plantard
-        control(id, can::Command::kEnable, now_ns);
+      if (enable_retry[id].due(s.losses + 1, s.alive, s.drive_state, now_ns)) {
+        control(id, can::Command::kEnable, now_ns);  // plantard's policy (enable_policy.hpp)
       }
       if (commandable(s)) {
         can::MotorCommand m{};
@@ -135,9 +134,9 @@ struct SimHost {
   bool commandable(const pd::NodeStatus& s) const {
     if (!s.alive) return false;
     if (s.drive_state == static_cast<std::uint8_t>(can::State::kOperationEnabled)) return true;
-    const auto it = enable_sent.find(s.config->id);
+    const auto it = enable_retry.find(s.config->id);
     return s.drive_state == static_cast<std::uint8_t>(can::State::kSwitchOnDisabled) &&
-           it != enable_sent.end() && it->second == s.losses + 1;
+           it != enable_retry.end() && it->second.sent(s.losses + 1);
   }
   void control(int id, can::Command c, std::int64_t now_ns) {
     can::NodeControl m{};
@@ -174,7 +173,7 @@ struct SimHost {
   pd::Recorder recorder;
   hw::sim::SimCanEndpoint* endpoint;
   std::map<int, double> target_rad;
-  std::map<int, std::uint32_t> enable_sent;
+  std::map<int, pd::EnableRetry> enable_retry;
   std::map<int, can::E2eCounter> command_counters, control_counters;
   std::function<void(const pd::NodeStatus&, const can::Frame&)> on_used;
 };

@@ -6,6 +6,7 @@
 #include "plantar/can/messages.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/config.hpp"
+#include "plantar/plantard/enable_policy.hpp"
 #include "plantar/plantard/supervisor.hpp"
 
 namespace {
@@ -248,4 +249,31 @@ TEST(NodeSupervisor, ANodeHeardThroughItsFeedbackIsNotLostWithItsHeartbeats) {
   s.on_frame(0, feedback(3, 5, 0.1f), 1400000000);
   s.on_frame(0, feedback(3, 6, 0.1f), 1401000000);
   EXPECT_FALSE(s.nodes()[0].alive);
+}
+
+// Fault-injection finding (issue 12, vcan.faults at 20 % frame loss): plantard sent a drive's
+// enable once per alive episode; lost on the bus (a 1-in-5 chance there), the drive stayed
+// disabled for good. Now it is repeated every heartbeat period until the drive leaves
+// switch-on-disabled, at most 10 times, and still only in one alive episode.
+TEST(EnableRetry, RepeatsALostEnableUntilItTakesOncePerEpisode) {
+  pd::EnableRetry r;
+  const auto disabled = static_cast<std::uint8_t>(can::State::kSwitchOnDisabled);
+  const auto enabled = static_cast<std::uint8_t>(can::State::kOperationEnabled);
+  const auto fault = static_cast<std::uint8_t>(can::State::kFault);
+  EXPECT_FALSE(r.due(1, false, disabled, 0));  // not alive
+  EXPECT_FALSE(r.due(1, true, fault, 0));      // in fault: the operator resets it first
+  EXPECT_TRUE(r.due(1, true, disabled, 0));
+  EXPECT_FALSE(r.due(1, true, disabled, 50000000));  // lost? not before a heartbeat period
+  EXPECT_TRUE(r.due(1, true, disabled, 100000000));
+  EXPECT_TRUE(r.sent(1));
+  EXPECT_FALSE(r.due(1, true, enabled, 150000000));  // it took
+  EXPECT_FALSE(r.due(1, true, disabled, 500000000)) << "re-enabled behind the operator's back";
+  // A new alive episode (lost, rejoined): enabled again.
+  EXPECT_FALSE(r.sent(2));
+  EXPECT_TRUE(r.due(2, true, disabled, 600000000));
+  // Never more than kMaxTries per episode.
+  pd::EnableRetry deaf;
+  int sent = 0;
+  for (int k = 0; k < 100; ++k) sent += deaf.due(1, true, disabled, k * 100000000LL);
+  EXPECT_EQ(sent, pd::EnableRetry::kMaxTries);
 }

@@ -21,6 +21,7 @@
 #include "plantar/can/socketcan.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/command_gate.hpp"
+#include "plantar/plantard/enable_policy.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/plantard/systemd.hpp"
@@ -307,7 +308,7 @@ struct Daemon::Impl {
     take_param_requests(now_ns);
     expire_param_requests(now_ns);
     gate.expire(now_ns);
-    enable_on_start();
+    enable_on_start(now_ns);
     if (!opt.replay_log) send_commands(now_ns);
     flush_tx();
     publish_health(now_ns);
@@ -460,14 +461,12 @@ struct Daemon::Impl {
     param_responses.write(m);
   }
 
-  void enable_on_start() {
+  void enable_on_start(std::int64_t now_ns) {
     if (!cfg.daemon.enable_on_start) return;
     for (NodeStatus& s : supervisor.nodes()) {
-      const bool ready = s.alive && s.config->kind == NodeKind::kMotorDriver &&
-                         s.drive_state == static_cast<std::uint8_t>(can::State::kSwitchOnDisabled);
-      const auto key = std::make_pair(s.config->bus, s.config->id);
-      if (ready && enable_sent[key] != s.losses + 1) {
-        enable_sent[key] = s.losses + 1;  // once per alive episode
+      if (s.config->kind != NodeKind::kMotorDriver) continue;
+      EnableRetry& retry = enable_retry[{s.config->bus, s.config->id}];
+      if (retry.due(s.losses + 1, s.alive, s.drive_state, now_ns)) {
         send_control(s, can::Command::kEnable);
       }
     }
@@ -516,9 +515,9 @@ struct Daemon::Impl {
         state == can::State::kReadyToSwitchOn) {
       return true;
     }
-    const auto it = enable_sent.find({s.config->bus, s.config->id});
-    return state == can::State::kSwitchOnDisabled && it != enable_sent.end() &&
-           it->second == s.losses + 1;
+    const auto it = enable_retry.find({s.config->bus, s.config->id});
+    return state == can::State::kSwitchOnDisabled && it != enable_retry.end() &&
+           it->second.sent(s.losses + 1);
   }
 
   void fill_slot(can::JointCommandGroup& g, std::size_t slot, const JointTarget& t) {
@@ -765,7 +764,7 @@ struct Daemon::Impl {
   std::map<std::pair<std::string, int>, can::E2eCounter> group_counters;
   std::map<std::pair<std::string, int>, can::E2eCounter> command_counters;
   std::map<std::pair<std::string, int>, can::E2eCounter> control_counters;
-  std::map<std::pair<std::string, int>, std::uint32_t> enable_sent;
+  std::map<std::pair<std::string, int>, EnableRetry> enable_retry;
   std::vector<double> latencies_us;
   std::int64_t last_health_ns = 0;
   std::int64_t last_flush_ns = 0;
