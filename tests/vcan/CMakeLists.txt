@@ -64,3 +64,15 @@ plantar_add_vcan_test(NAME demo
   COMMAND $<TARGET_FILE:plantar-demo> --build ${CMAKE_BINARY_DIR} --source ${PLANTAR_SOURCE_DIR}
           --out ${CMAKE_BINARY_DIR}/demo_test --move-s 3
   TIMEOUT 180 LABELS dds)
+
+# Fault injection through the real daemon (issue 12): link faults per board (plantar-sim-motor
+# --fault-*), bus-off, reboot, daemon killed and restarted; a raw-socket sniffer against the
+# daemon's logs. Its in-process counterpart: tests/faults.
+add_executable(vcan_faults vcan_faults.cpp)
+target_link_libraries(vcan_faults PRIVATE plantar::plantard plantar::cli plantar::simnode)
+plantar_host_warnings(vcan_faults)
+add_dependencies(vcan_faults plantard plantar-sim-motor)
+plantar_add_vcan_test(NAME faults
+  COMMAND $<TARGET_FILE:vcan_faults> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/vcan_faults.json
+  TIMEOUT 180 LABELS dds)

@@ -1,6 +1,7 @@
 #include "plantar/simnode/robot_harness.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -12,6 +13,11 @@ namespace plantar::simnode {
 pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
   const pid_t pid = fork();
   if (pid == 0) {
+    // A clean signal mask: the parent's threads (DDS) may block signals the child relies on
+    // (plantar-sim-motor's SIGUSR1/SIGUSR2 fault triggers), and exec keeps the mask.
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
     if (!log.empty()) {
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
       if (fd >= 0) {

@@ -287,17 +287,19 @@ int main(int argc, char** argv) {
       const int slice = app ? kAppSliceMs : 1;
       // Compute the slice, then send its frames and sleep at once: a receiver then runs while
       // this process sleeps, instead of waiting for the next slice's computation.
+      // Taken, then cleared, before the slice: a signal during the slice waits for the next.
+      const bool bus_off_now = g_bus_off_now != 0, reboot_now = g_reboot_now != 0;
+      g_bus_off_now = 0;
+      g_reboot_now = 0;
       for (auto& b : boards) {
-        if (g_bus_off_now) b->faults.bus_off_at_s = 0;  // the next step: now
-        if (g_reboot_now) b->faults.reboot_at_s = 0;
+        if (bus_off_now) b->faults.bus_off_at_s = 0;  // the next step: now
+        if (reboot_now) b->faults.reboot_at_s = 0;
         for (int k = 0; k < slice; ++k) b->step_1ms();
         if (b->runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kPoweredOff) {
           std::fprintf(stderr, "plantar-sim-motor: node %d: power lost (injected)\n", b->node);
           return 3;
         }
       }
-      g_bus_off_now = 0;
-      g_reboot_now = 0;
       for (auto& b : boards) b->can.pump();
       done += slice;
       sleep_until(t, 1000000L * slice);
