@@ -1,12 +1,15 @@
 // plantard's pure parts: strict configuration loading, the command gate and node supervision.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "plantar/can/messages.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/config.hpp"
 #include "plantar/plantard/enable_policy.hpp"
+#include "plantar/plantard/latency_histogram.hpp"
 #include "plantar/plantard/supervisor.hpp"
 
 namespace {
@@ -276,4 +279,32 @@ TEST(EnableRetry, RepeatsALostEnableUntilItTakesOncePerEpisode) {
   int sent = 0;
   for (int k = 0; k < 100; ++k) sent += deaf.due(1, true, disabled, k * 100000000LL);
   EXPECT_EQ(sent, pd::EnableRetry::kMaxTries);
+}
+
+// Soak finding (issue 12): the daemon kept every latency sample, up to ~30 MB an hour of growth. The
+// histogram's size is fixed, and its percentiles are the exact ones (nth_element on the
+// samples) to the bin.
+TEST(LatencyHistogram, FixedSizePercentilesExactToTheBin) {
+  static_assert(sizeof(pd::LatencyHistogram) < 200 * 1024);
+  pd::LatencyHistogram h;
+  EXPECT_EQ(h.percentile(0.5), 0.0);
+  std::vector<double> samples;
+  std::uint64_t x = 12345;
+  for (int k = 0; k < 200000; ++k) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    const double u = static_cast<double>(x >> 11) * 0x1.0p-53;
+    samples.push_back(k % 100 == 0 ? 20000 + 500000 * u : 300 + 2000 * u * u);  // a heavy tail
+    h.add(samples.back());
+  }
+  h.add(-5);  // not a latency
+  h.add(std::nan(""));
+  EXPECT_EQ(h.count(), samples.size());
+  for (const double p : {0.0, 0.5, 0.9, 0.99, 0.999, 1.0}) {
+    std::vector<double> v = samples;
+    const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1)));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    const double bin_us = v[k] < 10000 ? 1.0 : 100.0;
+    EXPECT_LE(h.percentile(p), v[k]) << p;
+    EXPECT_GT(h.percentile(p), v[k] - bin_us) << p;
+  }
 }

@@ -22,6 +22,7 @@
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/enable_policy.hpp"
+#include "plantar/plantard/latency_histogram.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/plantard/systemd.hpp"
@@ -82,13 +83,6 @@ void view(Sequence& seq, std::vector<T>& storage) {
   seq._maximum = seq._length = static_cast<std::uint32_t>(storage.size());
   seq._buffer = storage.data();
   seq._release = false;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
 }
 
 // The steady clock with realtime derived from it (CAN frame timestamps are realtime): one
@@ -295,9 +289,7 @@ struct Daemon::Impl {
 
   void note_latency(std::int64_t frame_ns, std::int64_t now_ns) {
     if (opt.replay_log || frame_ns <= 0 || now_ns <= 0) return;
-    latencies_us.push_back(static_cast<double>(now_ns - frame_ns) / 1000.0);
-    if (latencies_us.size() > 2000000)
-      latencies_us.erase(latencies_us.begin(), latencies_us.begin() + 1000000);
+    latencies_us.add(static_cast<double>(now_ns - frame_ns) / 1000.0);
   }
 
   // ---- the tick ---------------------------------------------------------------------------
@@ -765,7 +757,7 @@ struct Daemon::Impl {
   std::map<std::pair<std::string, int>, can::E2eCounter> command_counters;
   std::map<std::pair<std::string, int>, can::E2eCounter> control_counters;
   std::map<std::pair<std::string, int>, EnableRetry> enable_retry;
-  std::vector<double> latencies_us;
+  LatencyHistogram latencies_us;  // fixed memory
   std::int64_t last_health_ns = 0;
   std::int64_t last_flush_ns = 0;
   std::vector<std::vector<can::Frame>> pending_tx;  // per bus, sent at the end of a tick
@@ -807,8 +799,8 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
            1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
   };
   s.cpu_share = s.duration_s > 0 ? (cpu(after) - cpu(before)) / s.duration_s : 0;
-  s.latency_us_median = percentile(d.latencies_us, 0.5);
-  s.latency_us_p99 = percentile(d.latencies_us, 0.99);
+  s.latency_us_median = d.latencies_us.percentile(0.5);
+  s.latency_us_p99 = d.latencies_us.percentile(0.99);
   s.nodes_configured = static_cast<int>(d.supervisor.nodes().size());
   for (const NodeStatus& n : d.supervisor.nodes()) {
     const bool enabled = n.config->kind != NodeKind::kMotorDriver ||
