@@ -1,8 +1,8 @@
 // Latency distribution in fixed memory (the daemon's frame-in -> DDS-out latency): 1 us bins up
 // to 10 ms, 100 us bins up to 1 s, one bin beyond. The daemon used to keep every sample (8 bytes
-// each, ~1000 a second) in a vector capped at 2 million: its memory grew by ~30 MB an hour
-// until the cap: found while building the soak run (issue 12), whose RSS figures show it.
-// Percentiles are exact to the bin: 1 us below 10 ms, 100 us below 1 s.
+// each, up to ~1000 a second) in a vector capped at 2 million: its memory grew by up to ~30 MB
+// an hour until the cap (found while building the soak run of issue 12). Percentiles are exact
+// to the bin: 1 us below 10 ms, 100 us below 1 s.
 #pragma once
 
 #include <array>
