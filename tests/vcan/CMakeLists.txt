@@ -76,3 +76,14 @@ plantar_add_vcan_test(NAME faults
   COMMAND $<TARGET_FILE:vcan_faults> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/vcan_faults.json
   TIMEOUT 180 LABELS dds)
+
+# Soak (issue 12): the demo's robot and plantard at nominal rates; ./plantar soak --minutes M runs
+# the long one (out/soak/summary.json), CTest one of 45 s after a 10 s warm-up.
+add_executable(vcan_soak vcan_soak.cpp)
+target_link_libraries(vcan_soak PRIVATE plantar::plantard plantar::cli plantar::simnode)
+plantar_host_warnings(vcan_soak)
+add_dependencies(vcan_soak plantard plantar-sim-robot plantar-sim-motor)
+plantar_add_vcan_test(NAME soak_short
+  COMMAND $<TARGET_FILE:vcan_soak> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/soak_short 45 10
+  TIMEOUT 150 LABELS dds)

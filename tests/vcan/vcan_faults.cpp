@@ -42,6 +42,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -58,6 +59,7 @@
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/config.hpp"
 #include "plantar/simnode/robot_harness.hpp"
+#include "sim_robot_config.hpp"
 
 namespace {
 
@@ -82,7 +84,9 @@ double ms(std::int64_t ns) {
 }
 
 constexpr double kCommandTimeoutS = 1.0;
-constexpr double kStallMs = 60;  // User-Mode Linux on a loaded machine
+// User-Mode Linux on a loaded machine stalls; the boards, paced to real time, then catch up (a
+// stall compresses their simulated time as much as it delays it): bounds allow it both ways.
+constexpr double kStallMs = 60;
 constexpr double kLostAfterMs = 3 * can::Heartbeat::kInfo.cycle_time_ms;
 
 struct Sniffed {
@@ -168,12 +172,6 @@ bool is_command(const can::Frame& f) {  // what the daemon sends the drives ever
          base_of(f) == can::MotorCommand::kInfo.base_id;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 long json_number(const std::string& text, const std::string& key) {
   const auto at = text.find("\"" + key + "\": ");
   return at == std::string::npos ? -1 : std::atol(text.c_str() + at + key.size() + 4);
@@ -191,16 +189,7 @@ int main(int argc, char** argv) {
   std::string tmp_template = (fs::temp_directory_path() / "plantar_vcan_faults_XXXXXX").string();
   if (mkdtemp(tmp_template.data()) == nullptr) return 2;
   const fs::path tmp = tmp_template;
-  using plantar::simnode::replace_once;
-  std::string cfg = replace_once(slurp(source / "config/plantard.toml"), "enable_on_start = false",
-                                 "enable_on_start = true");
-  cfg =
-      replace_once(cfg, "dds_config = \"cyclonedds-loopback.xml\"",
-                   "dds_config = \"" + (source / "config/cyclonedds-loopback.xml").string() + "\"");
-  cfg = replace_once(cfg, "log_dir = \"out/plantard\"",
-                     "log_dir = \"" + (tmp / "log").string() + "\"");
-  cfg = plantar::simnode::keep_nodes_per_bus(cfg, 2);
-  std::ofstream(tmp / "plantard.toml") << cfg;
+  plantar::vcan::write_sim_robot_config(source, tmp / "log", tmp / "plantard.toml");
   const auto config = plantar::plantard::load_config(tmp / "plantard.toml", true);
   plantar::dds::use_config_unless_set((source / "config/cyclonedds-loopback.xml").string());
   const int nodes = static_cast<int>(config.nodes.size());
@@ -253,6 +242,21 @@ int main(int argc, char** argv) {
         plantar::simnode::spawn(args, (tmp / ("sim_" + std::to_string(id) + ".log")).string());
   }
   const auto view = [&](int id) { return client.nodes().at({bus_of[id], id}); };
+  // An operator's request (NodeControl through the daemon) to node `id`, again every 0.5 s
+  // until `done` (at most 5 s): one frame on a faulty link can be lost or corrupted, and the
+  // daemon forwards a request once - the operator sees it did not take and asks again.
+  const auto operator_until = [&](int id, int command, const std::function<bool()>& done) {
+    auto next = std::chrono::steady_clock::now();
+    return client.wait(
+        [&] {
+          if (std::chrono::steady_clock::now() >= next) {
+            client.request(bus_of[id], id, command);
+            next += std::chrono::milliseconds(500);
+          }
+          return done();
+        },
+        5);
+  };
   const bool booted = client.wait([&] { return client.operational() == nodes; }, 40);
   check(booted, "boot: " + std::to_string(client.operational()) + " of 4 operational");
   if (!booted) {
@@ -298,9 +302,8 @@ int main(int argc, char** argv) {
         "node 1 bus-off: reported lost, then heard again");
   check(client.wait([&] { return view(1).fault_code == 9; }, 3),
         "node 1 reports the command timeout it took while deaf (fault 9)");
-  client.request(bus_of[1], 1, 4);  // the operator's fault reset
   const std::int64_t reset1_ns = realtime_ns();
-  check(client.wait([&] { return view(1).operational(); }, 5),
+  check(operator_until(1, 4, [&] { return view(1).operational(); }),
         "node 1 operational again after a fault reset");
   const double bus_off_recovered_ms = ms(realtime_ns() - reset1_ns);
   std::int64_t last_before_gap = 0, first_after_gap = 0;
@@ -319,7 +322,7 @@ int main(int argc, char** argv) {
   check(first_after_gap > 0 && bus_off_heard_ms >= 0 && bus_off_heard_ms <= 100 + kStallMs,
         "heard " + std::to_string(bus_off_heard_ms) + " ms after its first frame back");
   const double gap_ms = ms(first_after_gap - last_before_gap);
-  check(gap_ms >= 1500 - 20 && gap_ms <= 1500 + 100 + kStallMs,
+  check(gap_ms >= 1500 - kStallMs && gap_ms <= 1500 + 100 + kStallMs,
         "silent on the bus for " + std::to_string(gap_ms) + " ms (1500 ms bus-off)");
 
   // 3. Node 7 reboots.
@@ -345,9 +348,9 @@ int main(int argc, char** argv) {
   check(first_disabled_ns > 0 && reboot_seen_ms >= 0 && reboot_seen_ms <= 1 + kStallMs,
         "reported " + std::to_string(reboot_seen_ms) +
             " ms after its first switch-on-disabled feedback on the bus");
-  client.request(bus_of[7], 7, 1);  // the operator's enable
   const std::int64_t enable7_ns = realtime_ns();
-  check(client.wait([&] { return view(7).operational(); }, 5), "node 7 operational after enable");
+  check(operator_until(7, 1, [&] { return view(7).operational(); }),
+        "node 7 operational after enable");
   const double reboot_recovered_ms = ms(realtime_ns() - enable7_ns);
 
   // 4. The daemon killed.
@@ -376,7 +379,7 @@ int main(int argc, char** argv) {
   for (const auto& [id, bus] : bus_of) {
     const double safe_ms = ms(first_fault[id] - last_command[interface_of[id]]);
     crash_safe_ms_max = std::max(crash_safe_ms_max, safe_ms);
-    check(first_fault.count(id) && safe_ms >= kCommandTimeoutS * 1000 - 20 &&
+    check(first_fault.count(id) && safe_ms >= kCommandTimeoutS * 1000 - kStallMs &&
               safe_ms <= kCommandTimeoutS * 1000 + 10 + kStallMs && fault_code_after[id] == 9,
           "daemon killed: node " + std::to_string(id) + " in its safe state (fault " +
               std::to_string(fault_code_after[id]) + ") " + std::to_string(safe_ms) +
@@ -444,7 +447,7 @@ int main(int argc, char** argv) {
     auto& into = killed ? run1 : run2;
     into.insert(into.end(), r.records.begin(), r.records.end());
   }
-  const std::string summary2 = slurp(tmp / "summary2.json");
+  const std::string summary2 = plantar::vcan::read_text(tmp / "summary2.json");
   // The frames the restarted daemon received, per bus (it opens them one after the other): from
   // its first to its last received frame (log stamps are the kernel's, as the sniffer's, to the
   // microsecond).

@@ -57,6 +57,8 @@ class RobotClient {
   bool wait(const std::function<bool()>& done, double seconds);
 
   void command(const std::vector<std::string>& joints, const std::vector<double>& position_rad);
+  // The joint_command writer (its 50 ms deadline: dds_get_offered_deadline_missed_status).
+  dds_entity_t command_writer() const { return commands_.id(); }
   // command as can_defs NodeControl: 1 enable, 2 disable, 3 quick stop, 4 fault reset, 5 reboot.
   void request(const std::string& bus, int node_id, int command);
   // Reads (write false) or writes a node's parameter through plantard; waits up to `seconds`
