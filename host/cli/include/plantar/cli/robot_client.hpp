@@ -5,8 +5,10 @@
 
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -45,6 +47,32 @@ struct JointStateSample {
   std::vector<double> position_rad, velocity_rad_s, effort_Nm;
 };
 
+// One SoftFoot estimate (rt/plantar/<foot>_foot/contact).
+struct FootContactView {
+  std::string foot;
+  std::int64_t stamp_ns = 0;  // the IMU frame's time (daemon clock, realtime)
+  bool valid = false;
+  std::string reason;
+  double load_N = 0, tendon_N = 0, cop_x_m = 0, age_s = 0;
+  int contact_body = -1;  // index into body
+  std::vector<std::string> body;
+  std::vector<double> force_N;
+};
+
+// One IMU's latest orientation (rt/plantar/<foot>_foot/imu_NN), w x y z.
+struct ImuView {
+  std::int64_t stamp_ns = 0;
+  double w = 1, x = 0, y = 0, z = 0;
+};
+
+// One sole deformation estimate (rt/plantar/<foot>_foot/sole).
+struct SoleView {
+  std::int64_t stamp_ns = 0;
+  bool valid = false;
+  std::string reason;
+  double ankle_z_m = 0, max_compression_m = 0, contact_area_m2 = 0, pitch_rad = 0, roll_rad = 0;
+};
+
 class RobotClient {
  public:
   RobotClient();
@@ -75,10 +103,27 @@ class RobotClient {
   std::vector<std::string>& rejections() { return rejections_; }
   std::uint64_t samples(const std::string& topic) const;
 
+  // Subscribes to a foot's contact estimates ("left", "right"); every sample is kept.
+  void watch_foot(const std::string& foot);
+  std::deque<FootContactView>& foot_contacts() { return foot_contacts_; }
+  const FootContactView* latest_contact(const std::string& foot) const;
+  // Subscribes to a foot's 13 IMU topics; latest orientation per IMU.
+  void watch_imus(const std::string& foot, int count = 13);
+  const std::map<std::pair<std::string, int>, ImuView>& imus() const { return imus_; }
+
+  // A walking reference for a foot (rt/plantar/<foot>_foot/stance_reference): the ground's
+  // force on the sole and the ZMP, world; in the air when !in_stance.
+  void stance_reference(const std::string& foot, bool in_stance, const double force_N[3],
+                        double zmp_x_m, double zmp_y_m, double touchdown_x_m, double touchdown_y_m);
+  // Subscribes to a foot's sole estimates; the latest is kept.
+  void watch_sole(const std::string& foot);
+  const std::map<std::string, SoleView>& soles() const { return soles_; }
+
   std::function<void(const NodeView&)> on_health;
 
  private:
   void take_joint_states();
+  void take_feet();
 
   dds::Participant dp_;
   dds::Reader<plantar_msg_NodeHealth> health_;
@@ -94,6 +139,14 @@ class RobotClient {
   std::vector<JointStateSample> joint_states_;
   std::vector<std::string> rejections_;
   std::map<std::string, std::uint64_t> counts_;
+  std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_FootContact>>> contact_readers_;
+  std::deque<FootContactView> foot_contacts_;  // the newest 200 000
+  std::map<std::pair<std::string, int>, std::unique_ptr<dds::Reader<sensor_msgs_msg_dds__Imu_>>>
+      imu_readers_;
+  std::map<std::pair<std::string, int>, ImuView> imus_;
+  std::map<std::string, std::unique_ptr<dds::Writer<plantar_msg_StanceReference>>> stance_writers_;
+  std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_SoleDeformation>>> sole_readers_;
+  std::map<std::string, SoleView> soles_;
 };
 
 }  // namespace plantar::cli
