@@ -4,9 +4,9 @@
 // - safe state, detection time, recovery - and asserts it; times are simulated (deterministic),
 // bounded by the protocol: heartbeat 100 ms and node lost after 3 silent periods (300 ms), the
 // host tick 1 ms, MotorFeedback 1 ms, MotorStatus 10 ms, the drives' command timeout 100 ms.
-// Every test also checks that the host's candump log holds every frame the bus carried (the
-// bus's tap) while the host ran. The measured times go to the JSON file PLANTAR_FAULTS_JSON
-// (docs/reliability.md quotes them).
+// Every motor-driver test also checks that the host's candump log holds every frame the bus
+// carried (the bus's tap) while the host ran. The measured times go to the JSON file
+// PLANTAR_FAULTS_JSON (docs/reliability.md quotes them).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,7 +1,8 @@
 // What tests/vcan/vcan_faults.cpp and vcan_soak.cpp share: the robot's configuration
-// (config/plantard.toml) for a run in the vcan kernel - the loopback DDS configuration, the
-// daemon enabling the drives, its log under `log_dir`, two boards per leg bus (the demo's robot:
-// User-Mode Linux has one slow CPU, tests/vcan/README.md) - written to `path`.
+// (config/plantard.toml made ready for a run by simnode::config_for_run: two boards per bus, the
+// demo's robot - User-Mode Linux has one slow CPU, tests/vcan/README.md), the daemon enabling
+// the drives, its CAN log under `log_dir`, written to `path`. Without IMU boards when asked
+// (the fault test is about the motor drivers' links).
 #pragma once
 
 #include <filesystem>
@@ -20,17 +21,28 @@ inline std::string read_text(const std::filesystem::path& p) {
   return s.str();
 }
 
+// `config_text` without its [[node]] tables of type imu_board.
+inline std::string without_imu_boards(const std::string& config_text) {
+  const std::string marker = "[[node]]";
+  std::size_t at = config_text.find(marker);
+  std::string out = config_text.substr(0, at);
+  while (at != std::string::npos) {
+    const std::size_t next = config_text.find(marker, at + marker.size());
+    const std::string table =
+        config_text.substr(at, next == std::string::npos ? std::string::npos : next - at);
+    if (table.find("type = \"imu_board\"") == std::string::npos) out += table;
+    at = next;
+  }
+  return out;
+}
+
 inline void write_sim_robot_config(const std::filesystem::path& source,
                                    const std::filesystem::path& log_dir,
-                                   const std::filesystem::path& path) {
-  using plantar::simnode::replace_once;
-  const std::string dds = (source / "config/cyclonedds-loopback.xml").string();
-  std::string cfg = read_text(source / "config/plantard.toml");
-  cfg = replace_once(cfg, "enable_on_start = false", "enable_on_start = true");
-  cfg =
-      replace_once(cfg, "dds_config = \"cyclonedds-loopback.xml\"", "dds_config = \"" + dds + "\"");
-  cfg = replace_once(cfg, "log_dir = \"out/plantard\"", "log_dir = \"" + log_dir.string() + "\"");
-  std::ofstream(path) << plantar::simnode::keep_nodes_per_bus(cfg, 2);
+                                   const std::filesystem::path& path, bool imu_boards) {
+  std::string cfg = plantar::simnode::config_for_run(read_text(source / "config/plantard.toml"),
+                                                     source, log_dir, 2);
+  cfg = plantar::simnode::replace_once(cfg, "enable_on_start = false", "enable_on_start = true");
+  std::ofstream(path) << (imu_boards ? cfg : without_imu_boards(cfg));
 }
 
 }  // namespace plantar::vcan

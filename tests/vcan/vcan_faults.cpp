@@ -189,7 +189,7 @@ int main(int argc, char** argv) {
   std::string tmp_template = (fs::temp_directory_path() / "plantar_vcan_faults_XXXXXX").string();
   if (mkdtemp(tmp_template.data()) == nullptr) return 2;
   const fs::path tmp = tmp_template;
-  plantar::vcan::write_sim_robot_config(source, tmp / "log", tmp / "plantard.toml");
+  plantar::vcan::write_sim_robot_config(source, tmp / "log", tmp / "plantard.toml", false);
   const auto config = plantar::plantard::load_config(tmp / "plantard.toml", true);
   plantar::dds::use_config_unless_set((source / "config/cyclonedds-loopback.xml").string());
   const int nodes = static_cast<int>(config.nodes.size());

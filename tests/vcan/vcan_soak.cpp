@@ -1,7 +1,7 @@
-// Soak (issue 12): the demo's simulated robot (plantar-sim-robot, two boards per leg bus, as
-// ./plantar demo) and plantard for a bounded time at nominal rates, inside the vcan kernel, a DDS
-// client commanding every joint at 50 Hz (a slow sine around the stand posture, as the demo).
-// Writes OUT/summary.json:
+// Soak (issue 12): the demo's simulated robot (plantar-sim-robot, two boards per bus - motor
+// drivers and IMU boards - as ./plantar demo) and plantard for a bounded time at nominal rates,
+// inside the vcan kernel, a DDS client commanding every joint at 50 Hz (a slow sine around the
+// stand posture, as the demo). Writes OUT/summary.json:
 //   frames_lost        the daemon's summary (kernel receive drops + frames it failed to send)
 //   rss_kb_start/_end  the daemon's VmRSS after the warm-up and at the end; rss_growth_kb
 //   deadline_misses    DDS offered-deadline-missed count of the client's joint_command writer
@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
   fs::remove_all(out / "flash");
   fs::remove_all(out / "can");
-  plantar::vcan::write_sim_robot_config(source, out / "can", out / "plantard.toml");
+  plantar::vcan::write_sim_robot_config(source, out / "can", out / "plantard.toml", true);
   const auto config = plantar::plantard::load_config(out / "plantard.toml", true);
   plantar::dds::use_config_unless_set((source / "config/cyclonedds-loopback.xml").string());
   const int n = static_cast<int>(config.nodes.size());
@@ -119,8 +119,13 @@ int main(int argc, char** argv) {
     health_losses += !h.alive;
     drive_faults += h.fault_code != 0;
   };
+  std::vector<const plantar::plantard::NodeConfig*> joints;  // the motor drivers
   std::vector<std::string> names;
-  for (const auto& j : config.nodes) names.push_back(j.joint);
+  for (const auto& j : config.nodes) {
+    if (j.kind != plantar::plantard::NodeKind::kMotorDriver) continue;
+    joints.push_back(&j);
+    names.push_back(j.joint);
+  }
   const auto t0 = Clock::now();
   auto next_send = t0, next_print = t0 + std::chrono::seconds(60);
   long rss_start = -1;
@@ -133,8 +138,8 @@ int main(int argc, char** argv) {
     const double t = std::chrono::duration<double>(now - t0).count();
     if (now >= next_send) {
       std::vector<double> targets;
-      for (const auto& j : config.nodes)
-        targets.push_back(stand_rad(j) + 0.2 * std::sin(2 * M_PI * 0.25 * t));
+      for (const auto* j : joints)
+        targets.push_back(stand_rad(*j) + 0.2 * std::sin(2 * M_PI * 0.25 * t));
       client.command(names, targets);
       next_send += std::chrono::milliseconds(20);
       if (next_send < now) next_send = now;  // a stall: no burst
