@@ -1,11 +1,15 @@
 // plantard's pure parts: strict configuration loading, the command gate and node supervision.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "plantar/can/messages.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/config.hpp"
+#include "plantar/plantard/enable_policy.hpp"
+#include "plantar/plantard/latency_histogram.hpp"
 #include "plantar/plantard/supervisor.hpp"
 
 namespace {
@@ -52,6 +56,16 @@ can::Frame heartbeat(std::uint8_t node) {
   hb.fw_major = 1;
   can::Frame f{};
   EXPECT_TRUE(can::encode(hb, f, node).ok());
+  return f;
+}
+
+can::Frame feedback(std::uint8_t node, std::uint8_t counter, float position_rad) {
+  can::MotorFeedback fb{};
+  fb.alive_counter = counter;
+  fb.position_rad = position_rad;
+  fb.state = can::State::kOperationEnabled;
+  can::Frame f{};
+  EXPECT_TRUE(can::encode(fb, f, node).ok());
   return f;
 }
 
@@ -188,4 +202,109 @@ TEST(NodeSupervisor, AliveOnHeartbeatLostAfterThreePeriodsRejoins) {
   EXPECT_TRUE(s.nodes()[0].alive);
   EXPECT_EQ(s.nodes()[0].losses, 1u);
   EXPECT_EQ(s.nodes()[0].alarm, "");
+}
+
+// Fault-injection findings (issue 12, tests/faults): the supervisor used every MotorFeedback that
+// decoded, so a frame that arrived late (behind newer ones) rolled the joint state back, a
+// duplicate was taken twice and a corrupted frame was dropped without a count; and only
+// heartbeats kept a node alive, so at 20 % frame loss three lost heartbeats in a row (0.8 % of
+// heartbeats) declared a node lost whose feedback kept coming, and the daemon stopped its
+// commands. Each is a regression test here.
+TEST(NodeSupervisor, LateDuplicateAndCorruptedFeedbackIsCountedNeverUsed) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  s.on_frame(0, heartbeat(3), 1000000);
+  pd::NodeStatus& n = s.nodes()[0];
+  const auto take = [&](const can::Frame& f) {
+    s.on_frame(0, f, 2000000);
+    return n.frame_used;
+  };
+  EXPECT_TRUE(take(feedback(3, 5, 0.5f)));
+  EXPECT_TRUE(take(feedback(3, 6, 0.6f)));
+  EXPECT_FALSE(take(feedback(3, 6, 0.6f)));  // duplicate
+  EXPECT_EQ(n.e2e_repeated, 1u);
+  EXPECT_TRUE(take(feedback(3, 8, 0.8f)));   // one lost in between: usable
+  EXPECT_FALSE(take(feedback(3, 7, 0.7f)));  // the lost one, late: out of sequence
+  EXPECT_EQ(n.e2e_wrong_sequence, 1u);
+  EXPECT_NEAR(n.position_rad, 0.8, 1e-4) << "a late frame rolled the position back";
+  can::Frame corrupted = feedback(3, 9, 0.9f);
+  corrupted.data[4] ^= 0x10;
+  EXPECT_FALSE(take(corrupted));
+  EXPECT_EQ(n.e2e_crc_errors, 1u);
+  EXPECT_NEAR(n.position_rad, 0.8, 1e-4);
+}
+
+TEST(NodeSupervisor, ANodeHeardThroughItsFeedbackIsNotLostWithItsHeartbeats) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  s.on_frame(0, heartbeat(3), 0);
+  // Heartbeats lost for 1 s; the feedback (1 kHz, here every 10 ms) gets through.
+  for (int k = 1; k <= 100; ++k) {
+    const std::int64_t t = k * 10000000LL;
+    s.on_frame(0, feedback(3, static_cast<std::uint8_t>(k % 16), 0.1f), t);
+    EXPECT_EQ(s.poll(t), 0) << t;
+  }
+  EXPECT_TRUE(s.nodes()[0].alive);
+  // Silent: lost 3 heartbeat periods after the last frame, not before.
+  EXPECT_EQ(s.poll(1000000000 + 300000000), 0);
+  EXPECT_EQ(s.poll(1000000000 + 300000001), 1);
+  // A node that is not alive becomes alive by its heartbeat only.
+  s.on_frame(0, feedback(3, 5, 0.1f), 1400000000);
+  s.on_frame(0, feedback(3, 6, 0.1f), 1401000000);
+  EXPECT_FALSE(s.nodes()[0].alive);
+}
+
+// Fault-injection finding (issue 12, vcan.faults at 20 % frame loss): plantard sent a drive's
+// enable once per alive episode; lost on the bus (a 1-in-5 chance there), the drive stayed
+// disabled for good. Now it is repeated every heartbeat period until the drive leaves
+// switch-on-disabled, at most 10 times, and still only in one alive episode.
+TEST(EnableRetry, RepeatsALostEnableUntilItTakesOncePerEpisode) {
+  pd::EnableRetry r;
+  const auto disabled = static_cast<std::uint8_t>(can::State::kSwitchOnDisabled);
+  const auto enabled = static_cast<std::uint8_t>(can::State::kOperationEnabled);
+  const auto fault = static_cast<std::uint8_t>(can::State::kFault);
+  EXPECT_FALSE(r.due(1, false, disabled, 0));  // not alive
+  EXPECT_FALSE(r.due(1, true, fault, 0));      // in fault: the operator resets it first
+  EXPECT_TRUE(r.due(1, true, disabled, 0));
+  EXPECT_FALSE(r.due(1, true, disabled, 50000000));  // lost? not before a heartbeat period
+  EXPECT_TRUE(r.due(1, true, disabled, 100000000));
+  EXPECT_TRUE(r.sent(1));
+  EXPECT_FALSE(r.due(1, true, enabled, 150000000));  // it took
+  EXPECT_FALSE(r.due(1, true, disabled, 500000000)) << "re-enabled behind the operator's back";
+  // A new alive episode (lost, rejoined): enabled again.
+  EXPECT_FALSE(r.sent(2));
+  EXPECT_TRUE(r.due(2, true, disabled, 600000000));
+  // Never more than kMaxTries per episode.
+  pd::EnableRetry deaf;
+  int sent = 0;
+  for (int k = 0; k < 100; ++k) sent += deaf.due(1, true, disabled, k * 100000000LL);
+  EXPECT_EQ(sent, pd::EnableRetry::kMaxTries);
+}
+
+// Soak finding (issue 12): the daemon kept every latency sample, up to ~30 MB an hour of growth. The
+// histogram's size is fixed, and its percentiles are the exact ones (nth_element on the
+// samples) to the bin.
+TEST(LatencyHistogram, FixedSizePercentilesExactToTheBin) {
+  static_assert(sizeof(pd::LatencyHistogram) < 200 * 1024);
+  pd::LatencyHistogram h;
+  EXPECT_EQ(h.percentile(0.5), 0.0);
+  std::vector<double> samples;
+  std::uint64_t x = 12345;
+  for (int k = 0; k < 200000; ++k) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    const double u = static_cast<double>(x >> 11) * 0x1.0p-53;
+    samples.push_back(k % 100 == 0 ? 20000 + 500000 * u : 300 + 2000 * u * u);  // a heavy tail
+    h.add(samples.back());
+  }
+  h.add(-5);  // not a latency
+  h.add(std::nan(""));
+  EXPECT_EQ(h.count(), samples.size());
+  for (const double p : {0.0, 0.5, 0.9, 0.99, 0.999, 1.0}) {
+    std::vector<double> v = samples;
+    const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1)));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    const double bin_us = v[k] < 10000 ? 1.0 : 100.0;
+    EXPECT_LE(h.percentile(p), v[k]) << p;
+    EXPECT_GT(h.percentile(p), v[k] - bin_us) << p;
+  }
 }

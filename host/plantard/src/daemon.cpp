@@ -21,8 +21,10 @@
 #include "plantar/can/socketcan.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/command_gate.hpp"
+#include "plantar/plantard/enable_policy.hpp"
 #include "plantar/plantard/foot_contact.hpp"
 #include "plantar/plantard/foot_sole.hpp"
+#include "plantar/plantard/latency_histogram.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/plantard/systemd.hpp"
@@ -81,13 +83,6 @@ void view(Sequence& seq, std::vector<T>& storage) {
   seq._maximum = seq._length = static_cast<std::uint32_t>(storage.size());
   seq._buffer = storage.data();
   seq._release = false;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
 }
 
 // The steady clock with realtime derived from it (CAN frame timestamps are realtime): one
@@ -206,7 +201,7 @@ struct Daemon::Impl {
     if (tf.is_error_frame() || tf.is_extended() || tf.is_remote()) return;
     const can::Frame& f = tf.frame;
     NodeStatus* node = supervisor.on_frame(bus, f, now_ns);
-    if (node == nullptr) return;
+    if (node == nullptr || !node->frame_used) return;  // unknown node, or refused (E2E)
     const std::uint32_t base = f.id & ~can::kNodeIdMask;
     if (base == can::MotorFeedback::kInfo.base_id) {
       gate.hold(node->config->joint, node->position_rad);
@@ -427,9 +422,7 @@ struct Daemon::Impl {
 
   void note_latency(std::int64_t frame_ns, std::int64_t now_ns) {
     if (opt.replay_log || frame_ns <= 0 || now_ns <= 0) return;
-    latencies_us.push_back(static_cast<double>(now_ns - frame_ns) / 1000.0);
-    if (latencies_us.size() > 2000000)
-      latencies_us.erase(latencies_us.begin(), latencies_us.begin() + 1000000);
+    latencies_us.add(static_cast<double>(now_ns - frame_ns) / 1000.0);
   }
 
   // ---- the tick ---------------------------------------------------------------------------
@@ -441,7 +434,7 @@ struct Daemon::Impl {
     expire_param_requests(now_ns);
     gate.expire(now_ns);
     run_soles(now_ns);
-    enable_on_start();
+    enable_on_start(now_ns);
     if (!opt.replay_log) send_commands(now_ns);
     flush_tx();
     publish_health(now_ns);
@@ -594,14 +587,12 @@ struct Daemon::Impl {
     param_responses.write(m);
   }
 
-  void enable_on_start() {
+  void enable_on_start(std::int64_t now_ns) {
     if (!cfg.daemon.enable_on_start) return;
     for (NodeStatus& s : supervisor.nodes()) {
-      const bool ready = s.alive && s.config->kind == NodeKind::kMotorDriver &&
-                         s.drive_state == static_cast<std::uint8_t>(can::State::kSwitchOnDisabled);
-      const auto key = std::make_pair(s.config->bus, s.config->id);
-      if (ready && enable_sent[key] != s.losses + 1) {
-        enable_sent[key] = s.losses + 1;  // once per alive episode
+      if (s.config->kind != NodeKind::kMotorDriver) continue;
+      EnableRetry& retry = enable_retry[{s.config->bus, s.config->id}];
+      if (retry.due(s.losses + 1, s.alive, s.drive_state, now_ns)) {
         send_control(s, can::Command::kEnable);
       }
     }
@@ -650,9 +641,9 @@ struct Daemon::Impl {
         state == can::State::kReadyToSwitchOn) {
       return true;
     }
-    const auto it = enable_sent.find({s.config->bus, s.config->id});
-    return state == can::State::kSwitchOnDisabled && it != enable_sent.end() &&
-           it->second == s.losses + 1;
+    const auto it = enable_retry.find({s.config->bus, s.config->id});
+    return state == can::State::kSwitchOnDisabled && it != enable_retry.end() &&
+           it->second.sent(s.losses + 1);
   }
 
   void fill_slot(can::JointCommandGroup& g, std::size_t slot, const JointTarget& t) {
@@ -902,8 +893,8 @@ struct Daemon::Impl {
   std::map<std::pair<std::string, int>, can::E2eCounter> group_counters;
   std::map<std::pair<std::string, int>, can::E2eCounter> command_counters;
   std::map<std::pair<std::string, int>, can::E2eCounter> control_counters;
-  std::map<std::pair<std::string, int>, std::uint32_t> enable_sent;
-  std::vector<double> latencies_us;
+  std::map<std::pair<std::string, int>, EnableRetry> enable_retry;
+  LatencyHistogram latencies_us;  // fixed memory
   std::int64_t last_health_ns = 0;
   std::int64_t last_flush_ns = 0;
   std::vector<std::vector<can::Frame>> pending_tx;  // per bus, sent at the end of a tick
@@ -945,14 +936,17 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
            1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
   };
   s.cpu_share = s.duration_s > 0 ? (cpu(after) - cpu(before)) / s.duration_s : 0;
-  s.latency_us_median = percentile(d.latencies_us, 0.5);
-  s.latency_us_p99 = percentile(d.latencies_us, 0.99);
+  s.latency_us_median = d.latencies_us.percentile(0.5);
+  s.latency_us_p99 = d.latencies_us.percentile(0.99);
   s.nodes_configured = static_cast<int>(d.supervisor.nodes().size());
   for (const NodeStatus& n : d.supervisor.nodes()) {
     const bool enabled = n.config->kind != NodeKind::kMotorDriver ||
                          n.drive_state == static_cast<std::uint8_t>(can::State::kOperationEnabled);
     if (n.alive && n.node_state == can::NodeState::kOperational && enabled) ++s.nodes_operational;
     s.node_losses += static_cast<int>(n.losses);
+    s.e2e_crc_errors += n.e2e_crc_errors;
+    s.e2e_repeated += n.e2e_repeated;
+    s.e2e_wrong_sequence += n.e2e_wrong_sequence;
   }
   s.commands_accepted = d.gate.accepted();
   s.commands_rejected = d.gate.rejected();
@@ -986,6 +980,9 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"commands_accepted\": " << s.commands_accepted << ",\n"
       << "  \"commands_rejected\": " << s.commands_rejected << ",\n"
       << "  \"node_losses\": " << s.node_losses << ",\n"
+      << "  \"e2e_crc_errors\": " << s.e2e_crc_errors << ",\n"
+      << "  \"e2e_repeated\": " << s.e2e_repeated << ",\n"
+      << "  \"e2e_wrong_sequence\": " << s.e2e_wrong_sequence << ",\n"
       << "  \"ticks\": " << s.ticks << ",\n"
       << "  \"ticks_skipped\": " << s.ticks_skipped << "\n"
       << "}\n";
