@@ -1,5 +1,5 @@
-// Soak (issue 12): the demo's simulated robot (plantar-sim-robot, two boards per bus - motor
-// drivers and IMU boards - as ./plantar demo) and plantard for a bounded time at nominal rates,
+// Soak (issue 12): the demo's simulated robot without its feet (plantar-sim-robot, two motor
+// drivers per leg bus, as ./plantar demo) and plantard for a bounded time at nominal rates,
 // inside the vcan kernel, a DDS client commanding every joint at 50 Hz (a slow sine around the
 // stand posture, as the demo). Writes OUT/summary.json:
 //   frames_lost        the daemon's summary (kernel receive drops + frames it failed to send)
@@ -91,7 +91,9 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
   fs::remove_all(out / "flash");
   fs::remove_all(out / "can");
-  plantar::vcan::write_sim_robot_config(source, out / "can", out / "plantard.toml", true);
+  // The motor drivers only: with main's two IMU-board processes and the feet's estimators the
+  // daemon saturates User-Mode Linux's one CPU within a minute (docs/reliability.md, soak).
+  plantar::vcan::write_sim_robot_config(source, out / "can", out / "plantard.toml", false);
   const auto config = plantar::plantard::load_config(out / "plantard.toml", true);
   plantar::dds::use_config_unless_set((source / "config/cyclonedds-loopback.xml").string());
   const int n = static_cast<int>(config.nodes.size());
