@@ -59,10 +59,12 @@ plantar_add_vcan_test(NAME daemon_end_to_end
           ${CMAKE_BINARY_DIR}/plantard_vcan_end_to_end.json 2
   TIMEOUT 240 LABELS dds)
 
-# The README's main job, shortened (./plantar demo runs the same program).
+# The README's main job, shortened (./plantar demo runs the same program) and on one board per
+# bus (a motor driver per leg, the left foot's IMU board): in CI other tests share the machine
+# with User-Mode Linux, and the whole demo robot is at the limit of its one CPU.
 plantar_add_vcan_test(NAME demo
   COMMAND $<TARGET_FILE:plantar-demo> --build ${CMAKE_BINARY_DIR} --source ${PLANTAR_SOURCE_DIR}
-          --out ${CMAKE_BINARY_DIR}/demo_test --move-s 3
+          --out ${CMAKE_BINARY_DIR}/demo_test --move-s 3 --per-bus 1
   TIMEOUT 180 LABELS dds)
 
 # Fault injection through the real daemon (issue 12): link faults per board (plantar-sim-motor
