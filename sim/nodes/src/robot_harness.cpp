@@ -77,4 +77,13 @@ std::string config_for_run(const std::string& config_text, const std::filesystem
   return keep_nodes_per_bus(cfg, per_bus);
 }
 
+void sleep_until_next(timespec& t, long step_ns) {
+  t.tv_nsec += step_ns;
+  while (t.tv_nsec >= 1000000000L) {
+    t.tv_nsec -= 1000000000L;
+    ++t.tv_sec;
+  }
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
+}
+
 }  // namespace plantar::simnode

@@ -32,6 +32,7 @@
 #include "plantar/sim/mpu9250_model.hpp"
 #include "plantar/sim/softfoot_params.hpp"
 #include "plantar/simnode/foot_load.hpp"
+#include "plantar/simnode/robot_harness.hpp"
 
 namespace {
 
@@ -149,15 +150,6 @@ void write_truth(const std::string& path, const std::vector<std::unique_ptr<SimI
   out << "]}\n";
 }
 
-void sleep_until(timespec& t, long step_ns) {
-  t.tv_nsec += step_ns;
-  while (t.tv_nsec >= 1000000000L) {
-    t.tv_nsec -= 1000000000L;
-    ++t.tv_sec;
-  }
-  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -212,7 +204,7 @@ int main(int argc, char** argv) {
         while (b->t_us < end_us) b->cycle();
       }
       for (auto& b : boards) b->can.pump();
-      sleep_until(t, 1000000L * kSliceMs);
+      plantar::simnode::sleep_until_next(t, 1000000L * kSliceMs);
     }
     for (auto& b : boards) b->can.pump();
     return 0;

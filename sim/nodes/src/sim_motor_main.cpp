@@ -34,6 +34,7 @@
 #include "plantar/motor_driver/can_node.hpp"
 #include "plantar/simnode/can_faults.hpp"
 #include "plantar/simnode/motor_node_runtime.hpp"
+#include "plantar/simnode/robot_harness.hpp"
 
 namespace {
 
@@ -85,15 +86,6 @@ void provision(plantar::hw::sim::SimFlashStorage& slot, const std::string& path)
   slot.program(0, image.bytes.data(), image.bytes.size());
   const std::uint8_t committed[4] = {0, 0, 0, 0};
   slot.program(plantar::boot::kCommitOffset, committed, 4);
-}
-
-void sleep_until(timespec& t, long step_ns) {
-  t.tv_nsec += step_ns;
-  while (t.tv_nsec >= 1000000000L) {
-    t.tv_nsec -= 1000000000L;
-    ++t.tv_sec;
-  }
-  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
 }
 
 std::vector<int> parse_node_list(const std::string& text) {
@@ -302,7 +294,7 @@ int main(int argc, char** argv) {
       }
       for (auto& b : boards) b->can.pump();
       done += slice;
-      sleep_until(t, 1000000L * slice);
+      plantar::simnode::sleep_until_next(t, 1000000L * slice);
     }
     for (auto& b : boards) {
       b->can.pump();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <sys/types.h>
+#include <time.h>
 
 #include <filesystem>
 #include <string>
@@ -22,6 +23,10 @@ std::string keep_nodes_per_bus(const std::string& config_text, int per_bus);
 // `text` with the first occurrence of `from` replaced by `to`; throws std::runtime_error
 // naming `from` when it does not occur (a template that changed must not pass silently).
 std::string replace_once(std::string text, const std::string& from, const std::string& to);
+
+// Advances `t` (CLOCK_MONOTONIC) by step_ns and sleeps until then: a board's real-time pacing,
+// on an absolute grid so that slow slices do not accumulate drift.
+void sleep_until_next(timespec& t, long step_ns);
 
 // The repository's config/plantard.toml text made ready for a run: the files it names relative
 // to itself (DDS configuration, SoftFoot model, sole) resolved in source/config, the CAN logs under
