@@ -1,4 +1,5 @@
 # Host-side libraries (Linux).
+add_subdirectory(clock)
 add_subdirectory(can)
 add_subdirectory(flash)
 add_subdirectory(dds)

@@ -6,5 +6,5 @@ target_link_libraries(plantar_cli PUBLIC plantar::dds)
 plantar_host_warnings(plantar_cli)
 
 add_executable(plantar-cli src/plantar_cli_main.cpp)
-target_link_libraries(plantar-cli PRIVATE plantar::cli)
+target_link_libraries(plantar-cli PRIVATE plantar::cli plantar::tsc_clock)
 plantar_host_warnings(plantar-cli)

@@ -10,5 +10,5 @@ target_link_libraries(plantar_plantard PUBLIC plantar::can plantar::dds plantar:
 plantar_host_warnings(plantar_plantard)
 
 add_executable(plantard src/main.cpp)
-target_link_libraries(plantard PRIVATE plantar::plantard)
+target_link_libraries(plantard PRIVATE plantar::plantard plantar::tsc_clock)
 plantar_host_warnings(plantard)

@@ -13,17 +13,17 @@ plantar_host_warnings(plantar_simnode)
 
 # One simulated motor driver on a SocketCAN interface, paced to real time.
 add_executable(plantar-sim-motor src/sim_motor_main.cpp)
-target_link_libraries(plantar-sim-motor PRIVATE plantar::simnode plantar::flash)
+target_link_libraries(plantar-sim-motor PRIVATE plantar::simnode plantar::flash plantar::tsc_clock)
 plantar_host_warnings(plantar-sim-motor)
 
 # Simulated IMU boards (13 IMUs each) on SoftFeet under a load profile, on a SocketCAN interface.
 add_executable(plantar-sim-imu src/sim_imu_main.cpp)
-target_link_libraries(plantar-sim-imu PRIVATE plantar::simnode plantar::can)
+target_link_libraries(plantar-sim-imu PRIVATE plantar::simnode plantar::can plantar::tsc_clock)
 plantar_host_warnings(plantar-sim-imu)
 
 # The simulated robot of a plantard configuration: one node process per configured node.
 add_executable(plantar-sim-robot src/sim_robot_main.cpp)
-target_link_libraries(plantar-sim-robot PRIVATE plantar::plantard plantar::simnode)
+target_link_libraries(plantar-sim-robot PRIVATE plantar::plantard plantar::simnode plantar::tsc_clock)
 plantar_host_warnings(plantar-sim-robot)
 add_dependencies(plantar-sim-robot plantar-sim-motor plantar-sim-imu)
 
@@ -31,6 +31,6 @@ add_dependencies(plantar-sim-robot plantar-sim-motor plantar-sim-imu)
 # with vcan). Writes out/demo/summary.json and plots.
 add_executable(plantar-demo src/demo_main.cpp)
 target_link_libraries(plantar-demo PRIVATE plantar::simnode plantar::cli plantar::plantard
-                                           nlohmann_json::nlohmann_json)
+                                           plantar::tsc_clock nlohmann_json::nlohmann_json)
 plantar_host_warnings(plantar-demo)
 add_dependencies(plantar-demo plantard plantar-sim-robot)

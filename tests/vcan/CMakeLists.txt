@@ -2,7 +2,7 @@
 # Each prints its checks and figures and exits non-zero on a failed check.
 function(plantar_vcan_program name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE plantar::can Threads::Threads)
+  target_link_libraries(${name} PRIVATE plantar::can plantar::tsc_clock Threads::Threads)
   if(COMMAND plantar_host_warnings)
     plantar_host_warnings(${name})
   endif()
@@ -23,6 +23,12 @@ plantar_add_vcan_test(NAME throughput_10k_fps
   COMMAND $<TARGET_FILE:vcan_throughput> ${CMAKE_BINARY_DIR}/can_vcan_throughput.log
           ${CMAKE_BINARY_DIR}/can_vcan_throughput.json 10
   TIMEOUT 90)
+
+# The TSC clock (host/clock) inside User-Mode Linux, where it is on by default: each of its reads
+# must fall between two kernel reads around it (the process itself keeps the kernel's clock).
+plantar_add_vcan_test(NAME tsc_clock
+  COMMAND /usr/bin/env PLANTAR_TSC_CLOCK=0 $<TARGET_FILE:test_tsc_clock>
+          --gtest_filter=TscClockOnThisMachine.* TIMEOUT 60)
 
 plantar_vcan_program(vcan_latency)
 plantar_add_vcan_test(NAME latency_1khz
@@ -48,7 +54,7 @@ target_link_libraries(idl_subscriber PRIVATE idl_subscriber_types CycloneDDS::dd
 
 # plantard end to end (issue 11): the simulated robot, the daemon and a DDS client on loopback.
 add_executable(vcan_daemon vcan_daemon.cpp)
-target_link_libraries(vcan_daemon PRIVATE plantar::plantard plantar::cli plantar::simnode)
+target_link_libraries(vcan_daemon PRIVATE plantar::plantard plantar::cli plantar::simnode plantar::tsc_clock)
 plantar_host_warnings(vcan_daemon)
 add_dependencies(vcan_daemon plantard plantar-sim-motor plantar-sim-imu idl_subscriber)
 # Two boards per leg bus: User-Mode Linux, where vcan lives on this machine, has one CPU at
@@ -71,7 +77,7 @@ plantar_add_vcan_test(NAME demo
 # --fault-*), bus-off, reboot, daemon killed and restarted; a raw-socket sniffer against the
 # daemon's logs. Its in-process counterpart: tests/faults.
 add_executable(vcan_faults vcan_faults.cpp)
-target_link_libraries(vcan_faults PRIVATE plantar::plantard plantar::cli plantar::simnode)
+target_link_libraries(vcan_faults PRIVATE plantar::plantard plantar::cli plantar::simnode plantar::tsc_clock)
 plantar_host_warnings(vcan_faults)
 add_dependencies(vcan_faults plantard plantar-sim-motor)
 plantar_add_vcan_test(NAME faults
@@ -82,7 +88,7 @@ plantar_add_vcan_test(NAME faults
 # Soak (issue 12): the demo's robot and plantard at nominal rates; ./plantar soak --minutes M runs
 # the long one (out/soak/summary.json), CTest one of 45 s after a 10 s warm-up.
 add_executable(vcan_soak vcan_soak.cpp)
-target_link_libraries(vcan_soak PRIVATE plantar::plantard plantar::cli plantar::simnode)
+target_link_libraries(vcan_soak PRIVATE plantar::plantard plantar::cli plantar::simnode plantar::tsc_clock)
 plantar_host_warnings(vcan_soak)
 add_dependencies(vcan_soak plantard plantar-sim-robot plantar-sim-motor)
 plantar_add_vcan_test(NAME soak_short

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <string>
 
+#include "plantar/clock/tsc_clock.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/config.hpp"
 #include "plantar/plantard/daemon.hpp"
@@ -111,6 +112,10 @@ int main(int argc, char** argv) {
     log.info(
         "start",
         {{"config", config_path}, {"dds", uri}, {"mode", options.replay_log ? "replay" : "live"}});
+    const plantar::clock::ProcessClockInfo clock = plantar::clock::process_clock_info();
+    log.info("clock", {{"source", clock.tsc ? "tsc" : "kernel"},
+                       {"kernel_read_ns", std::to_string(static_cast<long>(clock.kernel_read_ns))},
+                       {"reason", clock.reason}});
     plantar::plantard::Daemon daemon(config, options, log);
     const plantar::plantard::DaemonSummary s = daemon.run(g_stop);
     log.info("stop", {{"frames_rx", std::to_string(s.frames_rx)},
