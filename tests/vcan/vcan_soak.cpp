@@ -17,7 +17,12 @@
 // every node operational at the end and the RSS flat (growth <= 1 MiB + 1 %: allocator noise;
 // a leak of one allocation per frame would grow it by megabytes).
 //
-//   vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S]      (SECONDS <= 7200)
+//   heap_kb_1min/_end  the daemon's heap in use (its summary: mallinfo2) a minute after its start
+//                      and at the end; heap_growth_kb: a leak grows it, allocator caching not
+//
+//   vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S [motors|robot]]   (SECONDS <= 7200)
+// motors (default): the motor drivers only; robot: the demo's whole robot, the feet's IMU
+// boards and estimators included.
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -76,14 +81,18 @@ int wait_exit(pid_t pid, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 5 && argc != 6) {
-    std::fprintf(stderr, "usage: vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S]\n");
+  if (argc < 5 || argc > 7 ||
+      (argc == 7 && std::string(argv[6]) != "motors" && std::string(argv[6]) != "robot")) {
+    std::fprintf(
+        stderr,
+        "usage: vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S [motors|robot]]\n");
     return 2;
   }
+  const bool whole_robot = argc == 7 && std::string(argv[6]) == "robot";
   const fs::path build = fs::absolute(argv[1]), source = fs::absolute(argv[2]),
                  out = fs::absolute(argv[3]);
   const double seconds = std::atof(argv[4]);
-  const double warmup_s = argc == 6 ? std::atof(argv[5]) : 10.0;
+  const double warmup_s = argc >= 6 ? std::atof(argv[5]) : 10.0;
   if (!(seconds >= 5 && seconds <= 7200) || !(warmup_s >= 1 && warmup_s <= 120)) {
     std::fprintf(stderr, "vcan_soak: SECONDS must be 5..7200, WARMUP_S 1..120\n");
     return 2;
@@ -91,9 +100,7 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
   fs::remove_all(out / "flash");
   fs::remove_all(out / "can");
-  // The motor drivers only: with main's two IMU-board processes and the feet's estimators the
-  // daemon saturates User-Mode Linux's one CPU within a minute (docs/reliability.md, soak).
-  plantar::vcan::write_sim_robot_config(source, out / "can", out / "plantard.toml", false);
+  plantar::vcan::write_sim_robot_config(source, out / "can", out / "plantard.toml", whole_robot);
   const auto config = plantar::plantard::load_config(out / "plantard.toml", true);
   plantar::dds::use_config_unless_set((source / "config/cyclonedds-loopback.xml").string());
   const int n = static_cast<int>(config.nodes.size());
@@ -177,9 +184,14 @@ int main(int argc, char** argv) {
   const long nodes_operational = static_cast<long>(json_number(d, "nodes_operational"));
   const long node_losses = static_cast<long>(json_number(d, "node_losses"));
   const long growth = rss_end - rss_start;
+  const long heap_1min = static_cast<long>(json_number(d, "heap_kb_1min"));
+  const long heap_end = static_cast<long>(json_number(d, "heap_kb_end"));
   std::ostringstream s;
   s << "{\n  \"frames_lost\": " << frames_lost << ",\n  \"rss_kb_start\": " << rss_start
     << ",\n  \"rss_kb_end\": " << rss_end << ",\n  \"rss_growth_kb\": " << growth
+    << ",\n  \"heap_kb_1min\": " << heap_1min << ",\n  \"heap_kb_end\": " << heap_end
+    << ",\n  \"heap_growth_kb\": " << (heap_1min >= 0 ? heap_end - heap_1min : 0)
+    << ",\n  \"robot\": \"" << (whole_robot ? "robot" : "motors") << "\""
     << ",\n  \"deadline_misses\": " << deadline_misses
     << ",\n  \"deadline_misses_source\": \"DDS offered_deadline_missed, joint_command writer, 50 "
        "ms\""
@@ -196,14 +208,17 @@ int main(int argc, char** argv) {
     << ",\n  \"cpu_share\": " << json_number(d, "cpu_share") << "\n}\n";
   std::ofstream(out / "summary.json") << s.str();
   std::printf("vcan_soak: summary %s\n%s", (out / "summary.json").c_str(), s.str().c_str());
-  const bool flat = rss_start > 0 && growth <= 1024 + rss_start / 100;
+  // The heap a minute in (< 0: a run shorter than that) may grow by 256 kB + 1 %: samples in
+  // flight in Cyclone DDS; one allocation kept per frame would grow it by ~80 kB/s.
+  const bool heap_flat = heap_1min < 0 || heap_end - heap_1min <= 256 + heap_1min / 100;
+  const bool flat = rss_start > 0 && growth <= 1024 + rss_start / 100 && heap_flat;
   const bool ok = booted && WIFEXITED(daemon_status) && WEXITSTATUS(daemon_status) == 0 &&
                   frames_lost == 0 && node_losses == 0 && health_losses == 0 && drive_faults == 0 &&
                   operational_at_end == n && nodes_operational == n && flat;
   std::printf(
       "vcan_soak: %s (frames lost %ld, nodes lost %ld, drive faults %d, deadline misses "
-      "%u, operational %ld/%d, RSS %+ld kB)\n",
+      "%u, operational %ld/%d, RSS %+ld kB, heap %+ld kB)\n",
       ok ? "PASS" : "FAIL", frames_lost, node_losses, drive_faults, deadline_misses,
-      nodes_operational, n, growth);
+      nodes_operational, n, growth, heap_1min >= 0 ? heap_end - heap_1min : 0);
   return ok ? 0 : 1;
 }

@@ -1,5 +1,6 @@
 #include "plantar/plantard/daemon.hpp"
 
+#include <malloc.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
@@ -444,6 +445,30 @@ struct Daemon::Impl {
       recorder->flush();
       last_flush_ns = now_ns;
     }
+    if (now_ns - last_memory_ns >= kMemoryPeriodNs) log_memory(now_ns);
+  }
+
+  // Every minute: RSS and the heap in use (a soak tells a leak from allocator caching by them).
+  static constexpr std::int64_t kMemoryPeriodNs = 60'000'000'000;
+  void log_memory(std::int64_t now_ns) {
+    const bool first = last_memory_ns == 0;
+    last_memory_ns = now_ns;
+    if (first) return;  // the start: the period begins
+    const long heap_kb = heap_in_use_kb();
+    if (summary.heap_kb_1min < 0) summary.heap_kb_1min = heap_kb;
+    log.info("memory",
+             {{"rss_kb", std::to_string(rss_kb())}, {"heap_kb", std::to_string(heap_kb)}});
+  }
+  static long heap_in_use_kb() {
+    const struct mallinfo2 m = mallinfo2();
+    return static_cast<long>((m.uordblks + m.hblkhd) / 1024);
+  }
+  static long rss_kb() {
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);) {
+      if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+    }
+    return -1;
   }
 
   // Every command waiting since the last tick, merged joint by joint (the newest value wins)
@@ -897,6 +922,7 @@ struct Daemon::Impl {
   LatencyHistogram latencies_us;  // fixed memory
   std::int64_t last_health_ns = 0;
   std::int64_t last_flush_ns = 0;
+  std::int64_t last_memory_ns = 0;
   std::vector<std::vector<can::Frame>> pending_tx;  // per bus, sent at the end of a tick
   std::int64_t tick_realtime_ns = 0;
   PendingJointStates pending_states;
@@ -948,6 +974,7 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
     s.e2e_repeated += n.e2e_repeated;
     s.e2e_wrong_sequence += n.e2e_wrong_sequence;
   }
+  s.heap_kb_end = Impl::heap_in_use_kb();
   s.commands_accepted = d.gate.accepted();
   s.commands_rejected = d.gate.rejected();
   if (d.recorder) {
@@ -984,7 +1011,9 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"e2e_repeated\": " << s.e2e_repeated << ",\n"
       << "  \"e2e_wrong_sequence\": " << s.e2e_wrong_sequence << ",\n"
       << "  \"ticks\": " << s.ticks << ",\n"
-      << "  \"ticks_skipped\": " << s.ticks_skipped << "\n"
+      << "  \"ticks_skipped\": " << s.ticks_skipped << ",\n"
+      << "  \"heap_kb_1min\": " << s.heap_kb_1min << ",\n"
+      << "  \"heap_kb_end\": " << s.heap_kb_end << "\n"
       << "}\n";
 }
 

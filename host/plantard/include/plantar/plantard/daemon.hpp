@@ -58,6 +58,9 @@ struct DaemonSummary {
   std::uint64_t e2e_crc_errors = 0, e2e_repeated = 0, e2e_wrong_sequence = 0;
   std::uint64_t ticks = 0;
   std::uint64_t ticks_skipped = 0;  // ticks that came too late and were dropped (overruns)
+  // The C library's heap in use (mallinfo2: allocated, not free) a minute after the start and at
+  // the end [kB], -1 before: a leak grows it, an allocator keeping freed pages grows RSS only.
+  long heap_kb_1min = -1, heap_kb_end = -1;
 };
 
 class Daemon {
