@@ -179,6 +179,7 @@ int vdso_clock(clockid_t id, timespec* ts) {
 }
 
 TEST(TscClockOnThisMachine, AgreesWithTheVdsoClockAndNeverGoesBackAcrossThreads) {
+  if (!plantar::clock::cpu_has_invariant_tsc()) GTEST_SKIP() << "no invariant TSC: never used";
   TscClockOptions o;
   o.min_baseline_ns = 200'000'000;
   TscClock c(rdtsc, vdso_clock, o);

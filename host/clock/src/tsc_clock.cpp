@@ -189,12 +189,6 @@ std::uint64_t read_tsc() {
   return __rdtsc();
 }
 
-bool invariant_tsc() {
-  unsigned a = 0, b = 0, c = 0, d = 0;
-  if (__get_cpuid(0x80000007U, &a, &b, &c, &d) == 0) return false;
-  return (d & (1U << 8)) != 0;
-}
-
 struct ProcessClock {
   TscClock::KernelClock kernel = nullptr;
   ProcessClockInfo info;
@@ -209,7 +203,7 @@ struct ProcessClock {
     const bool forced_on = mode != nullptr && std::strcmp(mode, "1") == 0;
     if (forced_off) {
       info.reason = "PLANTAR_TSC_CLOCK=0";
-    } else if (!invariant_tsc()) {
+    } else if (!cpu_has_invariant_tsc()) {
       info.reason = "no invariant TSC";
     } else if (!forced_on && info.kernel_read_ns <= 1000.0) {
       info.reason = "the kernel's clock_gettime is fast (vDSO)";
@@ -249,6 +243,12 @@ ProcessClockInfo process_clock_info() {
   return process_clock().info;
 }
 
+bool cpu_has_invariant_tsc() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (__get_cpuid(0x80000007U, &a, &b, &c, &d) == 0) return false;
+  return (d & (1U << 8)) != 0;
+}
+
 }  // namespace plantar::clock
 
 extern "C" int clock_gettime(clockid_t id, timespec* ts) noexcept {
@@ -262,6 +262,9 @@ extern "C" int clock_gettime(clockid_t id, timespec* ts) noexcept {
 namespace plantar::clock {
 ProcessClockInfo process_clock_info() {
   return {false, 0.0, "the C library's clock_gettime"};
+}
+bool cpu_has_invariant_tsc() {
+  return false;
 }
 }  // namespace plantar::clock
 #endif

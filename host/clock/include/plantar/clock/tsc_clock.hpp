@@ -97,4 +97,7 @@ struct ProcessClockInfo {
 };
 ProcessClockInfo process_clock_info();
 
+// The CPU's TSC runs at a constant rate in every power state (CPUID 0x80000007 EDX bit 8).
+bool cpu_has_invariant_tsc();
+
 }  // namespace plantar::clock
