@@ -3,6 +3,7 @@ plantar_add_benchmark(NAME quaternion SOURCES bench_quaternion.cpp LIBS plantar:
 plantar_add_benchmark(NAME sim_plant SOURCES bench_sim_plant.cpp
                       LIBS plantar::sim plantar::motor_driver plantar::hw_sim plantar::test_support)
 plantar_add_benchmark(NAME can SOURCES bench_can.cpp LIBS plantar::can_defs)
+plantar_add_benchmark(NAME clock SOURCES bench_clock.cpp LIBS plantar::tsc_clock)
 plantar_add_benchmark(NAME common_control SOURCES bench_common_control.cpp LIBS plantar::common)
 plantar_add_benchmark(NAME motor_driver SOURCES bench_motor_driver.cpp LIBS plantar::motor_driver plantar::hw_sim plantar::test_support)
 plantar_add_benchmark(NAME sole SOURCES bench_sole.cpp LIBS plantar::sole)
