@@ -176,6 +176,18 @@ std::int64_t TscClock::anchor_uncertainty_ns() const {
   return c == nullptr ? 0 : c->uncertainty_ns;
 }
 
+#if defined(__x86_64__)
+bool cpu_has_invariant_tsc() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (__get_cpuid(0x80000007U, &a, &b, &c, &d) == 0) return false;
+  return (d & (1U << 8)) != 0;
+}
+#else
+bool cpu_has_invariant_tsc() {
+  return false;
+}
+#endif
+
 }  // namespace plantar::clock
 
 // ---- the process's clock_gettime -------------------------------------------------------------
@@ -243,12 +255,6 @@ ProcessClockInfo process_clock_info() {
   return process_clock().info;
 }
 
-bool cpu_has_invariant_tsc() {
-  unsigned a = 0, b = 0, c = 0, d = 0;
-  if (__get_cpuid(0x80000007U, &a, &b, &c, &d) == 0) return false;
-  return (d & (1U << 8)) != 0;
-}
-
 }  // namespace plantar::clock
 
 extern "C" int clock_gettime(clockid_t id, timespec* ts) noexcept {
@@ -262,9 +268,6 @@ extern "C" int clock_gettime(clockid_t id, timespec* ts) noexcept {
 namespace plantar::clock {
 ProcessClockInfo process_clock_info() {
   return {false, 0.0, "the C library's clock_gettime"};
-}
-bool cpu_has_invariant_tsc() {
-  return false;
 }
 }  // namespace plantar::clock
 #endif
