@@ -1,5 +1,9 @@
 # plantard's logic without buses or DDS (the end-to-end test is tests/vcan/vcan_daemon.cpp).
 plantar_add_host_test(NAME plantard_logic SOURCES test_plantard_logic.cpp LIBS plantar::plantard)
+if(TARGET test_plantard_logic)
+  target_compile_definitions(test_plantard_logic PRIVATE
+    PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
+endif()
 plantar_add_host_test(NAME plantard_threads SOURCES test_daemon_threads.cpp
                       LIBS plantar::plantard plantar::cli LABELS integration TIMEOUT 60)
 if(TARGET test_plantard_threads)
@@ -8,3 +12,9 @@ if(TARGET test_plantard_threads)
 endif()
 plantar_add_host_test(NAME plantard_foot_estimators SOURCES test_foot_estimators.cpp
                       LIBS plantar::plantard plantar::sim LABELS unit)
+plantar_add_host_test(NAME plantard_mpc_trackers SOURCES test_mpc_trackers.cpp
+                      LIBS plantar::plantard LABELS unit)
+if(TARGET test_plantard_mpc_trackers)
+  target_compile_definitions(test_plantard_mpc_trackers PRIVATE
+    PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
+endif()

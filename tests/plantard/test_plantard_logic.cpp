@@ -1,8 +1,12 @@
 // plantard's pure parts: strict configuration loading, the command gate and node supervision.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "plantar/can/messages.hpp"
@@ -122,6 +126,100 @@ TEST(PlantardConfig, WholeNumberKeysRefuseFractions) {
   std::string whole = base;
   whole.replace(whole.find("[daemon]\n") + 9, 0, "tick_hz = 500\n");
   EXPECT_EQ(pd::parse_config(whole, "x.toml").daemon.tick_hz, 500);
+}
+
+const char* kMpcSections = R"(
+[walking_mpc]
+gait = "gait.toml"
+rate_hz = 40
+[impact_mpc]
+rate_hz = 10
+stiffness_N_per_m = 20000
+damping_Ns_per_m = 400.0
+effective_mass_kg = 4.0
+max_penetration_m = 0.01
+desired_force_N = 80
+)";
+
+TEST(PlantardConfig, ParsesTheMpcSections) {
+  const pd::PlantardConfig c =
+      pd::parse_config(std::string(kConfig) + kMpcSections, "/etc/plantar/plantard.toml");
+  ASSERT_TRUE(c.walking_mpc);
+  EXPECT_EQ(c.walking_mpc->gait, "/etc/plantar/gait.toml");
+  EXPECT_DOUBLE_EQ(c.walking_mpc->rate_hz, 40);
+  ASSERT_TRUE(c.impact_mpc);
+  EXPECT_DOUBLE_EQ(c.impact_mpc->rate_hz, 10);
+  EXPECT_DOUBLE_EQ(c.impact_mpc->material.stiffness_N_per_m, 20000);
+  EXPECT_DOUBLE_EQ(c.impact_mpc->material.effective_mass_kg, 4.0);
+  EXPECT_DOUBLE_EQ(c.impact_mpc->max_penetration_m, 0.01);
+  EXPECT_DOUBLE_EQ(c.impact_mpc->mpc.desired_force_N, 80);
+  EXPECT_EQ(c.impact_mpc->mpc.horizon_steps, 20);  // seed 002's default
+  // enabled = false: configured, off.
+  std::string off = std::string(kConfig) + kMpcSections;
+  off.replace(off.find("[walking_mpc]\n") + 14, 0, "enabled = false\n");
+  off.replace(off.find("[impact_mpc]\n") + 13, 0, "enabled = false\n");
+  const pd::PlantardConfig o = pd::parse_config(off, "x.toml");
+  EXPECT_FALSE(o.walking_mpc);
+  EXPECT_FALSE(o.impact_mpc);
+}
+
+TEST(PlantardConfig, BadMpcInputNamesTheKey) {
+  const std::string base = std::string(kConfig) + kMpcSections;
+  struct Case {
+    const char* from;  // replaced in the good text ...
+    const char* to;    // ... by this
+    const char* error;
+  };
+  const Case cases[] = {
+      {"rate_hz = 40", "rate_hz = 0", "x.toml: walking_mpc.rate_hz: is 0"},
+      {"rate_hz = 40", "rate_hz = 40\nknots = 3", "walking_mpc.knots: unknown key"},
+      {"gait = \"gait.toml\"\n", "", "walking_mpc.gait: missing"},
+      {"gait = ", "enabled = \"yes\"\ngait = ", "walking_mpc.enabled: has the wrong type"},
+      {"stiffness_N_per_m = 20000\n", "", "impact_mpc.stiffness_N_per_m: missing"},
+      {"damping_Ns_per_m = 400.0", "damping_Ns_per_m = -1",
+       "impact_mpc.damping_Ns_per_m: is -1, must be in [0"},
+      {"effective_mass_kg = 4.0", "effective_mass_kg = \"heavy\"",
+       "impact_mpc.effective_mass_kg: must be a number"},
+      {"desired_force_N = 80", "desired_force_N = 500",
+       "impact_mpc.desired_force_N: must be <= max_force_N"},
+      {"[impact_mpc]\n", "[impact_mpc]\nhorizon_steps = 2.5\n",
+       "impact_mpc.horizon_steps: must be an integer"},
+      {"[impact_mpc]\n", "[impact_mpc]\nz_max = 1\n", "impact_mpc.z_max: unknown key"},
+  };
+  for (const Case& c : cases) {
+    std::string text = base;
+    const std::size_t at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, std::string(c.from).size(), c.to);
+    EXPECT_NE(error_of(text).find(c.error), std::string::npos) << c.to << ": " << error_of(text);
+  }
+}
+
+// load_config reads the gait file [walking_mpc] names: a bad one is an error naming both.
+TEST(PlantardConfig, TheShippedConfigurationLoadsWithBothMpcs) {
+  const pd::PlantardConfig c = pd::load_config(PLANTAR_CONFIG_DIR "/plantard.toml");
+  ASSERT_TRUE(c.walking_mpc);
+  ASSERT_TRUE(c.walking_mpc->loaded);
+  EXPECT_EQ(c.walking_mpc->loaded->mpc.knots, 20);
+  ASSERT_TRUE(c.impact_mpc);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("plantard_mpc_config_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir / "gait.toml")
+        << "[robot]\ninertia_diag_kgm2 = [3.9, 3.5, 0.75]\nmass_kg = -1\n";
+    std::ofstream(dir / "plantard.toml") << kConfig << kMpcSections;
+  }
+  try {
+    pd::load_config(dir / "plantard.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const pd::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("plantard.toml: walking_mpc.gait: "), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("robot.mass_kg' must be > 0"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CommandGate, AcceptsInsideLimitsRejectsOutsideAndKeepsTheTarget) {
@@ -281,8 +379,8 @@ TEST(EnableRetry, RepeatsALostEnableUntilItTakesOncePerEpisode) {
   EXPECT_EQ(sent, pd::EnableRetry::kMaxTries);
 }
 
-// Soak finding (issue 12): the daemon kept every latency sample, up to ~30 MB an hour of growth. The
-// histogram's size is fixed, and its percentiles are the exact ones (nth_element on the
+// Soak finding (issue 12): the daemon kept every latency sample, up to ~30 MB an hour of growth.
+// The histogram's size is fixed, and its percentiles are the exact ones (nth_element on the
 // samples) to the bin.
 TEST(LatencyHistogram, FixedSizePercentilesExactToTheBin) {
   static_assert(sizeof(pd::LatencyHistogram) < 200 * 1024);

@@ -1,11 +1,13 @@
 // config/gait.toml -> the walking stack's parameter structs (gait, sim, experiment). Every key is
-// required; errors are plantar::sim::ConfigError naming the file and key.
+// required; errors name the file and key (plantar::gait::GaitError for [robot], [gait] and
+// [mpc], read by gait::load_gait_file; plantar::sim::ConfigError for the rest).
 #pragma once
 
 #include <string>
 
 #include <Eigen/Core>
 
+#include "plantar/gait/config.hpp"
 #include "plantar/gait/controller.hpp"
 #include "plantar/gait/params.hpp"
 #include "plantar/sim/toml_reader.hpp"
@@ -44,34 +46,13 @@ inline GaitConfig load_gait_config(const std::string& path = default_gait_config
   const toml::table root = sim::parse_config_file(path);
   const sim::TableReader r(root, path);
   GaitConfig c;
-  gait::RobotParams& rb = c.robot;
-  rb.mass_kg = r.positive("robot.mass_kg");
-  rb.inertia_diag_kgm2 = vec3(r, "robot.inertia_diag_kgm2");
-  if (!(rb.inertia_diag_kgm2.minCoeff() > 0)) {
-    r.fail("robot.inertia_diag_kgm2", "must be > 0");
-  }
-  rb.leg.hip_height_m = r.positive("robot.hip_height_m");
-  rb.leg.hip_width_m = r.positive("robot.hip_width_m");
-  rb.leg.l1_m = r.positive("robot.l1_m");
-  rb.leg.l2_m = r.positive("robot.l2_m");
-  rb.leg.l3_m = r.positive("robot.l3_m");
-  rb.com_height_m = r.positive("robot.com_height_m");
-  rb.foot_heel_m = r.non_negative("robot.foot_heel_m");
-  rb.foot_toe_m = r.non_negative("robot.foot_toe_m");
-  rb.friction_coefficient = r.positive("robot.friction_coefficient");
-  rb.gravity_mps2 = r.positive("robot.gravity_mps2");
-  rb.joint_armature_kgm2 = r.positive("robot.joint_armature_kgm2");
-
-  gait::GaitParams& g = c.gait;
-  g.steps = r.positive_integer("gait.steps");
-  g.step_length_m = r.non_negative("gait.step_length_m");
-  g.step_width_m = r.positive("gait.step_width_m");
-  g.step_height_m = r.positive("gait.step_height_m");
-  g.single_support_s = r.positive("gait.single_support_s");
-  g.double_support_s = r.positive("gait.double_support_s");
-  g.initial_double_support_s = r.positive("gait.initial_double_support_s");
-  g.final_double_support_s = r.positive("gait.final_double_support_s");
-  g.swing_end_depth_m = r.non_negative("gait.swing_end_depth_m");
+  // [robot], [gait], [mpc]: the walking stack's own loader (plantard reads the same file).
+  const gait::GaitFile file = gait::load_gait_file(path);
+  c.robot = file.robot;
+  c.gait = file.gait;
+  c.controller.mpc = file.mpc;
+  c.control_period_s = file.control_period_s;
+  const gait::RobotParams& rb = c.robot;
 
   gait::SwingPdParams& sw = c.controller.swing;
   sw.kp_N_per_m = vec3(r, "swing.kp_N_per_m");
@@ -84,29 +65,6 @@ inline GaitConfig load_gait_config(const std::string& path = default_gait_config
   v.kd_pos_per_s = vec3(r, "vmc.kd_pos_per_s");
   v.kp_rot_Nm_per_rad = vec3(r, "vmc.kp_rot_Nm_per_rad");
   v.kd_rot_Nms_per_rad = vec3(r, "vmc.kd_rot_Nms_per_rad");
-
-  gait::MpcParams& m = c.controller.mpc;
-  m.horizon_s = r.positive("mpc.horizon_s");
-  m.knots = r.positive_integer("mpc.knots");
-  c.control_period_s = r.positive("mpc.control_period_s");
-  const auto w = r.numbers<12>("mpc.state_weights");
-  for (int i = 0; i < 12; ++i) {
-    m.state_weights(i) = w[static_cast<std::size_t>(i)];
-  }
-  if (!(m.state_weights.minCoeff() >= 0)) {
-    r.fail("mpc.state_weights", "must be >= 0");
-  }
-  m.force_weight_per_N2 = r.positive("mpc.force_weight_per_N2");
-  m.moment_weight_per_N2m2 = r.positive("mpc.moment_weight_per_N2m2");
-  m.fz_min_N = r.non_negative("mpc.fz_min_N");
-  m.fz_max_N = r.positive("mpc.fz_max_N");
-  if (!(m.fz_max_N > m.fz_min_N)) {
-    r.fail("mpc.fz_max_N", "must be > mpc.fz_min_N");
-  }
-  m.friction_coefficient = r.positive("mpc.friction_coefficient");
-  m.tilt_limit_deg = r.non_negative("mpc.tilt_limit_deg");
-  const double iterations = r.non_negative("mpc.max_iterations");
-  m.max_iterations = static_cast<int>(iterations);
 
   sim::WalkingBodyParams& b = c.body;
   b.mass_kg = rb.mass_kg;

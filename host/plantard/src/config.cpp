@@ -46,6 +46,10 @@ class Table {
     }
     return *v;
   }
+  double required_number(std::string_view key, double lo, double hi) const {
+    if (t_.get(key) == nullptr) fail(std::string(key), "missing");
+    return number(key, 0, lo, hi);
+  }
   // A whole number in [lo, hi]: ids, rates and counts (1.5 is an error, not 1).
   std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t lo,
                        std::int64_t hi) const {
@@ -162,6 +166,42 @@ SoleSchedule parse_sole(const Table& t, const std::filesystem::path& base) {
   return s;
 }
 
+// `enabled = false` (default true) leaves a section configured but off.
+bool enabled(const Table& t) {
+  return t.get_or<bool>("enabled", true);
+}
+
+WalkingMpcSchedule parse_walking_mpc(const Table& t, const std::filesystem::path& base) {
+  t.only({"enabled", "gait", "rate_hz"});
+  WalkingMpcSchedule s;
+  s.gait = base / t.get<std::string>("gait");
+  s.rate_hz = t.number("rate_hz", 50, 1, 1000);
+  return s;
+}
+
+ImpactMpcSchedule parse_impact_mpc(const Table& t) {
+  t.only({"enabled", "rate_hz", "horizon_steps", "dt_s", "desired_force_N", "force_scale_N",
+          "effort_weight", "stiffness_N_per_m", "damping_Ns_per_m", "effective_mass_kg",
+          "max_penetration_m", "max_velocity_mps", "max_deceleration_mps2", "max_force_N"});
+  ImpactMpcSchedule s;
+  s.rate_hz = t.number("rate_hz", 20, 1, 1000);
+  s.mpc.horizon_steps = static_cast<int>(t.integer("horizon_steps", 20, 2, 200));
+  s.mpc.dt_s = t.number("dt_s", 0.025, 1e-4, 1);
+  s.mpc.desired_force_N = t.number("desired_force_N", 100, 0, 1e5);
+  s.mpc.force_scale_N = t.number("force_scale_N", 100, 1e-3, 1e5);
+  s.mpc.effort_weight = t.number("effort_weight", 1e-4, 1e-12, 1e3);
+  // The ground has no default: it is what the robot walks on.
+  s.material.stiffness_N_per_m = t.required_number("stiffness_N_per_m", 1, 1e9);
+  s.material.damping_Ns_per_m = t.required_number("damping_Ns_per_m", 0, 1e7);
+  s.material.effective_mass_kg = t.required_number("effective_mass_kg", 1e-3, 1e4);
+  s.max_penetration_m = t.number("max_penetration_m", 0.02, 1e-5, 1);
+  s.max_velocity_mps = t.number("max_velocity_mps", 1.0, 1e-3, 20);
+  s.max_deceleration_mps2 = t.number("max_deceleration_mps2", 10, 1e-2, 1e4);
+  s.max_force_N = t.number("max_force_N", 400, 1e-3, 1e5);
+  if (s.mpc.desired_force_N > s.max_force_N) t.fail("desired_force_N", "must be <= max_force_N");
+  return s;
+}
+
 }  // namespace
 
 const BusConfig* PlantardConfig::bus(const std::string& name) const {
@@ -183,7 +223,7 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
     throw ConfigError(m.str());
   }
   const Table top(root, "", file);
-  top.only({"daemon", "softfoot", "sole", "bus", "node"});
+  top.only({"daemon", "softfoot", "sole", "walking_mpc", "impact_mpc", "bus", "node"});
   const toml::table* daemon = root["daemon"].as_table();
   if (daemon == nullptr) top.fail("daemon", "missing [daemon] table");
   PlantardConfig cfg;
@@ -195,6 +235,18 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
   if (const toml::node* so = root.get("sole")) {
     if (!so->is_table()) top.fail("sole", "must be a [sole] table");
     cfg.sole = parse_sole(Table(*so->as_table(), "sole", file), origin.parent_path());
+  }
+  if (const toml::node* w = root.get("walking_mpc")) {
+    if (!w->is_table()) top.fail("walking_mpc", "must be a [walking_mpc] table");
+    const Table t(*w->as_table(), "walking_mpc", file);
+    const WalkingMpcSchedule s = parse_walking_mpc(t, origin.parent_path());
+    if (enabled(t)) cfg.walking_mpc = s;
+  }
+  if (const toml::node* i = root.get("impact_mpc")) {
+    if (!i->is_table()) top.fail("impact_mpc", "must be an [impact_mpc] table");
+    const Table t(*i->as_table(), "impact_mpc", file);
+    const ImpactMpcSchedule s = parse_impact_mpc(t);
+    if (enabled(t)) cfg.impact_mpc = s;
   }
   const auto buses = array_of_tables(root, "bus", file);
   if (buses.empty()) top.fail("bus", "no [[bus]] declared");
@@ -245,6 +297,13 @@ PlantardConfig load_config(const std::filesystem::path& path, bool sim) {
       cfg.sole->loaded->material(cfg.sole->material);  // throws for an unknown one
     } catch (const plantar::sole::SoleError& e) {
       throw ConfigError(path.string() + ": sole: " + e.what());
+    }
+  }
+  if (cfg.walking_mpc) {
+    try {
+      cfg.walking_mpc->loaded = gait::load_gait_file(cfg.walking_mpc->gait.string());
+    } catch (const gait::GaitError& e) {
+      throw ConfigError(path.string() + ": walking_mpc.gait: " + e.what());
     }
   }
   return cfg;

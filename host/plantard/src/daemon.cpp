@@ -24,10 +24,12 @@
 #include "plantar/plantard/enable_policy.hpp"
 #include "plantar/plantard/foot_contact.hpp"
 #include "plantar/plantard/foot_sole.hpp"
+#include "plantar/plantard/impact_plan.hpp"
 #include "plantar/plantard/latency_histogram.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/plantard/systemd.hpp"
+#include "plantar/plantard/walking_mpc.hpp"
 #include "plantar_types.h"
 #include "ros2_types.h"
 
@@ -46,6 +48,11 @@ using Contact = plantar_msg_FootContact;
 using Wrench = geometry_msgs_msg_dds__WrenchStamped_;
 using StanceIn = plantar_msg_StanceReference;
 using SoleOut = plantar_msg_SoleDeformation;
+using BodyIn = plantar_msg_BodyState;
+using WalkingOut = plantar_msg_WalkingPlan;
+using ImpactOut = plantar_msg_ImpactPlan;
+
+constexpr std::array<const char*, 2> kFootNames = {"left", "right"};  // leg_index order
 
 constexpr std::uint8_t kParamNoAnswer = 254;
 constexpr std::uint8_t kParamNoSuchNode = 255;
@@ -80,6 +87,13 @@ void set_header(std_msgs_msg_dds__Header_& h, std::int64_t ns, const std::string
 
 template <typename Sequence, typename T>
 void view(Sequence& seq, std::vector<T>& storage) {
+  seq._maximum = seq._length = static_cast<std::uint32_t>(storage.size());
+  seq._buffer = storage.data();
+  seq._release = false;
+}
+
+template <typename Sequence>
+void view_vector(Sequence& seq, Eigen::VectorXd& storage) {
   seq._maximum = seq._length = static_cast<std::uint32_t>(storage.size());
   seq._buffer = storage.data();
   seq._release = false;
@@ -131,12 +145,18 @@ constexpr std::array<const char*, softfoot::kPadCount> kPadNames = {
     "heel",      "phalanx_1", "phalanx_2",  "phalanx_3", "phalanx_4",
     "phalanx_5", "phalanx_6", "metacarpus", "toe_tip"};
 
-// The sole estimator of one foot and its topics.
+// The sole estimator of one foot and its topic (its input: Impl::stance_references).
 struct Sole {
   std::string frame;  // "<foot>_foot"
   std::unique_ptr<SoleTracker> tracker;
-  std::unique_ptr<dds::Reader<StanceIn>> references;
   std::unique_ptr<dds::Writer<SoleOut>> estimates;
+};
+
+// The impact-aware MPC of one foot and its topic.
+struct Impact {
+  std::string frame;  // "<foot>_foot"
+  std::unique_ptr<ImpactMpcTracker> tracker;
+  std::unique_ptr<dds::Writer<ImpactOut>> plans;
 };
 
 geometry_msgs_msg_dds__Vector3_ vector3(const Eigen::Vector3d& v) {
@@ -187,7 +207,10 @@ struct Daemon::Impl {
         if (cfg.softfoot) add_foot(n);
       }
     }
+    if (cfg.sole || cfg.walking_mpc || cfg.impact_mpc) add_stance_references();
     if (cfg.sole) add_soles();
+    if (cfg.walking_mpc) add_walking_mpc();
+    if (cfg.impact_mpc) add_impact_mpcs();
     cycle_seen.resize(cfg.buses.size());
     if (opt.record && !opt.replay_log) {
       recorder.emplace(cfg.daemon.log_dir, cfg.daemon.log_rotate_bytes);
@@ -296,15 +319,12 @@ struct Daemon::Impl {
     const sole::SoleConfig& sc = *cfg.sole->loaded;
     const auto condensed =
         std::make_shared<const sole::CondensedSole>(sole::condense(sc, cfg.sole->material));
-    for (const char* foot : {"left", "right"}) {
+    for (const char* foot : kFootNames) {
       Sole& s = soles.emplace_back();
       s.frame = std::string(foot) + "_foot";
       s.tracker = std::make_unique<SoleTracker>(
           condensed, sc.material(cfg.sole->material).friction_coefficient, sc.ankle_in_sole_m,
           sc.pose, sc.contact, cfg.sole->rate_hz);
-      s.references = std::make_unique<dds::Reader<StanceIn>>(
-          dp, &plantar_msg_StanceReference_desc, "rt/plantar/" + s.frame + "/stance_reference",
-          dds::QosProfile::kStream);
       s.estimates = std::make_unique<dds::Writer<SoleOut>>(dp, &plantar_msg_SoleDeformation_desc,
                                                            "rt/plantar/" + s.frame + "/sole",
                                                            dds::QosProfile::kStream);
@@ -313,21 +333,140 @@ struct Daemon::Impl {
                       {"contact_nodes", std::to_string(condensed->contact_count())}});
   }
 
+  // One reader per foot for the walking stack's stance references: the sole estimator steps
+  // them, the MPCs take the stance/swing phase from them.
+  void add_stance_references() {
+    for (std::size_t k = 0; k < kFootNames.size(); ++k) {
+      stance_references[k] = std::make_unique<dds::Reader<StanceIn>>(
+          dp, &plantar_msg_StanceReference_desc,
+          "rt/plantar/" + std::string(kFootNames[k]) + "_foot/stance_reference",
+          dds::QosProfile::kStream);
+    }
+  }
+
+  // Every stance reference waiting, to the estimators and planners of its foot.
+  void take_stance_references() {
+    for (std::size_t k = 0; k < stance_references.size(); ++k) {
+      if (!stance_references[k]) continue;
+      stance_references[k]->take([&](const StanceIn& r, const dds_sample_info_t&) {
+        if (!soles.empty()) soles[k].tracker->set_reference(stance_input(r));
+        if (walking) walking->set_stance(k == 0 ? LegSide::kLeft : LegSide::kRight, r.in_stance);
+        if (!impacts.empty()) impacts[k].tracker->set_swing(!r.in_stance);
+      });
+    }
+  }
+
+  static StanceInput stance_input(const StanceIn& r) {
+    StanceInput in;
+    in.in_stance = r.in_stance;
+    in.target.force_N = {r.force_N.x, r.force_N.y, r.force_N.z};
+    in.target.zmp_m = {r.zmp_x_m, r.zmp_y_m};
+    in.touchdown_origin_m = {r.touchdown_x_m, r.touchdown_y_m};
+    in.touchdown_yaw_rad = r.touchdown_yaw_rad;
+    in.time_s = r.header.stamp.sec + 1e-9 * r.header.stamp.nanosec;
+    return in;
+  }
+
   // The newest stance reference of each foot, stepped when due; estimates published.
   void run_soles(std::int64_t now_ns) {
     for (Sole& s : soles) {
-      s.references->take([&](const StanceIn& r, const dds_sample_info_t&) {
-        StanceInput in;
-        in.in_stance = r.in_stance;
-        in.target.force_N = {r.force_N.x, r.force_N.y, r.force_N.z};
-        in.target.zmp_m = {r.zmp_x_m, r.zmp_y_m};
-        in.touchdown_origin_m = {r.touchdown_x_m, r.touchdown_y_m};
-        in.touchdown_yaw_rad = r.touchdown_yaw_rad;
-        in.time_s = r.header.stamp.sec + 1e-9 * r.header.stamp.nanosec;
-        s.tracker->set_reference(in);
-      });
       if (auto out = s.tracker->step(1e-9 * static_cast<double>(now_ns)))
         publish_sole(s, *out, now_ns);
+    }
+  }
+
+  void add_walking_mpc() {
+    walking =
+        std::make_unique<WalkingMpcTracker>(*cfg.walking_mpc->loaded, cfg.walking_mpc->rate_hz);
+    body_states = std::make_unique<dds::Reader<BodyIn>>(
+        dp, &plantar_msg_BodyState_desc, "rt/plantar/body_state", dds::QosProfile::kStream);
+    walking_plans = std::make_unique<dds::Writer<WalkingOut>>(
+        dp, &plantar_msg_WalkingPlan_desc, "rt/plantar/walking_plan", dds::QosProfile::kStream);
+    log.info("walking_mpc", {{"rate_hz", std::to_string(cfg.walking_mpc->rate_hz)},
+                             {"knots", std::to_string(cfg.walking_mpc->loaded->mpc.knots)}});
+  }
+
+  // The newest BodyState planned for when due; the plan published with the state's stamp.
+  void run_walking_mpc(std::int64_t now_ns) {
+    if (!walking) return;
+    body_states->take([&](const BodyIn& b, const dds_sample_info_t&) {
+      BodyInput in;
+      in.com_m = {b.com_position_m.x, b.com_position_m.y, b.com_position_m.z};
+      in.orientation =
+          Eigen::Quaterniond(b.orientation.w, b.orientation.x, b.orientation.y, b.orientation.z);
+      in.velocity_mps = {b.linear_velocity_mps.x, b.linear_velocity_mps.y, b.linear_velocity_mps.z};
+      in.omega_rad_s = {b.angular_velocity_rad_s.x, b.angular_velocity_rad_s.y,
+                        b.angular_velocity_rad_s.z};
+      in.time_s = b.header.stamp.sec + 1e-9 * b.header.stamp.nanosec;
+      body_frame = b.header.frame_id != nullptr ? b.header.frame_id : "";
+      walking->set_body(in);
+    });
+    if (auto out = walking->step(1e-9 * static_cast<double>(now_ns))) {
+      publish_walking_plan(*out, now_ns);
+    }
+  }
+
+  void publish_walking_plan(const WalkingPlanOutput& out, std::int64_t now_ns) {
+    std::vector<geometry_msgs_msg_dds__Vector3_> trajectory;
+    for (const Eigen::Vector3d& c : out.com_trajectory_m) trajectory.push_back(vector3(c));
+    WalkingOut m{};
+    set_header(m.header, static_cast<std::int64_t>(std::llround(out.time_s * 1e9)), body_frame);
+    m.status = static_cast<std::uint8_t>(out.status);
+    m.status_text = const_cast<char*>(gait::to_string(out.status));
+    m.fallback = gait::is_fallback(out.status);
+    m.solve_time_s = out.solve_time_s;
+    m.qp_iterations = out.qp_iterations;
+    m.left_stance = out.stance[0];
+    m.right_stance = out.stance[1];
+    m.left_force_N = vector3(out.wrench[0].force_N);
+    m.right_force_N = vector3(out.wrench[1].force_N);
+    m.left_ankle_moment_Nm = out.wrench[0].ankle_moment_Nm;
+    m.right_ankle_moment_Nm = out.wrench[1].ankle_moment_Nm;
+    m.com_reference_m = vector3(out.com_reference_m);
+    m.knot_dt_s = out.knot_dt_s;
+    view(m.com_trajectory_m, trajectory);
+    walking_plans->write(m, now_ns);
+    ++summary.walking_plans;
+    if (m.fallback) log.warn("walking_mpc_fallback", {{"status", m.status_text}});
+  }
+
+  void add_impact_mpcs() {
+    for (const char* foot : kFootNames) {
+      Impact& i = impacts.emplace_back();
+      i.frame = std::string(foot) + "_foot";
+      i.tracker = std::make_unique<ImpactMpcTracker>(*cfg.impact_mpc);
+      i.plans = std::make_unique<dds::Writer<ImpactOut>>(dp, &plantar_msg_ImpactPlan_desc,
+                                                         "rt/plantar/" + i.frame + "/impact_plan",
+                                                         dds::QosProfile::kStream);
+    }
+  }
+
+  // Each foot in swing: its touchdown planned when due and published.
+  void run_impact_mpcs(std::int64_t now_ns) {
+    for (Impact& i : impacts) {
+      if (auto plan = i.tracker->step(1e-9 * static_cast<double>(now_ns))) {
+        publish_impact_plan(i, *plan, now_ns);
+      }
+    }
+  }
+
+  void publish_impact_plan(Impact& i, mpc::MpcPlan& plan, std::int64_t now_ns) {
+    ImpactOut m{};
+    set_header(m.header, now_ns, i.frame);
+    m.status = static_cast<std::uint8_t>(plan.status);
+    m.status_text = const_cast<char*>(mpc::to_string(plan.status));
+    m.pre_impact_velocity_mps = plan.pre_impact_velocity_mps;
+    m.dt_s = cfg.impact_mpc->mpc.dt_s;
+    m.z_max_m = cfg.impact_mpc->max_penetration_m;
+    m.desired_force_N = cfg.impact_mpc->mpc.desired_force_N;
+    view_vector(m.z_m, plan.z_m);
+    view_vector(m.zdot_mps, plan.zdot_mps);
+    view_vector(m.zddot_mps2, plan.zddot_mps2);
+    view_vector(m.force_N, plan.force_N);
+    i.plans->write(m, now_ns);
+    ++summary.impact_plans;
+    if (plan.status != mpc::MpcStatus::kOk) {
+      log.warn("impact_mpc_failed", {{"foot", i.frame}, {"status", m.status_text}});
     }
   }
 
@@ -433,7 +572,10 @@ struct Daemon::Impl {
     take_param_requests(now_ns);
     expire_param_requests(now_ns);
     gate.expire(now_ns);
+    take_stance_references();
     run_soles(now_ns);
+    run_walking_mpc(now_ns);
+    run_impact_mpcs(now_ns);
     enable_on_start(now_ns);
     if (!opt.replay_log) send_commands(now_ns);
     flush_tx();
@@ -884,8 +1026,14 @@ struct Daemon::Impl {
   std::map<std::pair<std::string, int>, std::unique_ptr<dds::Writer<Imu>>> imu_writers;
   std::map<std::pair<std::string, int>, std::string> imu_frames;
   std::map<std::pair<std::string, int>, std::int64_t> imu_next_publish_ns;
-  std::map<std::pair<std::string, int>, Foot> feet;  // by bus and node id
-  std::vector<Sole> soles;
+  std::map<std::pair<std::string, int>, Foot> feet;                         // by bus and node id
+  std::vector<Sole> soles;                                                  // left, right
+  std::array<std::unique_ptr<dds::Reader<StanceIn>>, 2> stance_references;  // left, right
+  std::unique_ptr<WalkingMpcTracker> walking;
+  std::unique_ptr<dds::Reader<BodyIn>> body_states;
+  std::unique_ptr<dds::Writer<WalkingOut>> walking_plans;
+  std::string body_frame;       // the last BodyState's frame_id (the plan's)
+  std::vector<Impact> impacts;  // left, right
   std::vector<std::string> joint_names;
   std::vector<std::set<std::uint8_t>> cycle_seen;
   std::vector<std::unique_ptr<can::SocketCanBus>> buses;
@@ -976,6 +1124,8 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"imu_samples\": " << s.imu_samples << ",\n"
       << "  \"foot_contacts\": " << s.foot_contacts << ",\n"
       << "  \"sole_estimates\": " << s.sole_estimates << ",\n"
+      << "  \"walking_plans\": " << s.walking_plans << ",\n"
+      << "  \"impact_plans\": " << s.impact_plans << ",\n"
       << "  \"health_samples\": " << s.health_samples << ",\n"
       << "  \"commands_accepted\": " << s.commands_accepted << ",\n"
       << "  \"commands_rejected\": " << s.commands_rejected << ",\n"

@@ -11,6 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "plantar/common/kelvin_voigt.hpp"
+#include "plantar/gait/config.hpp"
+#include "plantar/mpc/impact_mpc.hpp"
 #include "plantar/softfoot/model_config.hpp"
 #include "plantar/sole/config.hpp"
 
@@ -76,10 +79,32 @@ struct SoleSchedule {
   std::optional<sole::SoleConfig> loaded;  // read by load_config
 };
 
+// [walking_mpc]: seed 003's SRB MPC on rt/plantar/body_state (host/plantard walking_mpc.hpp).
+struct WalkingMpcSchedule {
+  std::filesystem::path gait;  // config/gait.toml ([robot], [gait], [mpc]; resolved as above)
+  double rate_hz = 50;         // plans per second, at most (one per new BodyState)
+  std::optional<gait::GaitFile> loaded;  // read by load_config
+};
+
+// [impact_mpc]: seed 002's penetration MPC for each foot's touchdown on the soft ground (host/
+// plantard impact_plan.hpp). The contact-space bounds are given here (a box), not derived from
+// the leg's Jacobian and joint limits.
+struct ImpactMpcSchedule {
+  double rate_hz = 20;                  // plans per second and foot in swing, at most
+  mpc::ImpactMpcConfig mpc;             // horizon, dt, desired force, weights
+  KelvinVoigtParams<double> material;   // the ground along the normal, the leg's effective mass
+  double max_penetration_m = 0.02;      // eq. 13: z_max
+  double max_velocity_mps = 1.0;        // |z_dot| bound (eq. 10)
+  double max_deceleration_mps2 = 10.0;  // |z_ddot| bound (eq. 12, box)
+  double max_force_N = 400.0;           // 0 <= f <= this (eq. 12, box)
+};
+
 struct PlantardConfig {
   DaemonConfig daemon;
-  std::optional<SoftFootSchedule> softfoot;  // absent: IMU orientations only, no forces
-  std::optional<SoleSchedule> sole;          // absent: no sole estimation
+  std::optional<SoftFootSchedule> softfoot;       // absent: IMU orientations only, no forces
+  std::optional<SoleSchedule> sole;               // absent: no sole estimation
+  std::optional<WalkingMpcSchedule> walking_mpc;  // absent or enabled = false: no walking plans
+  std::optional<ImpactMpcSchedule> impact_mpc;    // absent or enabled = false: no impact plans
   std::vector<BusConfig> buses;
   std::vector<NodeConfig> nodes;
 
@@ -87,7 +112,8 @@ struct PlantardConfig {
 };
 
 // sim: every bus uses its sim_interface (the simulated robot on vcan). load_config also reads
-// the files the configuration names ([softfoot] model); parse_config reads nothing else.
+// the files the configuration names ([softfoot] model, [sole] config, [walking_mpc] gait);
+// parse_config reads nothing else.
 PlantardConfig load_config(const std::filesystem::path& path, bool sim = false);
 PlantardConfig parse_config(const std::string& text, const std::filesystem::path& origin,
                             bool sim = false);

@@ -2,13 +2,17 @@
 // DDS commands into CAN frames, records every frame, and can replay a recorded log instead of
 // the buses (then it sends nothing). A replay reproduces what comes from CAN bit for bit (joint
 // states, IMUs, foot contacts: the estimators run on the frames' times); the sole estimates
-// answer DDS stance references, which are not in the log. Topics (host/dds/README.md):
+// answer DDS stance references, which are not in the log, and so do the walking and impact
+// plans (they answer body states and stance references). Topics (host/dds/README.md):
 //   rt/plantar/joint_states        sensor_msgs JointState_     each completed leg-bus cycle
 //   rt/plantar/<foot>_foot/imu_<k> sensor_msgs Imu_            at most daemon.imu_publish_hz
 //   rt/plantar/<foot>_foot/contact plantar FootContact         [softfoot] rate_hz per foot
 //   rt/plantar/<foot>_foot/<pad>/wrench  geometry_msgs WrenchStamped_  with each FootContact
 //   rt/plantar/<foot>_foot/sole    plantar SoleDeformation     per stance reference, [sole] rate_hz
 //   rt/plantar/<foot>_foot/stance_reference (in) plantar StanceReference
+//   rt/plantar/body_state     (in) plantar BodyState
+//   rt/plantar/walking_plan        plantar WalkingPlan         per BodyState, [walking_mpc] rate_hz
+//   rt/plantar/<foot>_foot/impact_plan  plantar ImpactPlan     in swing, [impact_mpc] rate_hz
 //   rt/plantar/health              plantar NodeHealth          on change and at 1 Hz
 //   rt/plantar/command_rejections  plantar CommandRejection    each rejected command
 //   rt/plantar/joint_command  (in) plantar JointCommand
@@ -52,6 +56,8 @@ struct DaemonSummary {
   std::uint64_t joint_states = 0, imu_samples = 0, health_samples = 0;
   std::uint64_t foot_contacts = 0;   // FootContact samples (SoftFoot estimates)
   std::uint64_t sole_estimates = 0;  // SoleDeformation samples
+  std::uint64_t walking_plans = 0;   // WalkingPlan samples ([walking_mpc])
+  std::uint64_t impact_plans = 0;    // ImpactPlan samples, both feet ([impact_mpc])
   std::uint64_t commands_accepted = 0, commands_rejected = 0;
   int node_losses = 0;
   // Received E2E-protected frames refused (never used): CRC wrong, duplicate, out of sequence.
