@@ -13,3 +13,5 @@ plantar_add_benchmark(NAME softfoot SOURCES bench_softfoot.cpp LIBS plantar::sof
 find_package(tomlplusplus REQUIRED)
 plantar_add_benchmark(NAME gait SOURCES bench_gait.cpp LIBS plantar::gait plantar::sim plantar::test_support tomlplusplus::tomlplusplus)
 target_compile_definitions(bench_gait PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
+plantar_add_benchmark(NAME plantard_mpc SOURCES bench_plantard_mpc.cpp LIBS plantar::plantard)
+target_compile_definitions(bench_plantard_mpc PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")

@@ -105,10 +105,14 @@ TEST(WalkingMpcTracker, PlansWhatTheMpcComputesDirectly) {
 // At rest on the reference nothing needs correcting: the feet carry m g between them, half each
 // (the posture is symmetric), and no horizontal force. Tolerances: the force and moment weights
 // (1e-5 per N^2) pull the solution off the exact static balance by well under 1 %, and let the
-// predicted COM sag a little over the 1 s horizon (1.3 mm here; 5 mm allowed, a 1 % force
+// predicted COM sag a little over the 1 s horizon (1.3 mm with 20 knots; 5 mm allowed, a 1 % force
 // deficit alone would sag it 50 mm in 1 s).
-TEST(WalkingMpcTracker, AtRestOnTheReferenceEachFootCarriesHalfTheWeight) {
-  const gait::GaitFile& f = gait_file();
+// gait.toml's 20 knots and plantard.toml's 10.
+class AtRest : public ::testing::TestWithParam<int> {};
+
+TEST_P(AtRest, OnTheReferenceEachFootCarriesHalfTheWeight) {
+  gait::GaitFile f = gait_file();
+  f.mpc.knots = GetParam();
   WalkingMpcTracker tracker(f, 50);
   BodyInput in;
   in.com_m = {0, 0, f.robot.com_height_m};
@@ -116,6 +120,7 @@ TEST(WalkingMpcTracker, AtRestOnTheReferenceEachFootCarriesHalfTheWeight) {
   const auto plan = tracker.step(0.0);
   ASSERT_TRUE(plan);
   ASSERT_EQ(plan->status, gait::MpcStatus::kOptimal);
+  ASSERT_EQ(static_cast<int>(plan->com_trajectory_m.size()), GetParam());
   const double weight_N = f.robot.mass_kg * f.robot.gravity_mps2;
   EXPECT_NEAR(plan->wrench[0].force_N.z() + plan->wrench[1].force_N.z(), weight_N, 0.01 * weight_N);
   EXPECT_NEAR(plan->wrench[0].force_N.z(), plan->wrench[1].force_N.z(), 0.01 * weight_N);
@@ -127,6 +132,7 @@ TEST(WalkingMpcTracker, AtRestOnTheReferenceEachFootCarriesHalfTheWeight) {
     EXPECT_NEAR((c - in.com_m).norm(), 0, 5e-3);
   }
 }
+INSTANTIATE_TEST_SUITE_P(WalkingMpcTracker, AtRest, ::testing::Values(20, 10));
 
 TEST(WalkingMpcTracker, AFootInTheAirCarriesNothing) {
   const gait::GaitFile& f = gait_file();

@@ -172,7 +172,8 @@ TEST(PlantardConfig, BadMpcInputNamesTheKey) {
   };
   const Case cases[] = {
       {"rate_hz = 40", "rate_hz = 0", "x.toml: walking_mpc.rate_hz: is 0"},
-      {"rate_hz = 40", "rate_hz = 40\nknots = 3", "walking_mpc.knots: unknown key"},
+      {"rate_hz = 40", "rate_hz = 40\nhorizon_s = 3", "walking_mpc.horizon_s: unknown key"},
+      {"rate_hz = 40", "rate_hz = 40\nknots = 0", "walking_mpc.knots: is 0, must be in [1, 200]"},
       {"gait = \"gait.toml\"\n", "", "walking_mpc.gait: missing"},
       {"gait = ", "enabled = \"yes\"\ngait = ", "walking_mpc.enabled: has the wrong type"},
       {"stiffness_N_per_m = 20000\n", "", "impact_mpc.stiffness_N_per_m: missing"},
@@ -200,7 +201,7 @@ TEST(PlantardConfig, TheShippedConfigurationLoadsWithBothMpcs) {
   const pd::PlantardConfig c = pd::load_config(PLANTAR_CONFIG_DIR "/plantard.toml");
   ASSERT_TRUE(c.walking_mpc);
   ASSERT_TRUE(c.walking_mpc->loaded);
-  EXPECT_EQ(c.walking_mpc->loaded->mpc.knots, 20);
+  EXPECT_EQ(c.walking_mpc->loaded->mpc.knots, 10);  // [walking_mpc] knots over gait.toml's 20
   ASSERT_TRUE(c.impact_mpc);
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("plantard_mpc_config_" + std::to_string(getpid()));

@@ -172,10 +172,11 @@ bool enabled(const Table& t) {
 }
 
 WalkingMpcSchedule parse_walking_mpc(const Table& t, const std::filesystem::path& base) {
-  t.only({"enabled", "gait", "rate_hz"});
+  t.only({"enabled", "gait", "rate_hz", "knots"});
   WalkingMpcSchedule s;
   s.gait = base / t.get<std::string>("gait");
   s.rate_hz = t.number("rate_hz", 50, 1, 1000);
+  s.knots = static_cast<int>(t.integer("knots", 0, 1, 200));
   return s;
 }
 
@@ -302,6 +303,7 @@ PlantardConfig load_config(const std::filesystem::path& path, bool sim) {
   if (cfg.walking_mpc) {
     try {
       cfg.walking_mpc->loaded = gait::load_gait_file(cfg.walking_mpc->gait.string());
+      if (cfg.walking_mpc->knots > 0) cfg.walking_mpc->loaded->mpc.knots = cfg.walking_mpc->knots;
     } catch (const gait::GaitError& e) {
       throw ConfigError(path.string() + ": walking_mpc.gait: " + e.what());
     }

@@ -83,6 +83,7 @@ struct SoleSchedule {
 struct WalkingMpcSchedule {
   std::filesystem::path gait;  // config/gait.toml ([robot], [gait], [mpc]; resolved as above)
   double rate_hz = 50;         // plans per second, at most (one per new BodyState)
+  int knots = 0;               // > 0: instead of the gait file's [mpc] knots (same horizon)
   std::optional<gait::GaitFile> loaded;  // read by load_config
 };
 
