@@ -8,7 +8,8 @@ plantar_add_host_test(NAME plantard_threads SOURCES test_daemon_threads.cpp
                       LIBS plantar::plantard plantar::cli LABELS integration TIMEOUT 60)
 if(TARGET test_plantard_threads)
   target_compile_definitions(test_plantard_threads PRIVATE
-    PLANTAR_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}" PLANTAR_DDS_LOOPBACK="${PLANTAR_DDS_LOOPBACK_CONFIG}")
+    PLANTAR_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}" PLANTAR_DDS_LOOPBACK="${PLANTAR_DDS_LOOPBACK_CONFIG}"
+    PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
 endif()
 plantar_add_host_test(NAME plantard_foot_estimators SOURCES test_foot_estimators.cpp
                       LIBS plantar::plantard plantar::sim LABELS unit)

@@ -4,11 +4,13 @@
 // while a RobotClient (host/cli) in the test thread reads joint states and health and sends
 // joint commands over loopback DDS, in a DDS domain of its own. Expected, from the log: every
 // frame replayed, one JointState per completed cycle (both drives' feedback), both nodes
-// alive, every valid command accepted.
+// alive, every valid command accepted. The MPCs the same way: a trunk state and a swinging
+// right foot from the test thread become walking plans and the right foot's impact plans.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -23,6 +25,7 @@
 #include "plantar/plantard/config.hpp"
 #include "plantar/plantard/daemon.hpp"
 #include "plantar/plantard/log.hpp"
+#include "plantar_types.h"
 
 namespace {
 
@@ -146,6 +149,108 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   EXPECT_GT(sent, 0);
   EXPECT_GT(summary.commands_accepted, 0u);
   EXPECT_EQ(summary.commands_rejected, 0u);
+  fs::remove_all(dir);
+}
+
+// [walking_mpc] and [impact_mpc] over DDS: the test thread publishes a trunk state in the
+// "stance" frame and the right foot in the air; the daemon answers with walking plans that
+// load the left foot only and with the right foot's touchdown plans (none for the left foot,
+// which stands). Checked against the trackers' documented behaviour (test_mpc_trackers.cpp has
+// the numbers against the libraries): statuses, stamps, sizes, the seeds' constraints.
+TEST(DaemonThreads, MpcPlansAnswerTheDdsInputsDuringAReplay) {
+  const fs::path dir = fs::path(PLANTAR_TEST_DIR) / ("daemon_mpc_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  use_private_domain(dir);
+  write_log(dir / "replay.log");
+  std::ofstream(dir / "plantard.toml")
+      << kConfig << "[walking_mpc]\ngait = \"" << PLANTAR_CONFIG_DIR << "/gait.toml\"\n"
+      << "rate_hz = 50\nknots = 10\n"
+      << "[impact_mpc]\nrate_hz = 20\nstiffness_N_per_m = 20000\ndamping_Ns_per_m = 400\n"
+      << "effective_mass_kg = 4\nmax_penetration_m = 0.01\n";
+  const pd::PlantardConfig config = pd::load_config(dir / "plantard.toml");
+  pd::DaemonOptions options;
+  options.replay_log = dir / "replay.log";
+  options.record = false;
+  pd::Logger log;
+
+  plantar::dds::Participant dp;
+  plantar::dds::Writer<plantar_msg_BodyState> body(
+      dp, &plantar_msg_BodyState_desc, "rt/plantar/body_state", plantar::dds::QosProfile::kStream);
+  plantar::dds::Writer<plantar_msg_StanceReference> right(dp, &plantar_msg_StanceReference_desc,
+                                                          "rt/plantar/right_foot/stance_reference",
+                                                          plantar::dds::QosProfile::kStream);
+  plantar::dds::Reader<plantar_msg_WalkingPlan> walking(dp, &plantar_msg_WalkingPlan_desc,
+                                                        "rt/plantar/walking_plan",
+                                                        plantar::dds::QosProfile::kStream);
+  plantar::dds::Reader<plantar_msg_ImpactPlan> right_impact(dp, &plantar_msg_ImpactPlan_desc,
+                                                            "rt/plantar/right_foot/impact_plan",
+                                                            plantar::dds::QosProfile::kStream);
+  plantar::dds::Reader<plantar_msg_ImpactPlan> left_impact(dp, &plantar_msg_ImpactPlan_desc,
+                                                           "rt/plantar/left_foot/impact_plan",
+                                                           plantar::dds::QosProfile::kStream);
+
+  pd::DaemonSummary summary;
+  static volatile std::sig_atomic_t never = 0;
+  std::thread daemon_thread([&] {
+    pd::Daemon daemon(config, options, log);
+    summary = daemon.run(never);
+  });
+  int walking_plans = 0, right_plans = 0, left_plans = 0;
+  const auto check_walking = [&](const plantar_msg_WalkingPlan& m, const dds_sample_info_t&) {
+    ++walking_plans;
+    EXPECT_EQ(m.status, 0) << m.status_text;
+    EXPECT_STREQ(m.header.frame_id, "stance");
+    EXPECT_EQ(m.header.stamp.sec, 42);  // the BodyState's
+    EXPECT_TRUE(m.left_stance);
+    EXPECT_FALSE(m.right_stance);
+    EXPECT_EQ(m.right_force_N.z, 0.0);
+    EXPECT_GT(m.left_force_N.z, 0.0);
+    EXPECT_TRUE(std::isfinite(m.left_force_N.x) && std::isfinite(m.left_ankle_moment_Nm));
+    EXPECT_EQ(m.com_trajectory_m._length, 10u);
+    EXPECT_DOUBLE_EQ(m.knot_dt_s, 0.1);
+  };
+  const auto check_impact = [&](const plantar_msg_ImpactPlan& m, const dds_sample_info_t&) {
+    ++right_plans;
+    ASSERT_EQ(m.status, 0) << m.status_text;
+    ASSERT_EQ(m.z_m._length, 21u);
+    ASSERT_EQ(m.force_N._length, 20u);
+    EXPECT_GT(m.pre_impact_velocity_mps, 0.0);
+    EXPECT_NEAR(m.zdot_mps._buffer[20], 0.0, 1e-9);
+    for (std::uint32_t i = 0; i < m.z_m._length; ++i) {
+      EXPECT_GE(m.z_m._buffer[i], -1e-9);
+      EXPECT_LE(m.z_m._buffer[i], 0.01 + 1e-9);
+    }
+    for (std::uint32_t i = 0; i < m.force_N._length; ++i) EXPECT_GE(m.force_N._buffer[i], -1e-9);
+  };
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(1100);
+  while (std::chrono::steady_clock::now() < end) {
+    plantar_msg_BodyState b{};
+    b.header.stamp.sec = 42;
+    b.header.frame_id = const_cast<char*>("stance");
+    b.com_position_m = {0.01, 0.02, 0.89};
+    b.orientation.w = 1;
+    body.write(b);
+    plantar_msg_StanceReference r{};
+    r.header.frame_id = const_cast<char*>("world");
+    r.in_stance = false;
+    right.write(r);
+    walking.take(check_walking);
+    right_impact.take(check_impact);
+    left_impact.take(
+        [&](const plantar_msg_ImpactPlan&, const dds_sample_info_t&) { ++left_plans; });
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  daemon_thread.join();
+  walking.take(check_walking);
+  right_impact.take(check_impact);
+  // 1.2 s of log: at most 50 Hz walking plans and 20 Hz impact plans (+1 for the first).
+  EXPECT_GT(walking_plans, 0);
+  EXPECT_LE(static_cast<std::uint64_t>(walking_plans), summary.walking_plans);
+  EXPECT_LE(summary.walking_plans, 61u);
+  EXPECT_GT(right_plans, 0);
+  EXPECT_LE(static_cast<std::uint64_t>(right_plans), summary.impact_plans);
+  EXPECT_LE(summary.impact_plans, 25u);
+  EXPECT_EQ(left_plans, 0);
   fs::remove_all(dir);
 }
 
