@@ -73,6 +73,8 @@ std::string config_for_run(const std::string& config_text, const std::filesystem
                      "model = \"" + (config_dir / "softfoot.toml").string() + "\"");
   cfg = replace_once(cfg, "config = \"sole.toml\"",
                      "config = \"" + (config_dir / "sole.toml").string() + "\"");
+  cfg = replace_once(cfg, "gait = \"gait.toml\"",
+                     "gait = \"" + (config_dir / "gait.toml").string() + "\"");
   cfg = replace_once(cfg, "log_dir = \"out/plantard\"", "log_dir = \"" + log_dir.string() + "\"");
   return keep_nodes_per_bus(cfg, per_bus);
 }
