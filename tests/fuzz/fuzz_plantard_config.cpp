@@ -1,7 +1,7 @@
 // libFuzzer: arbitrary text as plantard's TOML configuration (host/plantard config.hpp). The
 // loader either throws ConfigError or returns a configuration that keeps every promise of
 // config.hpp: each node on a declared bus, ids 1..63 unique per bus, joint names unique, limits
-// ordered, rates and timeouts inside their documented ranges.
+// ordered, rates and timeouts inside their documented ranges, the MPC sections' too.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -46,6 +46,18 @@ void check(const PlantardConfig& c) {
         std::abort();
       }
     } else if (n.foot != "left" && n.foot != "right") {
+      std::abort();
+    }
+  }
+  if (c.walking_mpc && (!in(c.walking_mpc->rate_hz, 1, 1000) || c.walking_mpc->knots < 0 ||
+                        c.walking_mpc->knots > 200 || c.walking_mpc->gait.empty())) {
+    std::abort();
+  }
+  if (const auto& i = c.impact_mpc) {
+    if (!in(i->rate_hz, 1, 1000) || !in(i->mpc.horizon_steps, 2, 200) ||
+        !in(i->material.stiffness_N_per_m, 1, 1e9) || !in(i->material.damping_Ns_per_m, 0, 1e7) ||
+        !in(i->material.effective_mass_kg, 1e-3, 1e4) || !in(i->max_penetration_m, 1e-5, 1) ||
+        !in(i->max_force_N, 1e-3, 1e5) || !(i->mpc.desired_force_N <= i->max_force_N)) {
       std::abort();
     }
   }

@@ -200,7 +200,8 @@ TEST(DaemonThreads, MpcPlansAnswerTheDdsInputsDuringAReplay) {
     ++walking_plans;
     EXPECT_EQ(m.status, 0) << m.status_text;
     EXPECT_STREQ(m.header.frame_id, "stance");
-    EXPECT_EQ(m.header.stamp.sec, 42);  // the BodyState's
+    EXPECT_EQ(m.header.stamp.sec, 42);  // the BodyState's, to the nanosecond
+    EXPECT_EQ(m.header.stamp.nanosec, 123456789u);
     EXPECT_TRUE(m.left_stance);
     EXPECT_FALSE(m.right_stance);
     EXPECT_EQ(m.right_force_N.z, 0.0);
@@ -226,6 +227,7 @@ TEST(DaemonThreads, MpcPlansAnswerTheDdsInputsDuringAReplay) {
   while (std::chrono::steady_clock::now() < end) {
     plantar_msg_BodyState b{};
     b.header.stamp.sec = 42;
+    b.header.stamp.nanosec = 123456789;
     b.header.frame_id = const_cast<char*>("stance");
     b.com_position_m = {0.01, 0.02, 0.89};
     b.orientation.w = 1;

@@ -85,15 +85,9 @@ void set_header(std_msgs_msg_dds__Header_& h, std::int64_t ns, const std::string
   h.frame_id = const_cast<char*>(frame.c_str());  // serialised by write(), never freed by us
 }
 
-template <typename Sequence, typename T>
-void view(Sequence& seq, std::vector<T>& storage) {
-  seq._maximum = seq._length = static_cast<std::uint32_t>(storage.size());
-  seq._buffer = storage.data();
-  seq._release = false;
-}
-
-template <typename Sequence>
-void view_vector(Sequence& seq, Eigen::VectorXd& storage) {
+// A DDS sequence over storage the caller keeps (a std::vector or an Eigen vector).
+template <typename Sequence, typename Storage>
+void view(Sequence& seq, Storage& storage) {
   seq._maximum = seq._length = static_cast<std::uint32_t>(storage.size());
   seq._buffer = storage.data();
   seq._release = false;
@@ -398,6 +392,8 @@ struct Daemon::Impl {
       in.omega_rad_s = {b.angular_velocity_rad_s.x, b.angular_velocity_rad_s.y,
                         b.angular_velocity_rad_s.z};
       in.time_s = b.header.stamp.sec + 1e-9 * b.header.stamp.nanosec;
+      // The plan answers the newest state: its stamp and frame, as received.
+      body_stamp_ns = std::int64_t{b.header.stamp.sec} * 1000000000 + b.header.stamp.nanosec;
       body_frame = b.header.frame_id != nullptr ? b.header.frame_id : "";
       walking->set_body(in);
     });
@@ -410,7 +406,7 @@ struct Daemon::Impl {
     std::vector<geometry_msgs_msg_dds__Vector3_> trajectory;
     for (const Eigen::Vector3d& c : out.com_trajectory_m) trajectory.push_back(vector3(c));
     WalkingOut m{};
-    set_header(m.header, static_cast<std::int64_t>(std::llround(out.time_s * 1e9)), body_frame);
+    set_header(m.header, body_stamp_ns, body_frame);
     m.status = static_cast<std::uint8_t>(out.status);
     m.status_text = const_cast<char*>(gait::to_string(out.status));
     m.fallback = gait::is_fallback(out.status);
@@ -459,10 +455,10 @@ struct Daemon::Impl {
     m.dt_s = cfg.impact_mpc->mpc.dt_s;
     m.z_max_m = cfg.impact_mpc->max_penetration_m;
     m.desired_force_N = cfg.impact_mpc->mpc.desired_force_N;
-    view_vector(m.z_m, plan.z_m);
-    view_vector(m.zdot_mps, plan.zdot_mps);
-    view_vector(m.zddot_mps2, plan.zddot_mps2);
-    view_vector(m.force_N, plan.force_N);
+    view(m.z_m, plan.z_m);
+    view(m.zdot_mps, plan.zdot_mps);
+    view(m.zddot_mps2, plan.zddot_mps2);
+    view(m.force_N, plan.force_N);
     i.plans->write(m, now_ns);
     ++summary.impact_plans;
     if (plan.status != mpc::MpcStatus::kOk) {
@@ -1032,7 +1028,8 @@ struct Daemon::Impl {
   std::unique_ptr<WalkingMpcTracker> walking;
   std::unique_ptr<dds::Reader<BodyIn>> body_states;
   std::unique_ptr<dds::Writer<WalkingOut>> walking_plans;
-  std::string body_frame;       // the last BodyState's frame_id (the plan's)
+  std::string body_frame;  // the last BodyState's frame_id and stamp (the plan's)
+  std::int64_t body_stamp_ns = 0;
   std::vector<Impact> impacts;  // left, right
   std::vector<std::string> joint_names;
   std::vector<std::set<std::uint8_t>> cycle_seen;
