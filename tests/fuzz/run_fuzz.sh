@@ -41,7 +41,7 @@ python3 "$repo/firmware/imu_board/gen_config.py" "$repo/config/imu_board.toml" \
 
 includes=()
 for d in can_defs/include host/can/include host/sole/include host/softfoot/include \
-         host/plantard/include common/include \
+         host/plantard/include host/gait/include host/mpc/include host/qp/include common/include \
          sim/include firmware/node/include firmware/motor_driver/include firmware/imu_board/include \
          firmware/boot/include hw/include hw/sim/include host/flash/include; do
   includes+=(-I"$repo/$d")
@@ -56,8 +56,10 @@ flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recov
        -DPLANTAR_CONFIG_DIR=\"$repo/config\" -DPLANTAR_SOURCE_DIR=\"$repo\")
 r=$repo
 sole=$(echo "$r"/host/sole/src/*.cpp)
-# load_config reads the files the configuration names: the SoftFoot model and the sole config.
-plantard_config="$r/host/plantard/src/config.cpp $r/host/softfoot/src/model_config.cpp $sole"
+# load_config reads the files the configuration names: the SoftFoot model, the sole config and
+# the walking MPC's gait file.
+plantard_config="$r/host/plantard/src/config.cpp $r/host/softfoot/src/model_config.cpp $sole
+                 $r/host/gait/src/config.cpp"
 sim_flash=$r/hw/sim/src/sim_flash.cpp
 declare -A sources=(
   [fuzz_can_decode]="$here/fuzz_can_decode.cpp"
