@@ -55,6 +55,7 @@ void RobotClient::pump() {
   });
   take_joint_states();
   take_feet();
+  take_plans();
 }
 
 namespace {
@@ -140,6 +141,67 @@ void RobotClient::stance_reference(const std::string& foot, bool in_stance, cons
   r.touchdown_x_m = touchdown_x_m;
   r.touchdown_y_m = touchdown_y_m;
   w->write(r);
+}
+
+void RobotClient::body_state(const double com_m[3], const double quat_wxyz[4],
+                             const double velocity_mps[3], const double angular_velocity_rad_s[3]) {
+  if (!body_writer_) {
+    body_writer_ = std::make_unique<dds::Writer<plantar_msg_BodyState>>(
+        dp_, &plantar_msg_BodyState_desc, "rt/plantar/body_state", QosProfile::kStream);
+  }
+  plantar_msg_BodyState b{};
+  const dds::Stamp s = dds::stamp_from_ns(dds::monotonic_ns());
+  b.header.stamp = {s.sec, s.nanosec};
+  b.header.frame_id = const_cast<char*>("stance");
+  b.com_position_m = {com_m[0], com_m[1], com_m[2]};
+  b.orientation = {quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]};
+  b.linear_velocity_mps = {velocity_mps[0], velocity_mps[1], velocity_mps[2]};
+  b.angular_velocity_rad_s = {angular_velocity_rad_s[0], angular_velocity_rad_s[1],
+                              angular_velocity_rad_s[2]};
+  body_writer_->write(b);
+}
+
+void RobotClient::watch_plans() {
+  if (!walking_reader_) {
+    walking_reader_ = std::make_unique<dds::Reader<plantar_msg_WalkingPlan>>(
+        dp_, &plantar_msg_WalkingPlan_desc, "rt/plantar/walking_plan", QosProfile::kStream);
+  }
+  for (const char* foot : {"left", "right"}) {
+    auto& r = impact_readers_[foot];
+    if (!r) {
+      r = std::make_unique<dds::Reader<plantar_msg_ImpactPlan>>(
+          dp_, &plantar_msg_ImpactPlan_desc,
+          std::string("rt/plantar/") + foot + "_foot/impact_plan", QosProfile::kStream);
+    }
+  }
+}
+
+void RobotClient::take_plans() {
+  if (walking_reader_) {
+    walking_reader_->take([&](const plantar_msg_WalkingPlan& p, const dds_sample_info_t&) {
+      WalkingPlanView& v = walking_plan_;
+      v.stamp_ns = stamp_ns(p.header.stamp);
+      v.status = p.status;
+      v.fallback = p.fallback;
+      v.left_stance = p.left_stance;
+      v.right_stance = p.right_stance;
+      v.left_force_z_N = p.left_force_N.z;
+      v.right_force_z_N = p.right_force_N.z;
+      v.solve_time_s = p.solve_time_s;
+      ++v.count;
+      ++counts_["walking_plans"];
+    });
+  }
+  for (auto& [foot, reader] : impact_readers_) {
+    reader->take([&, foot = foot](const plantar_msg_ImpactPlan& p, const dds_sample_info_t&) {
+      ImpactPlanView& v = impact_plans_[foot];
+      v.status = p.status;
+      v.pre_impact_velocity_mps = p.pre_impact_velocity_mps;
+      v.final_force_N = p.force_N._length > 0 ? p.force_N._buffer[p.force_N._length - 1] : 0.0;
+      ++v.count;
+      ++counts_["impact_plans"];
+    });
+  }
 }
 
 void RobotClient::watch_sole(const std::string& foot) {

@@ -122,6 +122,7 @@ struct Scenario {
     std::uint64_t contacts_at_print = client.samples("foot_contacts");
     while (Clock::now() - start < std::chrono::duration<double>(seconds)) {
       client.pump();
+      note_plan();
       const auto now = Clock::now();
       const double t = std::chrono::duration<double>(now - start).count();
       if (now >= next_send) {
@@ -181,19 +182,76 @@ struct Scenario {
     }
     csv << "\n";
     client.command(names, targets);
-    stand_on_soles();
+    const bool right_swings = phase == "move" && t >= kSwingStart_s && t < kSwingEnd_s;
+    stand_on_soles(right_swings);
+    publish_body(right_swings);
+  }
+
+  // The right foot lifts for a second in the move phase: the walking MPC then plans on the left
+  // foot alone and the impact MPC plans the right foot's touchdown.
+  static constexpr double kSwingStart_s = 2.0, kSwingEnd_s = 3.0;
+
+  // The trunk at rest at gait.toml's COM height (0.9 m), over the feet's midpoint, or over the
+  // left foot (y = step_width / 2 = 0.15 m) while the right one is in the air.
+  void publish_body(bool right_swings) {
+    const double com[3] = {0.0, right_swings ? 0.15 : 0.0, 0.9};
+    const double quat[4] = {1.0, 0.0, 0.0, 0.0}, zero[3] = {0.0, 0.0, 0.0};
+    client.body_state(com, quat, zero, zero);
+  }
+
+  // The walking MPC's plans, sampled after each pump, by support phase.
+  struct SupportStats {
+    double left_N = 0, right_N = 0;
+    std::size_t plans = 0, optimal = 0;
+  };
+  SupportStats double_support, single_support;
+  std::uint64_t plans_seen = 0;
+  void note_plan() {
+    const plantar::cli::WalkingPlanView& p = client.walking_plan();
+    if (p.count == plans_seen) return;
+    plans_seen = p.count;
+    SupportStats& s = p.right_stance ? double_support : single_support;
+    s.left_N += p.left_force_z_N;
+    s.right_N += p.right_force_z_N;
+    ++s.plans;
+    s.optimal += p.status == 0;
   }
 
   // Standing in double support: each sole carries half of the sole model's robot weight, the
   // ZMP under its centre (feet 0.19 m apart); the daemon's sole estimator answers with the foot
   // pose and ankle reference.
-  void stand_on_soles() {
+  void stand_on_soles(bool right_swings) {
     constexpr double kHalfWeight_N = 0.5 * 39.0 * 9.81;  // config/sole.toml [walk] body mass
-    const double force[3] = {0.0, 0.0, kHalfWeight_N};
-    client.stance_reference("left", true, force, 0.0, 0.095, 0.0, 0.095);
-    client.stance_reference("right", true, force, 0.0, -0.095, 0.0, -0.095);
+    const double half[3] = {0.0, 0.0, kHalfWeight_N}, all[3] = {0.0, 0.0, 2 * kHalfWeight_N};
+    const double none[3] = {0.0, 0.0, 0.0};
+    client.stance_reference("left", true, right_swings ? all : half, 0.0, 0.095, 0.0, 0.095);
+    client.stance_reference("right", !right_swings, right_swings ? none : half, 0.0, -0.095, 0.0,
+                            -0.095);
   }
 };
+
+// The walking MPC's planned vertical forces in double and single support (means of the sampled
+// plans; gait.toml's 40 kg: 392 N in all) and the right foot's touchdown plans during its swing.
+nlohmann::json mpc_summary(const Scenario& s, const plantar::cli::RobotClient& client) {
+  const auto support = [](const Scenario::SupportStats& st) {
+    const double n = st.plans > 0 ? static_cast<double>(st.plans) : 1.0;
+    return nlohmann::json{{"plans_sampled", st.plans},
+                          {"optimal", st.optimal},
+                          {"left_force_z_N", st.left_N / n},
+                          {"right_force_z_N", st.right_N / n}};
+  };
+  nlohmann::json impact = nlohmann::json::object();
+  for (const auto& [foot, p] : client.impact_plans()) {
+    impact[foot] = {{"plans", p.count},
+                    {"status", p.status},
+                    {"pre_impact_velocity_mps", p.pre_impact_velocity_mps},
+                    {"final_force_N", p.final_force_N}};
+  }
+  return {{"walking_plans", client.walking_plan().count},
+          {"double_support", support(s.double_support)},
+          {"single_support", support(s.single_support)},
+          {"impact", impact}};
+}
 
 // Every contact estimate to feet.csv, and each hold of the load profile: the estimates against
 // the simulated equilibrium (plantar-sim-imu --truth).
@@ -297,6 +355,7 @@ int main(int argc, char** argv) {
   // default on a loaded machine (tests/vcan/README.md).
   client.watch_sole("left");
   client.watch_sole("right");
+  client.watch_plans();
   // The feet: in the air while the daemon calibrates their IMUs, then loaded (kFootLoad).
   for (const auto& node : config.nodes) {
     if (node.kind == plantar::plantard::NodeKind::kImuBoard) client.watch_foot(node.foot);
@@ -317,7 +376,7 @@ int main(int argc, char** argv) {
       client.wait([&] { return static_cast<std::size_t>(client.operational()) == n; }, 15);
   std::printf("plantar-demo: enable: %d of %zu operational\n", client.operational(), n);
 
-  Scenario scenario{client, {}, std::ofstream(o.out / "joints.csv")};
+  Scenario scenario{client, {}, std::ofstream(o.out / "joints.csv"), Clock::now(), 0, 0, {}, {}, 0};
   scenario.csv << "t_s,phase";
   for (const auto& node : config.nodes) {
     if (node.kind != plantar::plantard::NodeKind::kMotorDriver) continue;
@@ -352,6 +411,7 @@ int main(int argc, char** argv) {
   summary["client_joint_states"] = client.samples("joint_states");
   summary["feet"] = feet_summary(client, o);
   summary["soles"] = soles_summary(client);
+  summary["mpc"] = mpc_summary(scenario, client);
   summary["demo_wall_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
   std::printf("plantar-demo: summary %s\n%s\n", (o.out / "summary.json").c_str(),

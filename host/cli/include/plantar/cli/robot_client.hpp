@@ -73,6 +73,21 @@ struct SoleView {
   double ankle_z_m = 0, max_compression_m = 0, contact_area_m2 = 0, pitch_rad = 0, roll_rad = 0;
 };
 
+// The walking MPC's latest plan (rt/plantar/walking_plan) and a foot's latest touchdown plan
+// (rt/plantar/<foot>_foot/impact_plan), with how many arrived.
+struct WalkingPlanView {
+  std::int64_t stamp_ns = 0;
+  int status = -1;  // WalkingPlan.status: 0 optimal
+  bool fallback = false, left_stance = false, right_stance = false;
+  double left_force_z_N = 0, right_force_z_N = 0, solve_time_s = 0;
+  std::uint64_t count = 0;
+};
+struct ImpactPlanView {
+  int status = -1;  // ImpactPlan.status: 0 ok
+  double pre_impact_velocity_mps = 0, final_force_N = 0;
+  std::uint64_t count = 0;
+};
+
 class RobotClient {
  public:
   RobotClient();
@@ -115,6 +130,14 @@ class RobotClient {
   // force on the sole and the ZMP, world; in the air when !in_stance.
   void stance_reference(const std::string& foot, bool in_stance, const double force_N[3],
                         double zmp_x_m, double zmp_y_m, double touchdown_x_m, double touchdown_y_m);
+  // The trunk's state for the walking MPC (rt/plantar/body_state, frame "stance"): COM [m],
+  // orientation w x y z, COM velocity [m/s], angular velocity [rad/s].
+  void body_state(const double com_m[3], const double quat_wxyz[4], const double velocity_mps[3],
+                  const double angular_velocity_rad_s[3]);
+  // Subscribes to the walking plans and both feet's impact plans; the latest of each is kept.
+  void watch_plans();
+  const WalkingPlanView& walking_plan() const { return walking_plan_; }
+  const std::map<std::string, ImpactPlanView>& impact_plans() const { return impact_plans_; }
   // Subscribes to a foot's sole estimates; the latest is kept.
   void watch_sole(const std::string& foot);
   const std::map<std::string, SoleView>& soles() const { return soles_; }
@@ -124,6 +147,7 @@ class RobotClient {
  private:
   void take_joint_states();
   void take_feet();
+  void take_plans();
 
   dds::Participant dp_;
   dds::Reader<plantar_msg_NodeHealth> health_;
@@ -147,6 +171,11 @@ class RobotClient {
   std::map<std::string, std::unique_ptr<dds::Writer<plantar_msg_StanceReference>>> stance_writers_;
   std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_SoleDeformation>>> sole_readers_;
   std::map<std::string, SoleView> soles_;
+  std::unique_ptr<dds::Writer<plantar_msg_BodyState>> body_writer_;
+  std::unique_ptr<dds::Reader<plantar_msg_WalkingPlan>> walking_reader_;
+  std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_ImpactPlan>>> impact_readers_;
+  WalkingPlanView walking_plan_;
+  std::map<std::string, ImpactPlanView> impact_plans_;
 };
 
 }  // namespace plantar::cli
