@@ -2,6 +2,7 @@
 # the SUNDIALS plants, reachable over CAN like real boards. Used by tests and the demo; it sits
 # above firmware/ and hw/sim, nothing below depends on it.
 add_library(plantar_simnode STATIC src/motor_node_runtime.cpp src/robot_harness.cpp
+                                   src/sensor_faults.cpp
                                    src/foot_load.cpp src/foot_truth.cpp)
 add_library(plantar::simnode ALIAS plantar_simnode)
 target_include_directories(plantar_simnode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

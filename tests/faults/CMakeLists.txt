@@ -11,3 +11,14 @@ if(TARGET test_faults_in_process)
     PLANTAR_FAULTS_JSON="${CMAKE_BINARY_DIR}/faults_in_process.json"
     PLANTAR_FAULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/faults_in_process")
 endif()
+# The boards' sensor-fault options (plantar-sim-motor --fault-encoder-at/--fault-vbus,
+# plantar-sim-imu --fault-imu), their vcan run: tests/vcan/vcan_sensor_faults.cpp.
+plantar_add_host_test(NAME sensor_fault_options SOURCES test_sensor_fault_options.cpp
+                      LIBS plantar::simnode)
+if(TARGET test_sensor_fault_options)
+  add_dependencies(test_sensor_fault_options plantar-sim-motor plantar-sim-imu)
+  target_compile_definitions(test_sensor_fault_options PRIVATE
+    PLANTAR_SIM_MOTOR="$<TARGET_FILE:plantar-sim-motor>"
+    PLANTAR_SIM_IMU="$<TARGET_FILE:plantar-sim-imu>"
+    PLANTAR_FAULT_OPTIONS_DIR="${CMAKE_CURRENT_BINARY_DIR}/sensor_fault_options")
+endif()

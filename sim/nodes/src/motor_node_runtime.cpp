@@ -54,6 +54,10 @@ std::uint64_t MotorNodeRuntime::now_us() const {
   return mode_ == Mode::kApplication ? app_->board.now_us() : clock_->us;
 }
 
+hw::sim::SimMotorBoard* MotorNodeRuntime::board() {
+  return mode_ == Mode::kApplication ? &app_->board : nullptr;
+}
+
 void MotorNodeRuntime::reset(bool stay_in_bootloader) {
   ++resets_;
   app_.reset();

@@ -86,4 +86,13 @@ void sleep_until_next(timespec& t, long step_ns) {
   clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
 }
 
+timespec start_simulated_clock(const char* program) {
+  timespec t{}, wall{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  clock_gettime(CLOCK_REALTIME, &wall);
+  std::fprintf(stderr, "%s: %s%lld\n", program, kClockStartMarker,
+               static_cast<long long>(wall.tv_sec) * 1000000000LL + wall.tv_nsec);
+  return t;
+}
+
 }  // namespace plantar::simnode

@@ -6,13 +6,15 @@
 // this process (processes are expensive in User-Mode Linux: tests/vcan/README.md).
 //
 //   plantar-sim-imu --bus IFACE --node 33[,34] [--load t:W,t:W,...] [--duration S] [--seed N]
-//                   [--truth FILE]
+//                   [--truth FILE] [--fault-imu BOARD:IMU:MODE@S[:DURATION][,...]]
 //
 // --load: the load on each foot in newtons over time (default 0:0,3:0,4:12: in the air for 3 s,
 // then 12 N within 1 s). --truth FILE writes, per board, the simulated equilibrium (pad forces,
 // tendon tension) at each load of the profile, and the wall time of the profile's t = 0, as JSON
-// (simnode/foot_truth.hpp reads it). SIGTERM/SIGINT end it
-// cleanly (exit 0); bad options exit 2.
+// (simnode/foot_truth.hpp reads it). --fault-imu fails IMU k of a board (absent, stuck, saturated,
+// wrong chip) from S for DURATION s or for ever, on the board's simulated clock
+// (simnode/sensor_faults.hpp; each change is logged to stderr). SIGTERM/SIGINT end it
+// cleanly (exit 0); bad options exit 2 before any bus is opened.
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -33,6 +35,7 @@
 #include "plantar/sim/softfoot_params.hpp"
 #include "plantar/simnode/foot_load.hpp"
 #include "plantar/simnode/robot_harness.hpp"
+#include "plantar/simnode/sensor_faults.hpp"
 
 namespace {
 
@@ -49,7 +52,9 @@ constexpr char kDefaultLoad[] = "0:0,3:0,4:12";
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "plantar-sim-imu: " << error << "\n"
             << "usage: plantar-sim-imu --bus IFACE --node 33[,34] [--load t:W,t:W,...]\n"
-            << "                       [--duration S] [--seed N] [--truth FILE]\n";
+            << "                       [--duration S] [--seed N] [--truth FILE]\n"
+            << "                       [--fault-imu BOARD:IMU:MODE@S[:D][,...]]\n"
+            << ps::kImuFaultOptionsHelp;
   std::exit(2);
 }
 
@@ -92,8 +97,9 @@ plantar::imu_board::ImuBoardConfig config_for(int node_id) {
 // equilibria solved once), the chips, the socket, the firmware.
 struct SimImuBoard {
   SimImuBoard(const std::string& bus, int node_id, const ps::FootLoadScenario& foot,
-              std::uint64_t seed)
+              std::uint64_t seed, const std::vector<ps::ImuFaultSpec>& fault_specs)
       : node(node_id),
+        faults(fault_specs),
         scenario(foot),
         motions(foot.imu_motions(node_id == 33 ? 0.3 : -0.3)),
         chips(plantar::sim::load_imu_sensor_params(plantar::sim::default_imu_config_path()),
@@ -107,12 +113,25 @@ struct SimImuBoard {
     std::fprintf(stderr, "plantar-sim-imu: node %d (%s foot) on %s\n", node_id,
                  node_id == 33 ? "left" : "right", bus.c_str());
   }
+  // The IMU faults due at t_s (the chips' own fault modes, as the in-process tests set them).
+  void apply_faults(double t_s) {
+    for (std::size_t k = 0; k < chips.imu_count() && !faults.empty(); ++k) {
+      const auto fault = ps::imu_fault_at(faults, node, static_cast<int>(k), t_s);
+      if (!fault || *fault == chips.imu(k).fault()) continue;
+      chips.imu(k).set_fault(*fault);
+      std::fprintf(stderr, "plantar-sim-imu: node %d: IMU %zu %s at %.3f s (injected)\n", node, k,
+                   ps::imu_fault_name(*fault), t_s);
+    }
+  }
   void cycle() {
-    chips.advance_to(static_cast<double>(t_us) * 1e-6);
+    const double t_s = static_cast<double>(t_us) * 1e-6;
+    apply_faults(t_s);
+    chips.advance_to(t_s);
     firmware.on_cycle(t_us);
     t_us += firmware.cycle_period_us();
   }
   int node;
+  std::vector<ps::ImuFaultSpec> faults;
   const ps::FootLoadScenario& scenario;
   std::vector<std::unique_ptr<plantar::sim::MotionSource>> motions;
   plantar::hw::sim::SimImuBoard chips;
@@ -157,6 +176,7 @@ int main(int argc, char** argv) {
   std::vector<int> nodes;
   double duration_s = 0;
   std::uint64_t seed = 1;
+  std::vector<ps::ImuFaultSpec> imu_faults;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) usage(arg + " needs a value");
@@ -173,11 +193,22 @@ int main(int argc, char** argv) {
       seed = std::strtoull(v.c_str(), nullptr, 10);
     else if (arg == "--truth")
       truth = v;
-    else
+    else if (arg == "--fault-imu") {
+      try {
+        const auto more = ps::parse_imu_faults(arg, v);
+        imu_faults.insert(imu_faults.end(), more.begin(), more.end());
+      } catch (const std::invalid_argument& e) {
+        usage(e.what());
+      }
+    } else
       usage("unknown option " + arg);
   }
   if (bus.empty()) usage("--bus is required");
   if (nodes.empty()) usage("--node must be 33, 34 or 33,34");
+  for (const ps::ImuFaultSpec& f : imu_faults) {
+    if (std::find(nodes.begin(), nodes.end(), f.board) == nodes.end())
+      usage("--fault-imu: board " + std::to_string(f.board) + " is not one of --node");
+  }
   std::vector<ps::LoadPoint> load;
   try {
     load = ps::parse_load_profile(load_text);
@@ -190,12 +221,11 @@ int main(int argc, char** argv) {
     const ps::FootLoadScenario scenario(foot, ps::experiment_terrain(foot.model), load);
     std::vector<std::unique_ptr<SimImuBoard>> boards;
     for (const int node : nodes) {
-      boards.push_back(std::make_unique<SimImuBoard>(bus, node, scenario, seed));
+      boards.push_back(std::make_unique<SimImuBoard>(bus, node, scenario, seed, imu_faults));
     }
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
-    timespec t{};
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    timespec t = plantar::simnode::start_simulated_clock("plantar-sim-imu");
     if (!truth.empty()) write_truth(truth, boards, realtime_ns());
     const long slices = duration_s > 0 ? static_cast<long>(duration_s * 1000.0 / kSliceMs) : -1;
     for (long done = 0; !g_stop && (slices < 0 || done < slices); ++done) {

@@ -15,7 +15,10 @@
 // the power after K blocks of an update (the process exits with code 3). The --fault-* options
 // put a seeded fault layer (hw/sim/fault_injecting_can.hpp) between each board and its socket:
 // frame loss, corruption, duplication, delay, bus-off, a reboot (simnode/can_faults.hpp; a
-// summary of what was injected goes to stderr at exit). SIGTERM/SIGINT end it cleanly (code 0).
+// summary of what was injected goes to stderr at exit). --fault-encoder-at and --fault-vbus
+// schedule sensor faults on the boards' simulated clock (simnode/sensor_faults.hpp): the motor
+// encoder disconnected, the bus voltage profile. Bad option values exit 2 before any bus is
+// opened. SIGTERM/SIGINT end it cleanly (code 0).
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -31,10 +34,12 @@
 #include "plantar/boot/board_layout.hpp"
 #include "plantar/can/socketcan_controller.hpp"
 #include "plantar/flash/image_file.hpp"
+#include "plantar/hw/sim/sim_motor_board.hpp"
 #include "plantar/motor_driver/can_node.hpp"
 #include "plantar/simnode/can_faults.hpp"
 #include "plantar/simnode/motor_node_runtime.hpp"
 #include "plantar/simnode/robot_harness.hpp"
+#include "plantar/simnode/sensor_faults.hpp"
 
 namespace {
 
@@ -59,7 +64,7 @@ std::string usage_text() {
              "                         [--provision IMAGE | --factory-image]\n"
              "                         [--power-loss-after-blocks K] [--duration S]\n"
              "                         [--command-timeout S] [--fault-* ...]\n") +
-         plantar::simnode::kCanFaultOptionsHelp;
+         plantar::simnode::kCanFaultOptionsHelp + plantar::simnode::kMotorSensorFaultOptionsHelp;
 }
 
 [[noreturn]] void usage(const std::string& error) {
@@ -132,12 +137,14 @@ struct StepClock final : plantar::hw::Clock {
 struct SimBoard {
   SimBoard(const std::string& bus, const std::string& dir, int node_id,
            plantar::simnode::MotorNodeOptions options, const std::string& image, bool factory,
-           const plantar::simnode::CanFaultOptions& fault_options)
+           const plantar::simnode::CanFaultOptions& fault_options,
+           const plantar::simnode::MotorSensorFaults& sensor_fault_options)
       : node(node_id),
         slot(stem(dir, node_id) + "_slot.bin", plantar::boot::kSlotBytes, kSimSectorBytes),
         params(stem(dir, node_id) + "_params.bin", kParamBytes, kParamBytes),
         can(bus),
         faults(fault_options),
+        sensor_faults(sensor_fault_options),
         faulty(faulty_link(can, clock, fault_options, node_id)),
         runtime(*faulty, slot, params, with_node(options, node_id)) {
     if (!image.empty() || factory) provision(slot, image);
@@ -166,10 +173,35 @@ struct SimBoard {
     return std::make_unique<plantar::hw::sim::FaultInjectingCan>(
         can, clock, spec, plantar::simnode::e2e_protected_frame);
   }
+  // The sensor faults due at t_s, through the board's own models (as the in-process tests);
+  // again every millisecond, so that they also hold on the new board a reboot makes.
+  void apply_sensor_faults(double t_s) {
+    plantar::hw::sim::SimMotorBoard* board = runtime.board();
+    if (board == nullptr) return;
+    if (!sensor_faults.encoder.empty()) {
+      const bool gone = sensor_faults.encoder_disconnected(t_s);
+      if (gone != encoder_gone) {
+        std::fprintf(stderr, "plantar-sim-motor: node %d: motor encoder %s at %.3f s (injected)\n",
+                     node, gone ? "disconnected" : "back", t_s);
+        encoder_gone = gone;
+      }
+      board->sensors().faults().motor_encoder_disconnected = gone;
+    }
+    if (const auto bus_V = plantar::simnode::voltage_at(sensor_faults.bus_voltage, t_s)) {
+      if (*bus_V != injected_bus_V) {
+        std::fprintf(stderr,
+                     "plantar-sim-motor: node %d: bus voltage %.2f V at %.3f s (injected)\n", node,
+                     *bus_V, t_s);
+        injected_bus_V = *bus_V;
+      }
+      board->set_bus_voltage(*bus_V);
+    }
+  }
   // One millisecond: the scheduled faults, then the firmware.
   void step_1ms() {
     clock.us += 1000;
     const double t_s = static_cast<double>(clock.us) * 1e-6;
+    apply_sensor_faults(t_s);
     if (faults.bus_off_at_s >= 0 && t_s >= faults.bus_off_at_s) {
       faulty->bus_off_until(clock.us + static_cast<std::uint64_t>(faults.bus_off_ms * 1000.0));
       std::fprintf(stderr, "plantar-sim-motor: node %d: bus-off for %.0f ms (injected)\n", node,
@@ -203,6 +235,9 @@ struct SimBoard {
   plantar::can::SocketCanController can;
   StepClock clock;
   plantar::simnode::CanFaultOptions faults;
+  plantar::simnode::MotorSensorFaults sensor_faults;
+  bool encoder_gone = false;
+  double injected_bus_V = -1;
   std::unique_ptr<plantar::hw::sim::FaultInjectingCan> faulty;
   plantar::simnode::MotorNodeRuntime runtime;
 };
@@ -215,6 +250,7 @@ int main(int argc, char** argv) {
   std::vector<int> nodes;
   plantar::simnode::MotorNodeOptions options;
   plantar::simnode::CanFaultOptions faults;
+  plantar::simnode::MotorSensorFaults sensor_faults;
   double duration_s = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -229,7 +265,7 @@ int main(int argc, char** argv) {
     if (i + 1 >= argc) usage(arg + " needs a value");
     const std::string v = argv[++i];
     try {
-      if (faults.parse(arg, v)) continue;
+      if (faults.parse(arg, v) || sensor_faults.parse(arg, v)) continue;
     } catch (const std::invalid_argument& e) {
       usage(e.what());
     }
@@ -259,14 +295,14 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir);
     std::vector<std::unique_ptr<SimBoard>> boards;
     for (const int node : nodes) {
-      boards.push_back(std::make_unique<SimBoard>(bus, dir, node, options, image, factory, faults));
+      boards.push_back(std::make_unique<SimBoard>(bus, dir, node, options, image, factory, faults,
+                                                  sensor_faults));
     }
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
     std::signal(SIGUSR1, on_fault_signal);
     std::signal(SIGUSR2, on_fault_signal);
-    timespec t{};
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    timespec t = plantar::simnode::start_simulated_clock("plantar-sim-motor");
     // The application advances in slices of kAppSliceMs (its frames leave in one batch per
     // slice: a dozen boards must fit in User-Mode Linux); the bootloader in 1 ms steps (an
     // update is a request/answer protocol: its throughput is the round trip).

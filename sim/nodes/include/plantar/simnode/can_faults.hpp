@@ -41,6 +41,24 @@ inline constexpr const char* kCanFaultOptionsHelp =
     "  Signals: SIGUSR1 puts every board bus-off now (for --fault-bus-off-ms), SIGUSR2\n"
     "  reboots every board now.\n";
 
+// `value` as a number in [lo, hi], the whole of it; throws std::invalid_argument naming
+// `option` otherwise (a command-line option's value).
+inline double option_number(const std::string& option, const std::string& value, double lo,
+                            double hi) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (value.empty() || used != value.size() || !(v >= lo && v <= hi)) {  // "" is no number
+    throw std::invalid_argument(option + " must be a number in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], not '" + value + "'");
+  }
+  return v;
+}
+
 struct CanFaultOptions {
   CanFaultOptions() { spec.delay_us = 5000; }
   hw::sim::CanFaultSpec spec;
@@ -60,36 +78,20 @@ struct CanFaultOptions {
     if (option == "--fault-bus-off-ms") target = &bus_off_ms;
     if (option == "--fault-reboot-at") target = &reboot_at_s;
     if (option == "--fault-delay-ms") {
-      spec.delay_us = static_cast<std::uint32_t>(number(option, value, 0, 1000) * 1000.0);
+      spec.delay_us = static_cast<std::uint32_t>(option_number(option, value, 0, 1000) * 1000.0);
       return true;
     }
     if (option == "--fault-seed") {
-      spec.seed = static_cast<std::uint64_t>(number(option, value, 0, 1e15));
+      spec.seed = static_cast<std::uint64_t>(option_number(option, value, 0, 1e15));
       return true;
     }
     if (target == nullptr) return false;
     const bool probability = target == &spec.loss || target == &spec.corrupt ||
                              target == &spec.duplicate || target == &spec.delay;
-    *target = number(option, value, probability ? 0 : -1, probability ? 1 : 1e6);
+    *target = option_number(option, value, probability ? 0 : -1, probability ? 1 : 1e6);
     return true;
   }
   bool any() const { return spec.any() || bus_off_at_s >= 0 || reboot_at_s >= 0; }
-
- private:
-  static double number(const std::string& option, const std::string& value, double lo, double hi) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != value.size() || !(v >= lo && v <= hi)) {
-      throw std::invalid_argument(option + " must be a number in [" + std::to_string(lo) + ", " +
-                                  std::to_string(hi) + "], not '" + value + "'");
-    }
-    return v;
-  }
 };
 
 }  // namespace plantar::simnode

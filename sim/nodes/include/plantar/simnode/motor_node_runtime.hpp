@@ -19,6 +19,10 @@
 #include "plantar/hw/sim/sim_flash.hpp"
 #include "plantar/motor_driver/config.hpp"
 
+namespace plantar::hw::sim {
+class SimMotorBoard;
+}
+
 namespace plantar::simnode {
 
 struct MotorNodeOptions {
@@ -50,6 +54,9 @@ class MotorNodeRuntime {
   boot::BootDecision last_decision() const { return decision_; }
   std::uint64_t now_us() const;
   int resets() const { return resets_; }
+  // The application's board - its sensor and supply models, where sensor faults are injected
+  // (simnode/sensor_faults.hpp); nullptr unless the application runs. A reset makes a new one.
+  hw::sim::SimMotorBoard* board();
 
  private:
   struct Application;

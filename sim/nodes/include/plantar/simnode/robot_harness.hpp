@@ -28,6 +28,12 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 // on an absolute grid so that slow slices do not accumulate drift.
 void sleep_until_next(timespec& t, long step_ns);
 
+// The pacing grid's origin (CLOCK_MONOTONIC) for a board's simulated time 0, announced on stderr
+// as "<program>: " kClockStartMarker "<CLOCK_REALTIME ns>": the wall time of the boards' clock
+// origin, for tests that relate scheduled faults to what the bus carried.
+inline constexpr const char* kClockStartMarker = "simulated time 0 at realtime ns ";
+timespec start_simulated_clock(const char* program);
+
 // The repository's config/plantard.toml text made ready for a run: the files it names relative
 // to itself (DDS configuration, SoftFoot model, sole) resolved in source/config, the CAN logs under
 // log_dir, cut to per_bus boards per bus (keep_nodes_per_bus).
