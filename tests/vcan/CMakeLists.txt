@@ -89,3 +89,15 @@ plantar_add_vcan_test(NAME soak_short
   COMMAND $<TARGET_FILE:vcan_soak> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/soak_short 45 10
   TIMEOUT 150 LABELS dds)
+
+# Sensor faults through the real daemon (issue 12): encoder failure, bus-voltage sag, IMU absent
+# and stuck (plantar-sim-motor --fault-encoder-at / --fault-vbus, plantar-sim-imu --fault-imu);
+# the raw-socket sniffer against the daemon's log. In process: tests/faults.
+add_executable(vcan_sensor_faults vcan_sensor_faults.cpp)
+target_link_libraries(vcan_sensor_faults PRIVATE plantar::plantard plantar::cli plantar::simnode)
+plantar_host_warnings(vcan_sensor_faults)
+add_dependencies(vcan_sensor_faults plantard plantar-sim-motor plantar-sim-imu)
+plantar_add_vcan_test(NAME sensor_faults
+  COMMAND $<TARGET_FILE:vcan_sensor_faults> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/vcan_sensor_faults.json
+  TIMEOUT 120 LABELS dds)

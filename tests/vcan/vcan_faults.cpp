@@ -29,28 +29,23 @@
 // Figures go to the JSON file given as the third argument.
 //
 //   vcan_faults BUILD_DIR SOURCE_DIR OUT_JSON
-#include <poll.h>
 #include <signal.h>
 #include <stdlib.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <sstream>
 #include <string>
-#include <thread>
-#include <tuple>
 #include <vector>
 
+#include "fault_harness.hpp"
 #include "plantar/can/candump_log.hpp"
 #include "plantar/can/e2e.hpp"
 #include "plantar/can/messages.hpp"
@@ -66,21 +61,17 @@ namespace {
 namespace fs = std::filesystem;
 namespace can = plantar::can;
 using plantar::cli::RobotClient;
+using plantar::vcan::base_of;
+using plantar::vcan::json_number;
+using plantar::vcan::ms;
+using plantar::vcan::node_of;
+using plantar::vcan::Sniffed;
+using plantar::vcan::Sniffer;
+const auto& realtime_ns = plantar::vcan::wall_ns;
+const auto& from_node = plantar::vcan::from_motor_driver;
 
-int g_failures = 0;
 void check(bool ok, const std::string& what) {
-  std::printf("vcan_faults: %s: %s\n", ok ? "ok" : "FAILED", what.c_str());
-  std::fflush(stdout);
-  if (!ok) ++g_failures;
-}
-
-std::int64_t realtime_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-double ms(std::int64_t ns) {
-  return static_cast<double>(ns) / 1e6;
+  plantar::vcan::fault_check("vcan_faults", ok, what);
 }
 
 constexpr double kCommandTimeoutS = 1.0;
@@ -89,92 +80,9 @@ constexpr double kCommandTimeoutS = 1.0;
 constexpr double kStallMs = 60;
 constexpr double kLostAfterMs = 3 * can::Heartbeat::kInfo.cycle_time_ms;
 
-struct Sniffed {
-  std::string interface_name;
-  can::TimedFrame frame;
-};
-
-// Every frame on the given interfaces, from a thread of its own, with the kernel's timestamps.
-class Sniffer {
- public:
-  explicit Sniffer(const std::vector<std::string>& interfaces) {
-    for (const std::string& name : interfaces) {
-      plantar::can::SocketCanOptions o;
-      o.error_frames = false;
-      buses_.push_back(std::make_unique<can::SocketCanBus>(name, o));
-      auto& bus = *buses_.back();
-      bus.on_frame([this, name](const can::TimedFrame& f) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        frames_.push_back({name, f});
-      });
-      if (bus.open()) throw std::runtime_error("sniffer: cannot open " + name);
-      // Past rmem_max (root inside User-Mode Linux): the sniffer must not drop what it checks.
-      const int bytes = 16 << 20;
-      setsockopt(bus.fd(), SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes);
-    }
-    thread_ = std::thread([this] { run(); });
-  }
-  ~Sniffer() { stop(); }
-  void stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-  // Everything seen so far (what arrived since the last call is moved over: the reader thread
-  // never waits for a copy).
-  const std::vector<Sniffed>& frames() {
-    std::vector<Sniffed> fresh;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      fresh.swap(frames_);
-    }
-    seen_.insert(seen_.end(), std::make_move_iterator(fresh.begin()),
-                 std::make_move_iterator(fresh.end()));
-    std::printf("vcan_faults: sniffer: %zu frames so far\n", seen_.size());
-    return seen_;
-  }
-  std::uint64_t kernel_drops() const {  // after stop()
-    std::uint64_t n = 0;
-    for (const auto& b : buses_) n += b->stats().rx_kernel_drops;
-    return n;
-  }
-
- private:
-  void run() {
-    std::vector<pollfd> fds;
-    for (auto& b : buses_) fds.push_back({b->fd(), POLLIN, 0});
-    while (!stop_) {
-      if (poll(fds.data(), fds.size(), 20) <= 0) continue;
-      for (auto& b : buses_) b->receive_all();
-    }
-  }
-  std::vector<std::unique_ptr<can::SocketCanBus>> buses_;
-  std::mutex mutex_;
-  std::vector<Sniffed> frames_;  // the reader's, under mutex_
-  std::vector<Sniffed> seen_;    // the caller's
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
-std::uint32_t base_of(const can::Frame& f) {
-  return f.id & ~can::kNodeIdMask;
-}
-int node_of(const can::Frame& f) {
-  return static_cast<int>(f.id & can::kNodeIdMask);
-}
-bool from_node(const can::Frame& f, int id) {  // a frame the node sends
-  const std::uint32_t b = base_of(f);
-  return node_of(f) == id &&
-         (b == can::Heartbeat::kInfo.base_id || b == can::MotorFeedback::kInfo.base_id ||
-          b == can::MotorStatus::kInfo.base_id || b == can::ParamResponse::kInfo.base_id);
-}
 bool is_command(const can::Frame& f) {  // what the daemon sends the drives every tick
   return base_of(f) == can::JointCommandGroup::kInfo.base_id ||
          base_of(f) == can::MotorCommand::kInfo.base_id;
-}
-
-long json_number(const std::string& text, const std::string& key) {
-  const auto at = text.find("\"" + key + "\": ");
-  return at == std::string::npos ? -1 : std::atol(text.c_str() + at + key.size() + 4);
 }
 
 }  // namespace
@@ -211,7 +119,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  Sniffer sniffer(interfaces);
+  Sniffer sniffer(interfaces, "vcan_faults");
   const auto start_daemon = [&](const std::string& summary) {
     return plantar::simnode::spawn(
         {(build / "host/plantard/plantard").string(), "--config", (tmp / "plantard.toml").string(),
@@ -242,20 +150,8 @@ int main(int argc, char** argv) {
         plantar::simnode::spawn(args, (tmp / ("sim_" + std::to_string(id) + ".log")).string());
   }
   const auto view = [&](int id) { return client.nodes().at({bus_of[id], id}); };
-  // An operator's request (NodeControl through the daemon) to node `id`, again every 0.5 s
-  // until `done` (at most 5 s): one frame on a faulty link can be lost or corrupted, and the
-  // daemon forwards a request once - the operator sees it did not take and asks again.
   const auto operator_until = [&](int id, int command, const std::function<bool()>& done) {
-    auto next = std::chrono::steady_clock::now();
-    return client.wait(
-        [&] {
-          if (std::chrono::steady_clock::now() >= next) {
-            client.request(bus_of[id], id, command);
-            next += std::chrono::milliseconds(500);
-          }
-          return done();
-        },
-        5);
+    return plantar::vcan::operator_until(client, bus_of[id], id, command, done);
   };
   const bool booted = client.wait([&] { return client.operational() == nodes; }, 40);
   check(booted, "boot: " + std::to_string(client.operational()) + " of 4 operational");
@@ -418,14 +314,7 @@ int main(int argc, char** argv) {
   const double restart_recovered_ms = ms(realtime_ns() - restart_ns);
   client.wait([] { return false; }, 3.0);
   const std::int64_t term_ns = realtime_ns();
-  kill(daemon, SIGTERM);
-  int status = 0;
-  waitpid(daemon, &status, 0);
-  check(WIFEXITED(status) && WEXITSTATUS(status) == 0, "restarted daemon stopped cleanly");
-  client.wait([] { return false; }, 0.2);
-  sniffer.stop();
-  for (auto& [id, pid] : sims) kill(pid, SIGTERM);
-  for (auto& [id, pid] : sims) waitpid(pid, nullptr, 0);
+  check(plantar::vcan::stop_run(daemon, sims, client, sniffer), "restarted daemon stopped cleanly");
 
   check(sniffer.kernel_drops() == 0,
         "the sniffer dropped " + std::to_string(sniffer.kernel_drops()) + " frames");
@@ -495,23 +384,12 @@ int main(int argc, char** argv) {
   check(frames_lost == 0, "restarted daemon: frames_lost " + std::to_string(frames_lost));
 
   // 7. The logs hold every frame the bus carried while a daemon ran.
-  using Key = std::tuple<std::string, std::uint32_t, std::uint8_t, std::string>;
-  const auto key_of = [](const std::string& i, const can::Frame& f) {
-    return Key{i, f.id, f.length,
-               std::string(reinterpret_cast<const char*>(f.data.data()), f.length)};
-  };
-  std::map<Key, long> logged;
-  for (const auto* run : {&run1, &run2})
-    for (const can::LogRecord& r : *run) ++logged[key_of(r.interface_name, r.frame.frame)];
-  long compared = 0, missing = 0;
-  for (const Sniffed& s : all) {
-    const std::int64_t t = s.frame.timestamp_ns;
-    const bool in_run1 = t > daemon1_start_ns + 2000000000LL && t < kill_ns - 200000000LL;
-    const bool in_run2 = t >= run2_from + 200000000LL && t <= term_ns - 200000000LL;
-    if (!in_run1 && !in_run2) continue;
-    ++compared;
-    if (--logged[key_of(s.interface_name, s.frame.frame)] < 0) ++missing;
-  }
+  const auto [compared, missing] =
+      plantar::vcan::compare_with_logs(all, {&run1, &run2}, [&](std::int64_t t) {
+        const bool in_run1 = t > daemon1_start_ns + 2000000000LL && t < kill_ns - 200000000LL;
+        const bool in_run2 = t >= run2_from + 200000000LL && t <= term_ns - 200000000LL;
+        return in_run1 || in_run2;
+      });
   check(compared > 10000 && missing == 0,
         std::to_string(compared) + " frames the sniffer saw while a daemon ran, " +
             std::to_string(missing) + " missing from the daemon's logs");
@@ -533,8 +411,9 @@ int main(int argc, char** argv) {
                           << ", \"frames_compared_with_log\": " << compared
                           << ", \"frames_missing_from_log\": " << missing << "}\n";
   std::system(("grep -h 'faults:' " + (tmp / "sim_*.log").string() + " || true").c_str());
-  if (g_failures == 0) fs::remove_all(tmp);
-  std::printf("vcan_faults: %s\n",
-              g_failures == 0 ? "PASS" : ("FAIL (logs kept in " + tmp.string() + ")").c_str());
-  return g_failures == 0 ? 0 : 1;
+  if (plantar::vcan::g_fault_failures == 0) fs::remove_all(tmp);
+  std::printf("vcan_faults: %s\n", plantar::vcan::g_fault_failures == 0
+                                       ? "PASS"
+                                       : ("FAIL (logs kept in " + tmp.string() + ")").c_str());
+  return plantar::vcan::g_fault_failures == 0 ? 0 : 1;
 }

@@ -116,6 +116,7 @@ void RobotClient::take_feet() {
       imus_[key] = {stamp_ns(m.header.stamp), m.orientation.w, m.orientation.x, m.orientation.y,
                     m.orientation.z};
       ++counts_["imu"];
+      if (on_imu) on_imu(key.first, key.second, imus_[key]);
     });
   }
 }

@@ -120,6 +120,8 @@ class RobotClient {
   const std::map<std::string, SoleView>& soles() const { return soles_; }
 
   std::function<void(const NodeView&)> on_health;
+  // Every IMU sample as it is taken (foot, IMU index, sample); imus() keeps the latest only.
+  std::function<void(const std::string&, int, const ImuView&)> on_imu;
 
  private:
   void take_joint_states();
