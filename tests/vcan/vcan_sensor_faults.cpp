@@ -244,7 +244,7 @@ double board_ms(const std::vector<std::int64_t>& periodic, double period_ms, std
   if (back) std::swap(from, to);
   long n = 0;
   for (const std::int64_t t : periodic) n += t > from && t <= to;
-  return (back ? -1.0 : 1.0) * static_cast<double>(n) * period_ms;
+  return (back ? -1.0 : 1.0) * static_cast<double>(n) * period_ms + 0.0;  // + 0.0: no -0
 }
 // The stamp of the periodic frame `board_ms` of board time after `from` (the last if none).
 std::int64_t stamp_after(const std::vector<std::int64_t>& periodic, double period_ms,
@@ -713,8 +713,11 @@ int main(int argc, char** argv) {
             std::to_string(absent_published) + ", " + std::to_string(stuck_published) + ")");
   const std::int64_t absent_again_ns = first_sample_after(kAbsentImu, absent.back_ns);
   const std::int64_t stuck_again_ns = first_sample_after(kStuckImu, stuck.back_ns);
-  const double absent_again_ms = board_ms(qc, kImuFrameMs, absent.back_ns, absent_again_ns);
-  const double stuck_again_ms = board_ms(qa, kImuFrameMs, stuck.back_ns, stuck_again_ns);
+  // (A sample of the first ok frame may be stamped a few microseconds before the sniffer's.)
+  const double absent_again_ms =
+      board_ms(qc, kImuFrameMs, absent.back_ns, std::max(absent_again_ns, absent.back_ns));
+  const double stuck_again_ms =
+      board_ms(qa, kImuFrameMs, stuck.back_ns, std::max(stuck_again_ns, stuck.back_ns));
   const double publish_period_ms = 1000 / kImuPublishHz;
   check(absent_again_ns > 0 && stuck_again_ns > 0 &&
             absent_again_ms <= publish_period_ms + kImuFrameMs &&
