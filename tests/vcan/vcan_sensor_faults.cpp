@@ -713,17 +713,18 @@ int main(int argc, char** argv) {
             std::to_string(absent_published) + ", " + std::to_string(stuck_published) + ")");
   const std::int64_t absent_again_ns = first_sample_after(kAbsentImu, absent.back_ns);
   const std::int64_t stuck_again_ns = first_sample_after(kStuckImu, stuck.back_ns);
-  // (A sample of the first ok frame may be stamped a few microseconds before the sniffer's.)
-  const double absent_again_ms =
-      board_ms(qc, kImuFrameMs, absent.back_ns, std::max(absent_again_ns, absent.back_ns));
-  const double stuck_again_ms =
-      board_ms(qa, kImuFrameMs, stuck.back_ns, std::max(stuck_again_ns, stuck.back_ns));
+  // (A sample of the first ok frame may be stamped a few microseconds before the sniffer's.) The
+  // topic's rate runs on the frames' stamps, as the estimator's below.
+  const double absent_again_ms = ms(std::max(absent_again_ns, absent.back_ns) - absent.back_ns);
+  const double stuck_again_ms = ms(std::max(stuck_again_ns, stuck.back_ns) - stuck.back_ns);
   const double publish_period_ms = 1000 / kImuPublishHz;
-  check(absent_again_ns > 0 && stuck_again_ns > 0 &&
-            absent_again_ms <= publish_period_ms + kImuFrameMs &&
-            stuck_again_ms <= publish_period_ms + kImuFrameMs,
-        "published again " + num(absent_again_ms) + " ms (IMU 11), " + num(stuck_again_ms) +
-            " ms (IMU 4; board time) after their first ok frame (10 Hz topics)");
+  check(
+      absent_again_ns > 0 && stuck_again_ns > 0 &&
+          absent_again_ms <=
+              publish_period_ms + longest_pause_ms(qc, absent.back_ns, absent_again_ns) &&
+          stuck_again_ms <= publish_period_ms + longest_pause_ms(qa, stuck.back_ns, stuck_again_ns),
+      "published again " + num(absent_again_ms) + " ms (IMU 11), " + num(stuck_again_ms) +
+          " ms (IMU 4) after their first ok frame (10 Hz topics)");
   long fewest_other = 1 << 30;
   for (int k = 0; k < 13; ++k)
     if (k != kAbsentImu && k != kStuckImu)
@@ -747,20 +748,28 @@ int main(int argc, char** argv) {
     if (c.stamp_ns >= imu_bad_to - kSameFrameNs && c.valid && contact_valid_again_ns == 0)
       contact_valid_again_ns = c.stamp_ns;
   }
+  // The estimator's rate runs on the frames' stamps (the kernel's): the next estimate is due at
+  // most a period after the last, and comes with the first complete frame at or after that -
+  // within the period plus the longest gap between the board's frames meanwhile.
   const double contact_period_ms = 1000 / kContactHz;
-  const double contact_detect_ms = board_ms(qc, kImuFrameMs, imu_bad_from, contact_invalid_ns);
-  const double contact_back_ms = board_ms(qc, kImuFrameMs, imu_bad_to, contact_valid_again_ns);
+  const double contact_detect_ms = ms(contact_invalid_ns - imu_bad_from);
+  const double contact_back_ms = ms(contact_valid_again_ns - imu_bad_to);
   check(last_valid_before_ns > imu_bad_from - 1000000000LL && contact_invalid_ns > 0 &&
-            contact_detect_ms <= contact_period_ms + kImuFrameMs,
+            contact_detect_ms <=
+                contact_period_ms + longest_pause_ms(qc, imu_bad_from, contact_invalid_ns),
         "the foot's estimate invalid " + num(contact_detect_ms) +
-            " ms (board time) after the first flagged frame (estimates at " + num(kContactHz) +
-            " Hz)");
+            " ms after the first flagged frame (estimates at " + num(kContactHz) +
+            " Hz; the board's frames paused at most " +
+            num(longest_pause_ms(qc, imu_bad_from, contact_invalid_ns)) + " ms meanwhile)");
   check(contacts_in > 0 && contacts_wrong == 0,
         std::to_string(contacts_in) + " estimates while an IMU was flagged: all invalid, reason " +
             "'imu missing', the last forces aged (" + std::to_string(contacts_wrong) +
             " otherwise)");
-  check(contact_valid_again_ns > 0 && contact_back_ms <= contact_period_ms + kImuFrameMs,
-        "valid again " + num(contact_back_ms) + " ms (board time) after both IMUs are ok");
+  check(contact_valid_again_ns > 0 &&
+            contact_back_ms <=
+                contact_period_ms + longest_pause_ms(qc, imu_bad_to, contact_valid_again_ns),
+        "valid again " + num(contact_back_ms) + " ms after both IMUs are ok (frames paused " +
+            num(longest_pause_ms(qc, imu_bad_to, contact_valid_again_ns)) + " ms)");
 
   // ---- 4. what the daemon refused and recorded --------------------------------------------
   const std::string summary = plantar::vcan::read_text(tmp / "summary.json");
@@ -785,34 +794,37 @@ int main(int argc, char** argv) {
                                               " frames the sniffer saw while the daemon ran, " +
                                               std::to_string(missing) + " missing from its log");
 
-  std::ofstream(out_json)
-      << "{\"encoder_fault_on_bus_late_wall_ms\": " << enc_late_ms
-      << ", \"encoder_code_on_bus_board_ms\": " << enc_code_board_ms
-      << ", \"encoder_health_state_ticks\": " << enc_state_ticks
-      << ", \"encoder_health_code_ticks\": " << enc_code_ticks
-      << ", \"encoder_health_code_after_fault_ms\": " << enc_h_code_ms
-      << ", \"encoder_early_reset_board_ms\": " << early_board_ms
-      << ", \"encoder_fault_held_board_ms\": " << enc_fault_board_ms
-      << ", \"encoder_operational_after_reset_enable_ms\": " << enc_recovered_ms
-      << ", \"sag_40V_board_ms\": " << sag40_board_ms << ", \"sag_40V_fault\": " << !at_40.ok
-      << ", \"sag_30V_latch_from_status_board_ms\": " << uv_latch_board_ms
-      << ", \"sag_30V_code_on_bus_board_ms\": " << uv_code_board_ms
-      << ", \"sag_30V_health_code_ticks\": " << uv_ticks
-      << ", \"sag_30V_health_code_after_fault_ms\": " << uv_h_ms
-      << ", \"sag_operational_after_reset_enable_ms\": " << uv_recovered_ms
-      << ", \"imu_absent_on_bus_late_wall_ms\": " << absent_late_ms
-      << ", \"imu_stuck_after_absent_board_ms\": " << stuck_board_ms
-      << ", \"imu_absent_back_after_chip_board_ms\": " << absent_back_ms
-      << ", \"imu_stuck_back_after_data_board_ms\": " << stuck_back_ms
-      << ", \"imu_flagged_samples_published\": " << absent_published + stuck_published
-      << ", \"imu_republished_board_ms_max\": " << std::max(absent_again_ms, stuck_again_ms)
-      << ", \"imu_other_samples_min\": " << fewest_other
-      << ", \"contact_invalid_after_board_ms\": " << contact_detect_ms
-      << ", \"contact_valid_again_board_ms\": " << contact_back_ms
-      << ", \"contacts_while_flagged\": " << contacts_in << ", \"other_node_loss_reports_stall\": "
-      << enc_other_losses + sag_other_losses + at_40.losses << ", \"frames_lost\": " << frames_lost
-      << ", \"frames_compared_with_log\": " << compared
-      << ", \"frames_missing_from_log\": " << missing << "}\n";
+  std::ofstream(out_json) << "{\"encoder_fault_on_bus_late_wall_ms\": " << enc_late_ms
+                          << ", \"encoder_code_on_bus_board_ms\": " << enc_code_board_ms
+                          << ", \"encoder_health_state_ticks\": " << enc_state_ticks
+                          << ", \"encoder_health_code_ticks\": " << enc_code_ticks
+                          << ", \"encoder_health_code_after_fault_ms\": " << enc_h_code_ms
+                          << ", \"encoder_early_reset_board_ms\": " << early_board_ms
+                          << ", \"encoder_fault_held_board_ms\": " << enc_fault_board_ms
+                          << ", \"encoder_operational_after_reset_enable_ms\": " << enc_recovered_ms
+                          << ", \"sag_40V_board_ms\": " << sag40_board_ms
+                          << ", \"sag_40V_fault\": " << !at_40.ok
+                          << ", \"sag_30V_latch_from_status_board_ms\": " << uv_latch_board_ms
+                          << ", \"sag_30V_code_on_bus_board_ms\": " << uv_code_board_ms
+                          << ", \"sag_30V_health_code_ticks\": " << uv_ticks
+                          << ", \"sag_30V_health_code_after_fault_ms\": " << uv_h_ms
+                          << ", \"sag_operational_after_reset_enable_ms\": " << uv_recovered_ms
+                          << ", \"imu_absent_on_bus_late_wall_ms\": " << absent_late_ms
+                          << ", \"imu_stuck_after_absent_board_ms\": " << stuck_board_ms
+                          << ", \"imu_absent_back_after_chip_board_ms\": " << absent_back_ms
+                          << ", \"imu_stuck_back_after_data_board_ms\": " << stuck_back_ms
+                          << ", \"imu_flagged_samples_published\": "
+                          << absent_published + stuck_published << ", \"imu_republished_ms_max\": "
+                          << std::max(absent_again_ms, stuck_again_ms)
+                          << ", \"imu_other_samples_min\": " << fewest_other
+                          << ", \"contact_invalid_after_ms\": " << contact_detect_ms
+                          << ", \"contact_valid_again_ms\": " << contact_back_ms
+                          << ", \"contacts_while_flagged\": " << contacts_in
+                          << ", \"other_node_loss_reports_stall\": "
+                          << enc_other_losses + sag_other_losses + at_40.losses
+                          << ", \"frames_lost\": " << frames_lost
+                          << ", \"frames_compared_with_log\": " << compared
+                          << ", \"frames_missing_from_log\": " << missing << "}\n";
   std::system(("grep -h 'injected' " + (tmp / "sim_*.log").string() + " || true").c_str());
   if (plantar::vcan::g_fault_failures == 0) fs::remove_all(tmp);
   std::printf("vcan_sensor_faults: %s\n",
