@@ -53,10 +53,14 @@ struct Sniffed {
 };
 
 // Every frame on the given interfaces (CAN FD too), from a thread of its own, with the kernel's
-// timestamps.
+// timestamps. batch_ms > 0: after each read the thread lets frames gather that long (the socket
+// buffers hold seconds of them; the kernel stamps them on arrival) - a wake-up per frame costs
+// User-Mode Linux, one CPU at ~60 us per system call, a share of the CPU the daemon under test
+// needs; 0: it reads as frames come.
 class Sniffer {
  public:
-  Sniffer(const std::vector<std::string>& interfaces, std::string name) : name_(std::move(name)) {
+  Sniffer(const std::vector<std::string>& interfaces, std::string name, int batch_ms = 0)
+      : name_(std::move(name)), batch_ms_(batch_ms) {
     for (const std::string& i : interfaces) {
       can::SocketCanOptions o;
       o.error_frames = false;
@@ -113,13 +117,11 @@ class Sniffer {
       if (poll(fds.data(), fds.size(), 20) > 0)
         for (auto& b : buses_) b->receive_all();
       ++passes_;
-      // Then let frames gather (the socket buffers hold seconds of them; the kernel stamps
-      // them on arrival): a wake-up per frame would cost User-Mode Linux, one CPU at ~60 us per
-      // system call, a share of the CPU the daemon under test needs.
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (batch_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(batch_ms_));
     }
   }
   std::string name_;
+  int batch_ms_;
   std::vector<std::unique_ptr<can::SocketCanBus>> buses_;
   std::mutex mutex_;
   std::vector<Sniffed> frames_;  // the reader's, under mutex_

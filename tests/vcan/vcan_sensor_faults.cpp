@@ -380,7 +380,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  plantar::vcan::Sniffer sniffer(interfaces, "vcan_sensor_faults");
+  plantar::vcan::Sniffer sniffer(interfaces, "vcan_sensor_faults", 10);  // read at the end only
   const std::int64_t daemon_start_ns = wall_ns();
   const pid_t daemon = plantar::simnode::spawn(
       {(build / "host/plantard/plantard").string(), "--config", (tmp / "plantard.toml").string(),
