@@ -313,8 +313,9 @@ KeptRunning kept_running(const std::vector<Sniffed>& all,
   return r;
 }
 // The daemon reports on the health topic what a frame said (at frame_ns) at its next tick: within
-// two of its ticks, however late User-Mode Linux lets it run them - it handles a frame in the
-// loop iteration after the tick it arrived during, and publishes a change in the next tick. The
+// two of its ticks, however late User-Mode Linux lets it run them - it reads a frame in the loop
+// iteration it arrives during (one more when its socket is backlogged: a tick that sent its
+// commands after the frame arrived), and publishes a change at the next tick. The
 // wall time from the first fault feedback (fault_ns) and the daemon's longest pause are printed.
 long check_reported(const std::string& what, const std::vector<std::int64_t>& ticks,
                     std::int64_t fault_ns, std::int64_t frame_ns, std::int64_t health_ns) {
