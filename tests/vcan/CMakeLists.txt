@@ -100,7 +100,8 @@ plantar_add_vcan_test(NAME soak_short
 # and stuck (plantar-sim-motor --fault-encoder-at / --fault-vbus, plantar-sim-imu --fault-imu);
 # the raw-socket sniffer against the daemon's log. In process: tests/faults.
 add_executable(vcan_sensor_faults vcan_sensor_faults.cpp)
-target_link_libraries(vcan_sensor_faults PRIVATE plantar::plantard plantar::cli plantar::simnode)
+target_link_libraries(vcan_sensor_faults PRIVATE plantar::plantard plantar::cli plantar::simnode
+                                                 plantar::tsc_clock)
 plantar_host_warnings(vcan_sensor_faults)
 add_dependencies(vcan_sensor_faults plantard plantar-sim-motor plantar-sim-imu)
 plantar_add_vcan_test(NAME sensor_faults
