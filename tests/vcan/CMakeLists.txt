@@ -108,3 +108,6 @@ plantar_add_vcan_test(NAME sensor_faults
   COMMAND $<TARGET_FILE:vcan_sensor_faults> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/vcan_sensor_faults.json
   TIMEOUT 120 LABELS dds)
+# Alone on the machine: its bounds are in board and daemon ticks, but a second core busy with
+# other tests' builds and runs stalls User-Mode Linux past the boot and command timeouts.
+set_tests_properties(vcan.sensor_faults PROPERTIES RUN_SERIAL TRUE)
