@@ -28,5 +28,5 @@ function(plantar_add_vcan_test)
                    -- ${V_COMMAND}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(vcan.${V_NAME} PROPERTIES LABELS "vcan;${V_LABELS}" TIMEOUT ${ctest_timeout}
-                                                 RESOURCE_LOCK plantar_vcan)
+                                                 RESOURCE_LOCK plantar_vcan COST 50)
 endfunction()

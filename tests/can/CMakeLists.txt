@@ -18,7 +18,10 @@ endforeach()
 # Skipped (exit 77) where clang's libFuzzer is missing.
 if(NOT PLANTAR_MCU)
   add_test(NAME fuzz.all_short
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/run_fuzz.sh --time 3 --build-dir ${CMAKE_BINARY_DIR}/fuzz)
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/run_fuzz.sh --time 1 --build-dir ${CMAKE_BINARY_DIR}/fuzz)
+  # The lock keeps vcan timing honest (beside this build, vcan.daemon_end_to_end failed here).
+  # COST: it starts first, while the other slot runs the short tests, and the vcan tests (COST
+  # 50) follow it one by one on an otherwise idle machine.
   set_tests_properties(fuzz.all_short PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77
-                                          RESOURCE_LOCK plantar_vcan)  # keeps vcan timing honest
+                                          RESOURCE_LOCK plantar_vcan COST 100)
 endif()

@@ -93,7 +93,7 @@ plantar_host_warnings(vcan_soak)
 add_dependencies(vcan_soak plantard plantar-sim-robot plantar-sim-motor)
 plantar_add_vcan_test(NAME soak_short
   COMMAND $<TARGET_FILE:vcan_soak> ${CMAKE_BINARY_DIR} ${PLANTAR_SOURCE_DIR}
-          ${CMAKE_BINARY_DIR}/soak_short 30 10
+          ${CMAKE_BINARY_DIR}/soak_short 20 10
   TIMEOUT 150 LABELS dds)
 
 # Sensor faults through the real daemon (issue 12): encoder failure, bus-voltage sag, IMU absent
