@@ -57,7 +57,6 @@ TscClock::TscClock(TickSource ticks, KernelClock kernel, TscClockOptions options
     : ticks_(ticks), kernel_(kernel), options_(options) {}
 
 int TscClock::kernel_read(clockid_t id, timespec* ts) {
-  kernel_reads_.fetch_add(1, std::memory_order_relaxed);
   return kernel_(id, ts);
 }
 

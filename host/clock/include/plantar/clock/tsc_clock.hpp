@@ -49,7 +49,6 @@ class TscClock {
   double ns_per_tick() const;
   // Half the width of the last MONOTONIC anchor's bracket: the anchor's uncertainty [ns].
   std::int64_t anchor_uncertainty_ns() const;
-  std::uint64_t kernel_reads() const { return kernel_reads_.load(std::memory_order_relaxed); }
 
  private:
   static constexpr std::size_t kClocks = 3;  // realtime, monotonic, boottime
@@ -86,7 +85,6 @@ class TscClock {
   std::int64_t first_mono_ns_ = 0;
   bool have_first_ = false;
   std::array<std::atomic<std::int64_t>, kClocks> last_ns_{};
-  std::atomic<std::uint64_t> kernel_reads_{0};
 };
 
 // The process's clock behind clock_gettime, and why it is (not) on the TSC.
