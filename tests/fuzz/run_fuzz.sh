@@ -50,7 +50,7 @@ done
 # the target instead, toml++ 3.3.0's parser asserts on malformed table headers such as "[=" in
 # builds without NDEBUG (upstream marzer/tomlplusplus#301); the shipped library reports a
 # parse_error (tests/fuzz/corpus/fuzz_plantard_config/toml_assert_table_header).
-flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+flags=(-std=c++20 -O1 -g1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
        -I"$gen" "${includes[@]}" -isystem /usr/include/eigen3
        -DTOML_HEADER_ONLY=0 -DTOML_SHARED_LIB=1
        -DPLANTAR_CONFIG_DIR=\"$repo/config\" -DPLANTAR_SOURCE_DIR=\"$repo\")
