@@ -195,6 +195,14 @@ def gen_enums(messages, out):
             for value, desc in sig["values"]:
                 out.append(f"  k{camel(desc)} = {value},")
             out.append("};\n")
+            # The DBC's VAL_ text of a value, for logs and alarms ("" when not in the table).
+            out.append(f'constexpr const char* value_name({sig["enum"]} v) {{')
+            out.append("  switch (v) {")
+            for value, desc in sig["values"]:
+                out.append(f'    case {sig["enum"]}::k{camel(desc)}: return "{desc}";')
+            out.append("  }")
+            out.append('  return "";')
+            out.append("}\n")
 
 
 def is_field(msg, sig):

@@ -353,6 +353,57 @@ TEST(NodeSupervisor, ANodeHeardThroughItsFeedbackIsNotLostWithItsHeartbeats) {
   EXPECT_FALSE(s.nodes()[0].alive);
 }
 
+// Issue 12 (vcan.sensor_faults): an IMU board's ImuBoardStatus reached no one; a missing chip
+// showed only as its Imu_ topic going silent. Now its fault code and the chips missing from the
+// present mask are on the node's health, raised and cleared with the board's own status.
+can::Frame imu_board_status(std::uint16_t present_mask, can::ImuBoardStatusFaultCode code,
+                            std::uint16_t spi_errors = 0) {
+  can::ImuBoardStatus st{};
+  st.supply_voltage_V = 5.0f;
+  st.imu_present_mask = present_mask;
+  st.fault_code = code;
+  st.spi_error_count = spi_errors;
+  can::Frame f{};
+  EXPECT_TRUE(can::encode(st, f, 33).ok());
+  return f;
+}
+
+TEST(NodeSupervisor, AnImuBoardsStatusRaisesAndClearsItsFaultAndNamesTheMissingChips) {
+  pd::PlantardConfig c = config();
+  pd::NodeConfig board;
+  board.bus = "leg";
+  board.id = 33;
+  board.kind = pd::NodeKind::kImuBoard;
+  board.foot = "left";
+  c.nodes.push_back(board);
+  pd::NodeSupervisor s(c);
+  pd::NodeStatus& n = s.nodes()[1];
+  using Code = can::ImuBoardStatusFaultCode;
+  // Before any heartbeat the liveness alarm stays: the status does not hide "not seen yet".
+  s.on_frame(0, imu_board_status(0x1FFF & ~(1u << 11), Code::kImuMissing), 1000);
+  EXPECT_EQ(n.fault_code, 2u);
+  EXPECT_EQ(n.alarm, "not seen yet");
+  s.on_frame(0, heartbeat(33), 2000);
+  EXPECT_EQ(n.alarm, "");
+  n.changed = false;
+  s.on_frame(0, imu_board_status(0x1FFF & ~(1u << 11) & ~(1u << 3), Code::kImuMissing), 3000);
+  EXPECT_EQ(n.fault_code, 2u);
+  EXPECT_EQ(n.alarm, "imu board: imu_missing, not answering: IMU 3,11");
+  EXPECT_TRUE(n.changed);
+  s.on_frame(0, imu_board_status(0x1FFF, Code::kSpiError, 7), 4000);
+  EXPECT_EQ(n.fault_code, 1u);
+  EXPECT_EQ(n.alarm, "imu board: spi_error, 7 SPI errors");
+  n.changed = false;
+  s.on_frame(0, imu_board_status(0x1FFF, Code::kNone), 5000);
+  EXPECT_EQ(n.fault_code, 0u);
+  EXPECT_EQ(n.alarm, "");
+  EXPECT_TRUE(n.changed);
+  // A lost board keeps its liveness alarm whatever a late status frame says.
+  EXPECT_EQ(s.poll(5000 + s.timeout_ns() + 1), 1);
+  s.on_frame(0, imu_board_status(0x0FFF, Code::kImuMissing), 5000 + s.timeout_ns() + 2);
+  EXPECT_EQ(n.alarm.rfind("lost", 0), 0u);
+}
+
 // Fault-injection finding (issue 12, vcan.faults at 20 % frame loss): plantard sent a drive's
 // enable once per alive episode; lost on the bus (a 1-in-5 chance there), the drive stayed
 // disabled for good. Now it is repeated every heartbeat period until the drive leaves

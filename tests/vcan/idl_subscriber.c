@@ -1,7 +1,8 @@
 /* An independent subscriber built from the IDL alone (issue 11): C, the Cyclone DDS C API and
  * the types idlc generates from host/dds/idl/*.idl - none of plantar's code. It reads
  * every topic plantard publishes (host/dds/README.md: joint states, health, rejections, parameter
- * answers, and for both feet the 13 IMUs, the contact estimate and a wrench per pad) until
+ * answers, walking plans, and for both feet the 13 IMUs, the contact estimate, a wrench per pad,
+ * the sole deformation and the touchdown plan) until
  * SIGTERM, then writes what it received:
  *   {"rt/plantar/joint_states": {"samples": N, "joints": J}, ...}
  * ("joints": the names in the last JointState_, or the bodies in the last FootContact).
@@ -75,7 +76,7 @@ int main(int argc, char** argv) {
   static const char* const kPads[] = {"heel",      "phalanx_1",  "phalanx_2",
                                       "phalanx_3", "phalanx_4",  "phalanx_5",
                                       "phalanx_6", "metacarpus", "toe_tip"};
-  struct topic topics[4 + 2 * (13 + 1 + 9)];
+  struct topic topics[5 + 2 * (13 + 1 + 9 + 2)];
   size_t count = 0;
   memset(topics, 0, sizeof topics);
 #define ADD(type_desc, is_reliable, ...)                                  \
@@ -89,7 +90,10 @@ int main(int argc, char** argv) {
   ADD(&plantar_msg_NodeHealth_desc, 1, "rt/plantar/health");
   ADD(&plantar_msg_CommandRejection_desc, 1, "rt/plantar/command_rejections");
   ADD(&plantar_msg_ParamResponse_desc, 1, "rt/plantar/param_response");
+  ADD(&plantar_msg_WalkingPlan_desc, 0, "rt/plantar/walking_plan");
   for (size_t f = 0; f < 2; ++f) {
+    ADD(&plantar_msg_SoleDeformation_desc, 0, "rt/plantar/%s_foot/sole", kFeet[f]);
+    ADD(&plantar_msg_ImpactPlan_desc, 0, "rt/plantar/%s_foot/impact_plan", kFeet[f]);
     for (int k = 0; k < 13; ++k) {
       ADD(&sensor_msgs_msg_dds__Imu__desc, 0, "rt/plantar/%s_foot/imu_%02d", kFeet[f], k);
     }

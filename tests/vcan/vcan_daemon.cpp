@@ -11,9 +11,11 @@
 //     hold against the simulated equilibrium (plantar-sim-imu --truth);
 //  5. a killed motor-driver process is reported lost within 3 heartbeat periods, the others
 //     stay alive; restarted, it rejoins and is operational again;
+//  4c. the walking references (BodyState, stance references) become walking plans, sole
+//     deformations and, for a foot in the air, touchdown plans;
 //  6. an independent subscriber built from the IDL alone (idl_subscriber.c) reads every topic
 //     the daemon publishes (joint states, health, rejections, parameter answers, IMUs, contacts,
-//     wrenches);
+//     wrenches, walking and impact plans, soles);
 //  7. SIGTERM stops the daemon cleanly (exit 0, summary written);
 //  8. replaying the recorded log publishes the same joint states and foot contacts as the live
 //     run.
@@ -135,6 +137,56 @@ void check_replayed_contacts(const std::deque<plantar::cli::FootContactView>& li
         "replay: " + std::to_string(matched) + " of " + std::to_string(live.size()) +
             " live foot contacts re-published (" + std::to_string(pct) + " %), " +
             std::to_string(differing) + " differ");
+}
+
+// What the daemon published for the walking references of step 4c.
+struct WalkingAnswers {
+  std::uint64_t double_support_plans = 0, single_support_plans = 0;
+  std::uint64_t left_soles = 0, right_soles = 0, left_impact_plans = 0, right_impact_plans = 0;
+};
+
+WalkingAnswers walk_and_plan(RobotClient& client) {
+  client.watch_plans();
+  client.watch_sole("left");
+  client.watch_sole("right");
+  constexpr double kHalfWeight_N = 0.5 * 39.0 * 9.81;  // config/sole.toml [walk] body mass
+  const auto publish = [&](bool right_swings) {
+    const double half[3] = {0.0, 0.0, kHalfWeight_N}, all[3] = {0.0, 0.0, 2 * kHalfWeight_N};
+    const double none[3] = {0.0, 0.0, 0.0};
+    client.stance_reference("left", true, right_swings ? all : half, 0.0, 0.095, 0.0, 0.095);
+    client.stance_reference("right", !right_swings, right_swings ? none : half, 0.0, -0.095, 0.0,
+                            -0.095);
+    const double com[3] = {0.0, right_swings ? 0.15 : 0.0, 0.9};
+    const double quat[4] = {1.0, 0.0, 0.0, 0.0}, zero[3] = {0.0, 0.0, 0.0};
+    client.body_state(com, quat, zero, zero);
+  };
+  std::map<std::string, std::int64_t> last_sole;
+  WalkingAnswers a;
+  const auto phase = [&](bool right_swings, std::uint64_t& plans) {
+    const std::uint64_t plans_before = client.walking_plan().count;
+    Clock::time_point last_sent{};
+    client.wait(
+        [&] {
+          if (Clock::now() - last_sent >= std::chrono::milliseconds(50)) {
+            publish(right_swings);
+            last_sent = Clock::now();
+          }
+          for (const auto& [foot, sole] : client.soles()) {
+            if (sole.stamp_ns == last_sole[foot]) continue;
+            last_sole[foot] = sole.stamp_ns;
+            ++(foot == "left" ? a.left_soles : a.right_soles);
+          }
+          return false;
+        },
+        1.0);
+    plans = client.walking_plan().count - plans_before;
+  };
+  phase(false, a.double_support_plans);
+  phase(true, a.single_support_plans);
+  const auto& impacts = client.impact_plans();
+  if (impacts.count("left")) a.left_impact_plans = impacts.at("left").count;
+  if (impacts.count("right")) a.right_impact_plans = impacts.at("right").count;
+  return a;
 }
 
 }  // namespace
@@ -309,6 +361,21 @@ int main(int argc, char** argv) {
   // 4b. The feet: every estimate over the 12 N hold valid and close to the simulated equilibrium.
   if (!imu_boards.empty()) check_feet(client, truth_json, imu_boards.size());
 
+  // 4c. The walking stack's references: a trunk at rest at 20 Hz (BodyState) and both feet's
+  // stance references, 1 s in double support, then 1 s with the right foot in the air. The
+  // daemon answers with walking plans, each stance foot's sole deformation, and touchdown plans
+  // for the foot in the air (the demo's scenario, shorter).
+  const WalkingAnswers walking = walk_and_plan(client);
+  check(walking.double_support_plans > 0 && walking.single_support_plans > 0 &&
+            walking.left_soles > 0 && walking.right_soles > 0 && walking.right_impact_plans > 0 &&
+            walking.left_impact_plans == 0,
+        "walking references answered: " + std::to_string(walking.double_support_plans) + " + " +
+            std::to_string(walking.single_support_plans) + " walking plans (double, single " +
+            "support), sole estimates " + std::to_string(walking.left_soles) + " left, " +
+            std::to_string(walking.right_soles) + " right, impact plans " +
+            std::to_string(walking.right_impact_plans) + " right, " +
+            std::to_string(walking.left_impact_plans) + " left (in stance)");
+
   // 5. Kill the last motor driver: lost within 3 heartbeat periods, the others stay.
   // The daemon's report time (the health sample's stamp) against the kill, both realtime: what
   // the daemon decided, without the DDS transit and this client's polling (User-Mode Linux adds
@@ -352,8 +419,11 @@ int main(int argc, char** argv) {
     const auto at = idl.find("\"" + topic + "\": {\"samples\": ");
     return at == std::string::npos ? -1L : std::atol(idl.c_str() + at + topic.size() + 16);
   };
-  std::vector<std::string> topics = {"rt/plantar/joint_states", "rt/plantar/health",
-                                     "rt/plantar/command_rejections", "rt/plantar/param_response"};
+  std::vector<std::string> topics = {
+      "rt/plantar/joint_states",       "rt/plantar/health",
+      "rt/plantar/command_rejections", "rt/plantar/param_response",
+      "rt/plantar/walking_plan",       "rt/plantar/left_foot/sole",
+      "rt/plantar/right_foot/sole",    "rt/plantar/right_foot/impact_plan"};
   for (const auto* n : imu_boards) {
     const std::string foot = "rt/plantar/" + n->foot + "_foot/";
     topics.push_back(foot + "contact");

@@ -118,6 +118,7 @@ constexpr double kImuAtS = 12, kImuForS = 3;
 constexpr int kAbsentImu = 11, kStuckImu = 4;
 constexpr int kMotorA = 1, kMotorB = 7, kImuBoard = 33;
 constexpr int kEncoderFault = 5, kUndervoltageFault = 4;
+constexpr int kImuMissingFault = static_cast<int>(can::ImuBoardStatusFaultCode::kImuMissing);
 
 // The rates User-Mode Linux can carry next to the boards (as vcan_daemon): each IMU on DDS at
 // 10 Hz, the foot's estimate at 25 Hz.
@@ -302,7 +303,10 @@ KeptRunning kept_running(const std::vector<Sniffed>& all,
   const std::vector<std::int64_t> heard = frames_of(all, node);
   for (const auto& h : health) {
     if (h.node_id != node || h.stamp_ns < from || h.stamp_ns > to) continue;
-    r.ok = r.ok && h.fault_code == 0 && (!h.alive || node == kImuBoard || h.drive_state == 4);
+    // The IMU board reports its chip outage as imu-missing (section 3 checks when): running.
+    const bool no_fault = h.fault_code == 0 ||
+                          (node == kImuBoard && static_cast<int>(h.fault_code) == kImuMissingFault);
+    r.ok = r.ok && no_fault && (!h.alive || node == kImuBoard || h.drive_state == 4);
     if (h.alive) continue;
     ++r.losses;
     const std::int64_t before = h.stamp_ns - 1000000000LL;
@@ -694,6 +698,45 @@ int main(int argc, char** argv) {
             " frames without IMU 11 in the present mask and with fault imu-missing, " +
             std::to_string(status_wrong) + " otherwise; mask " + std::to_string(mask_before) +
             " before, " + std::to_string(mask_after) + " after");
+  // The daemon forwards the board's status to its health: fault imu-missing naming the chip
+  // from the first status that says so, cleared with the first that does not, each at most two
+  // daemon ticks after the frame (as the motor faults above).
+  const auto board_status_is = [](can::ImuBoardStatusFaultCode code) {
+    return [code](const Sniffed& s) {
+      can::ImuBoardStatus bs{};
+      return node_of(s.frame.frame) == kImuBoard && can::decode(s.frame.frame, bs).ok() &&
+             bs.fault_code == code;
+    };
+  };
+  const std::int64_t missing_frame_ns =
+      first(all, absent.flagged_ns, board_status_is(can::ImuBoardStatusFaultCode::kImuMissing));
+  const std::int64_t cleared_frame_ns =
+      first(all, missing_frame_ns, board_status_is(can::ImuBoardStatusFaultCode::kNone));
+  const std::string missing_alarm = "imu board: imu_missing, not answering: IMU 11";
+  const std::int64_t missing_h_ns = first_health(
+      health, kImuBoard, missing_frame_ns,
+      [&](const auto& h) { return h.fault_code == kImuMissingFault && h.alarm == missing_alarm; });
+  const std::int64_t cleared_h_ns =
+      first_health(health, kImuBoard, cleared_frame_ns,
+                   [](const auto& h) { return h.alive && h.fault_code == 0 && h.alarm.empty(); });
+  const long missing_ticks = check_reported("imu-missing (2) with '" + missing_alarm + "'", ticks,
+                                            missing_frame_ns, missing_frame_ns, missing_h_ns);
+  const long cleared_ticks = check_reported("the board's fault cleared", ticks, cleared_frame_ns,
+                                            cleared_frame_ns, cleared_h_ns);
+  // In between, every report of the board says the same.
+  long board_reports = 0, board_reports_wrong = 0;
+  for (const auto& h : health) {
+    if (h.node_id != kImuBoard || h.stamp_ns < missing_h_ns || h.stamp_ns >= cleared_frame_ns)
+      continue;
+    ++board_reports;
+    board_reports_wrong += !h.alive || h.fault_code != kImuMissingFault || h.alarm != missing_alarm;
+  }
+  check(board_reports > 0 && board_reports_wrong == 0,
+        std::to_string(board_reports) +
+            " health reports of the board during the outage: all "
+            "imu-missing naming IMU 11 (" +
+            std::to_string(board_reports_wrong) + " otherwise)");
+
   // The daemon's Imu_ topics: nothing of a flagged IMU, the others at their rate.
   const auto samples_in = [&](int k, std::int64_t from, std::int64_t to) {
     long n = 0;
@@ -818,6 +861,8 @@ int main(int argc, char** argv) {
                           << absent_published + stuck_published << ", \"imu_republished_ms_max\": "
                           << std::max(absent_again_ms, stuck_again_ms)
                           << ", \"imu_other_samples_min\": " << fewest_other
+                          << ", \"imu_health_missing_ticks\": " << missing_ticks
+                          << ", \"imu_health_cleared_ticks\": " << cleared_ticks
                           << ", \"contact_invalid_after_ms\": " << contact_detect_ms
                           << ", \"contact_valid_again_ms\": " << contact_back_ms
                           << ", \"contacts_while_flagged\": " << contacts_in

@@ -77,8 +77,6 @@ struct PendingParam {
   std::int64_t deadline_ns;
 };
 
-constexpr int kImusPerBoard = 13;
-
 void set_header(std_msgs_msg_dds__Header_& h, std::int64_t ns, const std::string& frame) {
   const dds::Stamp s = dds::stamp_from_ns(ns);
   h.stamp.sec = s.sec;

@@ -126,9 +126,38 @@ NodeStatus* NodeSupervisor::on_frame(std::size_t bus_index, const can::Frame& fr
     const auto code = static_cast<std::uint32_t>(st.fault_code);
     if (code != s->fault_code) s->changed = true;
     s->fault_code = code;
+  } else if (base == can::ImuBoardStatus::kInfo.base_id) {
+    can::ImuBoardStatus st{};
+    if (!can::decode(frame, st).ok()) return s;
+    on_imu_board_status(*s, st);
   }
   s->frame_used = true;
   return s;
+}
+
+// An IMU board's fault is its current condition (the board clears it when the chip answers
+// again), not a latch: the health topic follows it both ways. The alarm names the chips missing
+// from the present mask; it never replaces a liveness alarm ("lost...", "not seen yet").
+void NodeSupervisor::on_imu_board_status(NodeStatus& s, const can::ImuBoardStatus& st) {
+  const auto code = static_cast<std::uint32_t>(st.fault_code);
+  if (code != s.fault_code) s.changed = true;
+  s.fault_code = code;
+  const bool imu_alarm = s.alarm.empty() || s.alarm.rfind(kImuBoardAlarm, 0) == 0;
+  if (!imu_alarm) return;
+  if (st.fault_code == can::ImuBoardStatusFaultCode::kNone) {
+    set_alarm(s, "");
+    return;
+  }
+  std::string alarm = std::string(kImuBoardAlarm) + can::value_name(st.fault_code);
+  std::string missing;
+  for (int k = 0; k < kImusPerBoard; ++k) {
+    if ((st.imu_present_mask & (1u << k)) == 0)
+      missing += (missing.empty() ? "" : ",") + std::to_string(k);
+  }
+  if (!missing.empty()) alarm += ", not answering: IMU " + missing;
+  if (st.fault_code == can::ImuBoardStatusFaultCode::kSpiError)
+    alarm += ", " + std::to_string(st.spi_error_count) + " SPI errors";
+  set_alarm(s, alarm);
 }
 
 int NodeSupervisor::poll(std::int64_t now_ns) {

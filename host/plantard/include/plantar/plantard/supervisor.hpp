@@ -23,6 +23,9 @@
 namespace plantar::plantard {
 
 inline constexpr std::uint8_t kNoDriveState = 255;
+inline constexpr int kImusPerBoard = 13;  // ImuBoardStatus.imu_present_mask: bit k = IMU k
+// The prefix of the alarms an IMU board's own status raises (the board's fault code follows).
+inline constexpr const char* kImuBoardAlarm = "imu board: ";
 
 struct NodeStatus {
   const NodeConfig* config = nullptr;
@@ -32,7 +35,7 @@ struct NodeStatus {
   can::NodeState node_state = can::NodeState::kBoot;
   std::uint8_t drive_state = kNoDriveState;  // can::State of a motor driver
   std::string firmware_version;
-  std::uint32_t fault_code = 0;
+  std::uint32_t fault_code = 0;  // motor drivers: first latched (MotorStatus); IMU boards: current
   std::string alarm;
   // Motor drivers: the latest feedback.
   double position_rad = 0, velocity_rad_s = 0, torque_Nm = 0;
@@ -71,6 +74,8 @@ class NodeSupervisor {
   std::int64_t timeout_ns() const { return timeout_ns_; }
 
  private:
+  void on_imu_board_status(NodeStatus& s, const can::ImuBoardStatus& st);
+
   const PlantardConfig* config_;
   std::vector<NodeStatus> nodes_;
   std::int64_t timeout_ns_;
