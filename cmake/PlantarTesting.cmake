@@ -16,7 +16,7 @@ set(PLANTAR_QEMU_TIMEOUT_S 120 CACHE STRING "Timeout of one QEMU test run, secon
 # -Werror makes it an error): the header is used by every test or the build says why. It
 # changes the include order: gtest and Eigen come first. A test that must configure Eigen
 # before including it (tests/qp/eigen_alloc_guard.hpp) says NO_PCH. So does a test where GCC 12
-# reports its std::string -Warray-bounds false positive (char_traits.h, GCC PR 105329) through
+# reports a -Warray-bounds false positive inside std::string (char_traits.h:431) through
 # the header (a warning in a system header, which GCC silences without the header).
 function(_plantar_test_pch)
   if(TARGET plantar_test_pch)
@@ -24,8 +24,11 @@ function(_plantar_test_pch)
   endif()
   # A C header too: tests compiling idlc's generated C types need the target's C variant.
   set(anchor ${CMAKE_BINARY_DIR}/plantar_test_pch)
-  file(WRITE ${anchor}.cpp "// the precompiled header's anchor (cmake/PlantarTesting.cmake)\n")
-  file(WRITE ${anchor}.c "/* the precompiled header's anchor (cmake/PlantarTesting.cmake) */\ntypedef int plantar_test_pch_anchor;\n")
+  # (file(CONFIGURE) rewrites them only when they change: no rebuild on every configure.)
+  file(CONFIGURE OUTPUT ${anchor}.cpp
+       CONTENT "// the precompiled header's anchor (cmake/PlantarTesting.cmake)\n")
+  file(CONFIGURE OUTPUT ${anchor}.c
+       CONTENT "/* the precompiled header's anchor */\ntypedef int plantar_test_pch_anchor;\n")
   add_library(plantar_test_pch STATIC ${anchor}.cpp ${anchor}.c)
   target_link_libraries(plantar_test_pch PRIVATE GTest::gtest Eigen3::Eigen)
   # -Wpedantic changes a predefined macro: the tests' warnings, or GCC refuses the header.

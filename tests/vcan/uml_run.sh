@@ -82,8 +82,9 @@ poweroff -f
 INIT
   chmod +x "$init"
   # quiet: no kernel log on the console; stdin from /dev/null so UML never touches a tty.
+  # grep line by line: a long run (the soak) shows its progress in a log file as it goes.
   timeout -k 5 "$timeout_s" "$kernel" mem=384M root=/dev/root rootfstype=hostfs rootflags=/ rw \
-    quiet init="$init" con=null con0=fd:0,fd:1 </dev/null 2>&1 | grep -v -E '^(Checking|Powering off|reboot: System halted|Linux version|Kernel command line|SELinux|mmapper_init|Failed to initialize ubd)' 
+    quiet init="$init" con=null con0=fd:0,fd:1 </dev/null 2>&1 | grep --line-buffered -v -E '^(Checking|Powering off|reboot: System halted|Linux version|Kernel command line|SELinux|mmapper_init|Failed to initialize ubd)' 
   local status=${PIPESTATUS[0]}
   if [ "$status" = 124 ] || [ "$status" = 137 ]; then
     echo "uml_run.sh: timeout after ${timeout_s}s" >&2
