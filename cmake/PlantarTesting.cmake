@@ -10,36 +10,8 @@ include_guard(GLOBAL)
 set(PLANTAR_QEMU_TIMEOUT_S 120 CACHE STRING "Timeout of one QEMU test run, seconds")
 
 # ---- host ---------------------------------------------------------------------------------
-# GoogleTest and Eigen, compiled once into a precompiled header that every host test reuses:
-# parsing them is ~3 s of each test's compile at -O2 -g1 (2.2 s saved on tests/common's
-# quaternion test). A test whose flags do not match fails to build (CMake adds -Winvalid-pch,
-# -Werror makes it an error): the header is used by every test or the build says why. It
-# changes the include order: gtest and Eigen come first. A test that must configure Eigen
-# before including it (tests/qp/eigen_alloc_guard.hpp) says NO_PCH. So does a test where GCC 12
-# reports a -Warray-bounds false positive inside std::string (char_traits.h:431) through
-# the header (a warning in a system header, which GCC silences without the header).
-function(_plantar_test_pch)
-  if(TARGET plantar_test_pch)
-    return()
-  endif()
-  # A C header too: tests compiling idlc's generated C types need the target's C variant.
-  set(anchor ${CMAKE_BINARY_DIR}/plantar_test_pch)
-  # (file(CONFIGURE) rewrites them only when they change: no rebuild on every configure.)
-  file(CONFIGURE OUTPUT ${anchor}.cpp
-       CONTENT "// the precompiled header's anchor (cmake/PlantarTesting.cmake)\n")
-  file(CONFIGURE OUTPUT ${anchor}.c
-       CONTENT "/* the precompiled header's anchor */\ntypedef int plantar_test_pch_anchor;\n")
-  add_library(plantar_test_pch STATIC ${anchor}.cpp ${anchor}.c)
-  target_link_libraries(plantar_test_pch PRIVATE GTest::gtest Eigen3::Eigen)
-  # -Wpedantic changes a predefined macro: the tests' warnings, or GCC refuses the header.
-  plantar_host_warnings(plantar_test_pch)
-  target_precompile_headers(plantar_test_pch PRIVATE "$<$<COMPILE_LANGUAGE:CXX>:<gtest/gtest.h$<ANGLE-R>>"
-                            "$<$<COMPILE_LANGUAGE:CXX>:<Eigen/Dense$<ANGLE-R>>"
-                            "$<$<COMPILE_LANGUAGE:C>:<stddef.h$<ANGLE-R>>")
-endfunction()
-
 function(plantar_add_host_test)
-  cmake_parse_arguments(T "FIRMWARE_WARNINGS;NO_PCH" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "FIRMWARE_WARNINGS" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   if(PLANTAR_MCU)
     return()
   endif()
@@ -48,10 +20,6 @@ function(plantar_add_host_test)
   endif()
   add_executable(test_${T_NAME} ${T_SOURCES})
   target_link_libraries(test_${T_NAME} PRIVATE plantar::test_support GTest::gtest_main ${T_LIBS})
-  if(NOT T_NO_PCH)
-    _plantar_test_pch()
-    target_precompile_headers(test_${T_NAME} REUSE_FROM plantar_test_pch)
-  endif()
   if(T_FIRMWARE_WARNINGS)
     plantar_firmware_warnings(test_${T_NAME})
   else()

@@ -1,7 +1,6 @@
 # CAN unit tests (host). The vcan integration tests are in tests/vcan/, fuzzers in tests/fuzz/.
-# NO_PCH: cmake/PlantarTesting.cmake (GCC 12's std::string -Warray-bounds through the header).
 plantar_add_host_test(NAME can_codec SOURCES test_codec.cpp LIBS plantar::can_defs LABELS unit
-                      FIRMWARE_WARNINGS NO_PCH)
+                      FIRMWARE_WARNINGS)
 plantar_add_host_test(NAME can_e2e SOURCES test_e2e.cpp LIBS plantar::can_defs LABELS unit
                       FIRMWARE_WARNINGS)
 plantar_add_host_test(NAME can_bus_load SOURCES test_bus_load.cpp LIBS plantar::can_defs LABELS unit)

@@ -9,9 +9,8 @@ endif()
 add_executable(dds_security_peer dds_security_peer.cpp)
 target_link_libraries(dds_security_peer PRIVATE plantar::dds)
 plantar_host_warnings(dds_security_peer)
-# NO_PCH: cmake/PlantarTesting.cmake (GCC 12's std::string -Warray-bounds through the header).
 plantar_add_host_test(NAME dds_security SOURCES test_dds_security.cpp LIBS plantar::dds
-                      LABELS dds TIMEOUT 120 NO_PCH)
+                      LABELS dds TIMEOUT 120)
 target_compile_definitions(test_dds_security PRIVATE
   PLANTAR_DDS_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   PLANTAR_GEN_TEST_PKI="${CMAKE_CURRENT_SOURCE_DIR}/gen_test_pki.sh"

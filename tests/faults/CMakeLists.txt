@@ -13,9 +13,8 @@ if(TARGET test_faults_in_process)
 endif()
 # The boards' sensor-fault options (plantar-sim-motor --fault-encoder-at/--fault-vbus,
 # plantar-sim-imu --fault-imu), their vcan run: tests/vcan/vcan_sensor_faults.cpp.
-# NO_PCH: cmake/PlantarTesting.cmake (GCC 12's std::string -Warray-bounds through the header).
 plantar_add_host_test(NAME sensor_fault_options SOURCES test_sensor_fault_options.cpp
-                      LIBS plantar::simnode NO_PCH)
+                      LIBS plantar::simnode)
 if(TARGET test_sensor_fault_options)
   add_dependencies(test_sensor_fault_options plantar-sim-motor plantar-sim-imu)
   target_compile_definitions(test_sensor_fault_options PRIVATE
