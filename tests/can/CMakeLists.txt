@@ -13,7 +13,7 @@ foreach(t can_codec can_bus_load)
   endif()
 endforeach()
 
-# A short libFuzzer run of every fuzz target, 3 s each (tests/fuzz/run_fuzz.sh, docs/fuzzing.md;
+# A short libFuzzer run of every fuzz target, 1 s each (tests/fuzz/run_fuzz.sh, docs/fuzzing.md;
 # `./plantar fuzz` runs them longer). Most of the time is the first build of the targets.
 # Skipped (exit 77) where clang's libFuzzer is missing.
 if(NOT PLANTAR_MCU)
