@@ -394,6 +394,10 @@ TEST(NodeSupervisor, AnImuBoardsStatusRaisesAndClearsItsFaultAndNamesTheMissingC
   EXPECT_EQ(n.fault_code, 1u);
   EXPECT_EQ(n.alarm, "imu board: spi_error, 7 SPI errors");
   n.changed = false;
+  // A code the DBC does not name (a newer board's) is shown by its number.
+  s.on_frame(0, imu_board_status(0x1FFF, static_cast<Code>(9)), 4500);
+  EXPECT_EQ(n.fault_code, 9u);
+  EXPECT_EQ(n.alarm, "imu board: fault 9");
   s.on_frame(0, imu_board_status(0x1FFF, Code::kNone), 5000);
   EXPECT_EQ(n.fault_code, 0u);
   EXPECT_EQ(n.alarm, "");

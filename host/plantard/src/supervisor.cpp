@@ -148,7 +148,8 @@ void NodeSupervisor::on_imu_board_status(NodeStatus& s, const can::ImuBoardStatu
     set_alarm(s, "");
     return;
   }
-  std::string alarm = std::string(kImuBoardAlarm) + can::value_name(st.fault_code);
+  const std::string name = can::value_name(st.fault_code);  // "" for a code the DBC lacks
+  std::string alarm = kImuBoardAlarm + (name.empty() ? "fault " + std::to_string(code) : name);
   std::string missing;
   for (int k = 0; k < kImusPerBoard; ++k) {
     if ((st.imu_present_mask & (1u << k)) == 0)
