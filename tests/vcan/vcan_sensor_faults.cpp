@@ -723,19 +723,25 @@ int main(int argc, char** argv) {
                                             missing_frame_ns, missing_frame_ns, missing_h_ns);
   const long cleared_ticks = check_reported("the board's fault cleared", ticks, cleared_frame_ns,
                                             cleared_frame_ns, cleared_h_ns);
-  // In between, every report of the board says the same.
-  long board_reports = 0, board_reports_wrong = 0;
+  // In between, every report of the board says the same; before and after, none reports a
+  // fault (kept_running above lets imu-missing through for the board: this bounds it in time).
+  long board_reports = 0, board_reports_wrong = 0, faults_outside = 0;
   for (const auto& h : health) {
-    if (h.node_id != kImuBoard || h.stamp_ns < missing_h_ns || h.stamp_ns >= cleared_frame_ns)
+    if (h.node_id != kImuBoard || h.stamp_ns < booted_ns) continue;
+    if (h.stamp_ns < missing_frame_ns || h.stamp_ns >= cleared_h_ns) {
+      faults_outside += h.fault_code != 0;
       continue;
+    }
+    if (h.stamp_ns < missing_h_ns || h.stamp_ns >= cleared_frame_ns) continue;
     ++board_reports;
     board_reports_wrong += !h.alive || h.fault_code != kImuMissingFault || h.alarm != missing_alarm;
   }
-  check(board_reports > 0 && board_reports_wrong == 0,
+  check(board_reports > 0 && board_reports_wrong == 0 && faults_outside == 0,
         std::to_string(board_reports) +
             " health reports of the board during the outage: all "
             "imu-missing naming IMU 11 (" +
-            std::to_string(board_reports_wrong) + " otherwise)");
+            std::to_string(board_reports_wrong) + " otherwise); " + std::to_string(faults_outside) +
+            " reports with a fault outside it");
 
   // The daemon's Imu_ topics: nothing of a flagged IMU, the others at their rate.
   const auto samples_in = [&](int k, std::int64_t from, std::int64_t to) {
