@@ -89,9 +89,12 @@ void sleep_until_next(timespec& t, long step_ns) {
 }
 
 timespec start_simulated_clock(const char* program) {
+  // The wall clock first: the origin announced is then never later than the monotonic one the
+  // board paces itself by (the read between them can take 0.1 ms in User-Mode Linux), so no
+  // board event shows on the bus earlier than its time after the announced origin.
   timespec t{}, wall{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
   clock_gettime(CLOCK_REALTIME, &wall);
+  clock_gettime(CLOCK_MONOTONIC, &t);
   std::fprintf(stderr, "%s: %s%lld\n", program, kClockStartMarker,
                static_cast<long long>(wall.tv_sec) * 1000000000LL + wall.tv_nsec);
   return t;
