@@ -53,8 +53,9 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
-can::Frame heartbeat(std::uint8_t node) {
+can::Frame heartbeat(std::uint8_t node, std::uint32_t uptime_s = 0) {
   can::Heartbeat hb{};
+  hb.uptime_s = uptime_s;
   hb.node_state = can::NodeState::kOperational;
   hb.node_type = can::NodeType::kMotorDriver;
   hb.fw_major = 1;
@@ -433,6 +434,44 @@ TEST(EnableRetry, RepeatsALostEnableUntilItTakesOncePerEpisode) {
   int sent = 0;
   for (int k = 0; k < 100; ++k) sent += deaf.due(1, true, disabled, k * 100000000LL);
   EXPECT_EQ(sent, pd::EnableRetry::kMaxTries);
+}
+
+// Fault-injection finding (issue 12, vcan.faults' reboot): a drive that reset faster than the
+// loss timeout (300 ms) stayed in the alive episode it had, so daemon.enable_on_start left it
+// disabled, while one that took longer was lost, rejoined and enabled again. A reboot is now an
+// episode of its own, seen in the Heartbeat's uptime going back; the same uptime again, or on,
+// is not one.
+TEST(NodeSupervisor, AHeartbeatWhoseUptimeWentBackIsARebootAndANewEpisode) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  pd::NodeStatus& n = s.nodes()[0];
+  s.on_frame(0, heartbeat(3, 15), 1000000000);
+  EXPECT_EQ(pd::episode(n), 1u);
+  s.on_frame(0, heartbeat(3, 15), 1100000000);
+  s.on_frame(0, heartbeat(3, 16), 1200000000);
+  EXPECT_EQ(n.reboots, 0u);
+  n.changed = false;
+  s.on_frame(0, heartbeat(3, 0), 1250000000);  // reset 50 ms ago: never lost
+  EXPECT_TRUE(n.alive);
+  EXPECT_EQ(n.losses, 0u);
+  EXPECT_EQ(n.reboots, 1u);
+  EXPECT_TRUE(n.changed);
+  EXPECT_EQ(pd::episode(n), 2u);
+  // Lost, then back with a fresh uptime: one new episode (the loss), not two.
+  EXPECT_EQ(s.poll(1250000000 + s.timeout_ns() + 1), 1);
+  s.on_frame(0, heartbeat(3, 0), 3000000000);
+  EXPECT_EQ(n.reboots, 1u);
+  EXPECT_EQ(pd::episode(n), 3u);
+  // The enable policy follows: the drive restarted switch-on-disabled is enabled once more.
+  pd::EnableRetry r;
+  const auto disabled = static_cast<std::uint8_t>(can::State::kSwitchOnDisabled);
+  const auto enabled = static_cast<std::uint8_t>(can::State::kOperationEnabled);
+  EXPECT_TRUE(r.due(pd::episode(n), true, disabled, 3000000000));
+  EXPECT_FALSE(r.due(pd::episode(n), true, enabled, 3100000000));  // it took
+  s.on_frame(0, heartbeat(3, 1), 4000000000);
+  EXPECT_FALSE(r.due(pd::episode(n), true, disabled, 4000000000)) << "an operator's disable";
+  s.on_frame(0, heartbeat(3, 0), 4100000000);
+  EXPECT_TRUE(r.due(pd::episode(n), true, disabled, 4100000000)) << "rebooted: enabled again";
 }
 
 // Soak finding (issue 12): the daemon kept every latency sample, up to ~30 MB an hour of growth.

@@ -10,7 +10,8 @@
 //  4b. the IMU stream becomes contact forces on DDS: each foot's SoftFoot estimate over the 12 N
 //     hold against the simulated equilibrium (plantar-sim-imu --truth);
 //  5. a killed motor-driver process is reported lost within 3 heartbeat periods, the others
-//     stay alive; restarted, it rejoins and is operational again;
+//     stay alive; restarted, it rejoins and is operational again; 5b. reset faster than the
+//     loss timeout, it is not lost and is enabled again (daemon.enable_on_start);
 //  4c. the walking references (BodyState, stance references) become walking plans, sole
 //     deformations and, for a foot in the air, touchdown plans;
 //  6. an independent subscriber built from the IDL alone (idl_subscriber.c) reads every topic
@@ -401,6 +402,24 @@ int main(int argc, char** argv) {
   start_motors(victim.bus, {victim.id});
   check(client.wait([&] { return operational() == nodes; }, 15),
         "restarted, it rejoined and is operational");
+
+  // 5b. A reset faster than the loss timeout (the board's SIGUSR2: power off and on): not lost,
+  // seen in its Heartbeat's uptime going back, and enabled again as at its first start
+  // (daemon.enable_on_start, supervisor.hpp's episodes) - with no request from this client.
+  // Once its uptime is past 0 s, so that the restart shows in it.
+  client.wait([] { return false; }, 1.5);
+  bool lost_in_reboot = false, disabled_in_reboot = false;
+  client.on_health = [&](const plantar::cli::NodeView& h) {
+    if (h.node_id != victim.id || h.bus != victim.bus) return;
+    lost_in_reboot = lost_in_reboot || !h.alive;
+    disabled_in_reboot = disabled_in_reboot || (h.alive && h.drive_state != 4);
+  };
+  kill(motors[victim.id], SIGUSR2);
+  check(client.wait([&] { return disabled_in_reboot; }, 3),
+        "node " + std::to_string(victim.id) + " reset (SIGUSR2): reported not enabled");
+  check(client.wait([&] { return operational() == nodes; }, 5) && !lost_in_reboot,
+        std::string("reset: enabled again by the daemon, ") +
+            (lost_in_reboot ? "but it was declared lost" : "never declared lost"));
   client.on_health = nullptr;
 
   // 6. What the IDL-only subscriber read: every topic the daemon published here. One more

@@ -753,7 +753,7 @@ struct Daemon::Impl {
     for (NodeStatus& s : supervisor.nodes()) {
       if (s.config->kind != NodeKind::kMotorDriver) continue;
       EnableRetry& retry = enable_retry[{s.config->bus, s.config->id}];
-      if (retry.due(s.losses + 1, s.alive, s.drive_state, now_ns)) {
+      if (retry.due(episode(s), s.alive, s.drive_state, now_ns)) {
         send_control(s, can::Command::kEnable);
       }
     }
@@ -804,7 +804,7 @@ struct Daemon::Impl {
     }
     const auto it = enable_retry.find({s.config->bus, s.config->id});
     return state == can::State::kSwitchOnDisabled && it != enable_retry.end() &&
-           it->second.sent(s.losses + 1);
+           it->second.sent(episode(s));
   }
 
   void fill_slot(can::JointCommandGroup& g, std::size_t slot, const JointTarget& t) {
@@ -903,6 +903,7 @@ struct Daemon::Impl {
                           {"state", std::to_string(static_cast<int>(s.node_state))},
                           {"drive", std::to_string(s.drive_state)},
                           {"fault", std::to_string(s.fault_code)},
+                          {"reboots", std::to_string(s.reboots)},
                           {"alarm", s.alarm}});
       }
       s.changed = false;
@@ -942,6 +943,7 @@ struct Daemon::Impl {
     RealtimeClock clock;
     const auto start = clock.steady();
     auto next_tick = start;
+    auto last_tick = start;
     auto next_watchdog = start;
     const auto watchdog = systemd_watchdog_period();
     // One clock read per iteration (each is a system call in User-Mode Linux): the read after
@@ -950,6 +952,8 @@ struct Daemon::Impl {
     while (!stop) {
       if (duration_s > 0 && now - start >= std::chrono::duration<double>(duration_s)) break;
       if (now >= next_tick) {
+        note_tick_gap(now - last_tick);
+        last_tick = now;
         tick_realtime_ns = clock.realtime_ns(now);
         tick(tick_realtime_ns);
         ++summary.ticks;
@@ -984,6 +988,16 @@ struct Daemon::Impl {
       summary.frames_lost +=
           st.rx_kernel_drops + st.tx_dropped_queue_full + st.tx_dropped_link_down + st.tx_invalid;
     }
+  }
+
+  void note_tick_gap(std::chrono::steady_clock::duration gap) {
+    const double gap_ms = std::chrono::duration<double, std::milli>(gap).count();
+    summary.longest_tick_gap_ms = std::max(summary.longest_tick_gap_ms, gap_ms);
+    if (gap_ms < kLongTickGapMs) return;
+    ++summary.long_tick_gaps;
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f", gap_ms);
+    log.warn("tick_gap", {{"ms", text}});
   }
 
   void run_replay(const volatile std::sig_atomic_t& stop) {
@@ -1113,6 +1127,7 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
                          n.drive_state == static_cast<std::uint8_t>(can::State::kOperationEnabled);
     if (n.alive && n.node_state == can::NodeState::kOperational && enabled) ++s.nodes_operational;
     s.node_losses += static_cast<int>(n.losses);
+    s.node_reboots += static_cast<int>(n.reboots);
     s.e2e_crc_errors += n.e2e_crc_errors;
     s.e2e_repeated += n.e2e_repeated;
     s.e2e_wrong_sequence += n.e2e_wrong_sequence;
@@ -1152,11 +1167,14 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"commands_accepted\": " << s.commands_accepted << ",\n"
       << "  \"commands_rejected\": " << s.commands_rejected << ",\n"
       << "  \"node_losses\": " << s.node_losses << ",\n"
+      << "  \"node_reboots\": " << s.node_reboots << ",\n"
       << "  \"e2e_crc_errors\": " << s.e2e_crc_errors << ",\n"
       << "  \"e2e_repeated\": " << s.e2e_repeated << ",\n"
       << "  \"e2e_wrong_sequence\": " << s.e2e_wrong_sequence << ",\n"
       << "  \"ticks\": " << s.ticks << ",\n"
       << "  \"ticks_skipped\": " << s.ticks_skipped << ",\n"
+      << "  \"longest_tick_gap_ms\": " << s.longest_tick_gap_ms << ",\n"
+      << "  \"long_tick_gaps\": " << s.long_tick_gaps << ",\n"
       << "  \"heap_kb_1min\": " << s.heap_kb_1min << ",\n"
       << "  \"heap_kb_end\": " << s.heap_kb_end << "\n"
       << "}\n";

@@ -56,7 +56,7 @@ struct DaemonConfig {
   int tick_hz = 1000;                  // command transmission and scheduling
   int imu_publish_hz = 100;            // each IMU's Imu_ sample at most this often (stream: 500)
   int heartbeat_timeout_periods = 3;   // node lost after this many missing heartbeats
-  bool enable_on_start = false;        // enable every motor driver once all are alive
+  bool enable_on_start = false;        // enable each motor driver at each start (enable_policy.hpp)
   double command_timeout_s = 0.05;     // a joint with no DDS command for this long holds
   double max_command_rate_hz = 1000;   // DDS commands accepted per joint per second
   double max_position_step_rad = 0.5;  // a command further than this from the last: rejected

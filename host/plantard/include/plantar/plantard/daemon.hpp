@@ -60,14 +60,22 @@ struct DaemonSummary {
   std::uint64_t impact_plans = 0;    // ImpactPlan samples, both feet ([impact_mpc])
   std::uint64_t commands_accepted = 0, commands_rejected = 0;
   int node_losses = 0;
+  int node_reboots = 0;  // restarts seen while alive (supervisor.hpp)
   // Received E2E-protected frames refused (never used): CRC wrong, duplicate, out of sequence.
   std::uint64_t e2e_crc_errors = 0, e2e_repeated = 0, e2e_wrong_sequence = 0;
   std::uint64_t ticks = 0;
   std::uint64_t ticks_skipped = 0;  // ticks that came too late and were dropped (overruns)
+  // Pauses of the live loop: the longest wall time between two ticks run, and how many were
+  // kLongTickGapMs or more (each is logged as tick_gap): a stalled process or machine.
+  double longest_tick_gap_ms = 0;
+  std::uint64_t long_tick_gaps = 0;
   // The C library's heap in use (mallinfo2: allocated, not free) a minute after the start and at
   // the end [kB], -1 before: a leak grows it, an allocator keeping freed pages grows RSS only.
   long heap_kb_1min = -1, heap_kb_end = -1;
 };
+
+// A pause of the live loop worth a log line: the DDS command topic's deadline (host/dds/README.md).
+inline constexpr double kLongTickGapMs = 50;
 
 class Daemon {
  public:

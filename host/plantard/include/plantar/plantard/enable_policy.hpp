@@ -1,9 +1,10 @@
 // When plantard (daemon.enable_on_start) sends a motor driver its enable: once the node is alive
 // and switch-on-disabled, and again every kRetryNs while it stays so - a NodeControl lost on a
 // lossy bus must not leave the drive disabled for good - until the drive leaves
-// switch-on-disabled (the enable took) or kMaxTries went out. Once per alive episode: a drive
-// that falls back to switch-on-disabled later in the episode (an operator's disable or fault
-// reset, a fast reboot) is not re-enabled behind the operator's back.
+// switch-on-disabled (the enable took) or kMaxTries went out. Once per alive episode (the
+// node's start, a rejoin after a loss, a reboot: supervisor.hpp's episode()): a drive that falls
+// back to switch-on-disabled later in the episode (an operator's disable or fault reset) is not
+// re-enabled behind the operator's back, and one that restarted is enabled as at its first start.
 #pragma once
 
 #include <cstdint>
@@ -17,7 +18,7 @@ class EnableRetry {
   static constexpr std::int64_t kRetryNs = 100000000;  // a heartbeat period
   static constexpr int kMaxTries = 10;
 
-  // Whether to send the enable now; `episode` counts the node's alive episodes (losses + 1).
+  // Whether to send the enable now; `episode` counts the node's alive episodes (episode()).
   bool due(std::uint32_t episode, bool alive, std::uint8_t drive_state, std::int64_t now_ns) {
     if (episode != episode_) {
       episode_ = episode;

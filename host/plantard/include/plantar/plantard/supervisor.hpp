@@ -42,6 +42,10 @@ struct NodeStatus {
   bool has_feedback = false;
   std::int64_t feedback_ns = 0;
   std::uint32_t losses = 0;  // times it was declared lost
+  // Restarts seen while alive: the Heartbeat's uptime went back (a reset shorter than the loss
+  // timeout, or the bootloader handing over to a new application).
+  std::uint32_t reboots = 0;
+  std::uint32_t uptime_s = 0;  // the last Heartbeat's
   bool changed = true;       // to publish
   // Liveness: the last heartbeat or E2E-valid frame.
   std::int64_t last_heard_ns = 0;
@@ -52,6 +56,11 @@ struct NodeStatus {
   // Protected frames refused: CRC wrong, alive counter repeated, or out of sequence.
   std::uint64_t e2e_crc_errors = 0, e2e_repeated = 0, e2e_wrong_sequence = 0;
 };
+
+// The node's alive episodes so far: its first, then one more for each loss and each reboot.
+inline std::uint32_t episode(const NodeStatus& s) {
+  return s.losses + s.reboots + 1;
+}
 
 // Whether frames of this base id carry E2E protection (CRC-8 + alive counter, the DBC's).
 bool e2e_protected(std::uint32_t base_id);
