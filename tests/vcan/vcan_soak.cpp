@@ -10,6 +10,10 @@
 //                      beside it. Both are reported, not asserted: they measure how a process
 //                      is scheduled (User-Mode Linux: a sleep of 1 ms takes 1.35 ms, stalls of
 //                      more than 50 ms on a loaded machine), and a test must not time itself.
+//   client_write_gaps_over_deadline / client_longest_write_gap_ms: the client's own pauses
+//                      between two commands (a gap of 50 ms or more is a miss it caused);
+//                      daemon_long_tick_gaps / daemon_longest_tick_gap_ms: the daemon's pauses
+//                      between two ticks run (its summary; each of 50 ms or more is logged)
 //   duration_s         the soak's measured window (after the warm-up)
 //   nodes_operational  the daemon's summary at the end; node_losses, drive faults seen
 // and exits non-zero unless no frame was lost, no node lost, no drive faulted (the drives'
@@ -47,12 +51,24 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+constexpr double kDeadlineMs = 50;  // joint_command's DDS deadline (host/dds/README.md)
 
 long rss_kb(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   std::string line;
   while (std::getline(in, line)) {
     if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  }
+  return -1;
+}
+
+// A field of /proc/meminfo [kB], -1 if absent: the kernel's page cache beside the daemon's RSS
+// (every frame is recorded: the log's pages fill the cache of a small User-Mode Linux).
+long meminfo_kb(const std::string& field) {
+  std::ifstream in("/proc/meminfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(field + ":", 0) == 0) return std::atol(line.c_str() + field.size() + 1);
   }
   return -1;
 }
@@ -137,6 +153,21 @@ int main(int argc, char** argv) {
   }
   const auto t0 = Clock::now();
   auto next_send = t0, next_print = t0 + std::chrono::seconds(60);
+  // The client's own pauses, after the warm-up: a write gap of the deadline or more is a miss
+  // the client caused by not running, whatever DDS did.
+  auto last_write = t0;
+  double longest_write_gap_ms = 0;
+  int write_gaps_over_deadline = 0;
+  const auto note_write_gap = [&](Clock::time_point now) {
+    const double gap_ms = std::chrono::duration<double, std::milli>(now - last_write).count();
+    last_write = now;
+    if (now - t0 < std::chrono::duration<double>(warmup_s)) return;
+    longest_write_gap_ms = std::max(longest_write_gap_ms, gap_ms);
+    if (gap_ms < kDeadlineMs) return;
+    ++write_gaps_over_deadline;
+    std::printf("vcan_soak: t=%.3f s: the client wrote no command for %.1f ms\n",
+                std::chrono::duration<double>(now - t0).count(), gap_ms);
+  };
   long rss_start = -1;
   std::uint32_t deadline_at_warm = 0;
   double measured_s = 0;
@@ -150,6 +181,7 @@ int main(int argc, char** argv) {
       for (const auto* j : joints)
         targets.push_back(stand_rad(*j) + 0.2 * std::sin(2 * M_PI * 0.25 * t));
       client.command(names, targets);
+      note_write_gap(now);
       next_send += std::chrono::milliseconds(20);
       if (next_send < now) next_send = now;  // a stall: no burst
     }
@@ -161,8 +193,11 @@ int main(int argc, char** argv) {
       std::printf("vcan_soak: warm: daemon VmRSS %ld kB\n", rss_start);
     }
     if (now >= next_print) {
-      std::printf("vcan_soak: t=%6.0f s  operational %d/%d  daemon VmRSS %ld kB\n", t,
-                  client.operational(), n, rss_kb(daemon));
+      std::printf(
+          "vcan_soak: t=%6.0f s  operational %d/%d  daemon VmRSS %ld kB  kernel: MemAvailable "
+          "%ld kB, Cached %ld kB\n",
+          t, client.operational(), n, rss_kb(daemon), meminfo_kb("MemAvailable"),
+          meminfo_kb("Cached"));
       std::fflush(stdout);
       next_print += std::chrono::seconds(60);
     }
@@ -195,6 +230,10 @@ int main(int argc, char** argv) {
     << ",\n  \"deadline_misses\": " << deadline_misses
     << ",\n  \"deadline_misses_source\": \"DDS offered_deadline_missed, joint_command writer, 50 "
        "ms\""
+    << ",\n  \"client_write_gaps_over_deadline\": " << write_gaps_over_deadline
+    << ",\n  \"client_longest_write_gap_ms\": " << longest_write_gap_ms
+    << ",\n  \"daemon_long_tick_gaps\": " << static_cast<long>(json_number(d, "long_tick_gaps"))
+    << ",\n  \"daemon_longest_tick_gap_ms\": " << json_number(d, "longest_tick_gap_ms")
     << ",\n  \"daemon_ticks\": " << static_cast<long>(json_number(d, "ticks"))
     << ",\n  \"daemon_ticks_skipped\": " << static_cast<long>(json_number(d, "ticks_skipped"))
     << ",\n  \"duration_s\": " << measured_s << ",\n  \"warmup_s\": " << warmup_s
