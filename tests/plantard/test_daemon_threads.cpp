@@ -119,6 +119,9 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   pd::Logger log;  // to stderr
 
   plantar::cli::RobotClient client;  // discovered before the daemon starts publishing
+  // A client keeping only the newest 3 joint states (a soak's: its history must not grow).
+  plantar::cli::RobotClient lean;
+  lean.set_joint_state_history(3);
   pd::DaemonSummary summary;
   static volatile std::sig_atomic_t never = 0;  // the replay ends by itself
   std::thread daemon_thread([&] {
@@ -131,6 +134,7 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(1100);
   while (std::chrono::steady_clock::now() < end) {
     client.pump();
+    lean.pump();
     if (client.position("hip") == client.position("hip")) {  // feedback seen: holding latched
       client.command({"hip", "knee"}, {0.1 + 0.001 * (sent % 10), 0.2});
       ++sent;
@@ -139,6 +143,7 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   }
   daemon_thread.join();
   client.pump();
+  lean.pump();
 
   EXPECT_EQ(summary.frames_rx, static_cast<std::uint64_t>(frames));
   EXPECT_EQ(summary.joint_states, static_cast<std::uint64_t>(kCycles));
@@ -146,6 +151,11 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   EXPECT_GT(client.joint_states().size(), 0u);
   EXPECT_LE(client.joint_states().size(), summary.joint_states);
   EXPECT_NEAR(client.position("knee"), 0.2, 1e-4);
+  // The lean client: the same newest samples, no more than it keeps; position() unaffected.
+  ASSERT_EQ(lean.joint_states().size(), 3u);
+  EXPECT_EQ(lean.joint_states().back().stamp_ns, client.joint_states().back().stamp_ns);
+  EXPECT_LT(lean.joint_states().front().stamp_ns, lean.joint_states().back().stamp_ns);
+  EXPECT_NEAR(lean.position("knee"), 0.2, 1e-4);
   EXPECT_GT(sent, 0);
   EXPECT_GT(summary.commands_accepted, 0u);
   EXPECT_EQ(summary.commands_rejected, 0u);

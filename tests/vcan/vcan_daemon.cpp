@@ -414,12 +414,17 @@ int main(int argc, char** argv) {
     lost_in_reboot = lost_in_reboot || !h.alive;
     disabled_in_reboot = disabled_in_reboot || (h.alive && h.drive_state != 4);
   };
+  const auto reset_at = std::chrono::steady_clock::now();
   kill(motors[victim.id], SIGUSR2);
   check(client.wait([&] { return disabled_in_reboot; }, 3),
         "node " + std::to_string(victim.id) + " reset (SIGUSR2): reported not enabled");
   check(client.wait([&] { return operational() == nodes; }, 5) && !lost_in_reboot,
         std::string("reset: enabled again by the daemon, ") +
             (lost_in_reboot ? "but it was declared lost" : "never declared lost"));
+  // Reported, not asserted (the client's view, with its polling and DDS transit).
+  const double reset_operational_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - reset_at)
+          .count();
   client.on_health = nullptr;
 
   // 6. What the IDL-only subscriber read: every topic the daemon published here. One more
@@ -471,7 +476,7 @@ int main(int argc, char** argv) {
   check(WIFEXITED(status) && WEXITSTATUS(status) == 0, "daemon stopped on SIGTERM with exit 0");
   check(fs::exists(tmp / "summary.json"), "summary written");
   client.wait([] { return false; }, 0.3);
-  std::vector<JointStateSample> live = client.joint_states();
+  const std::deque<JointStateSample> live = client.joint_states();
   const std::deque<plantar::cli::FootContactView> live_contacts = client.foot_contacts();
   for (auto& [id, pid] : motors) {
     kill(pid, SIGTERM);
@@ -536,6 +541,7 @@ int main(int argc, char** argv) {
   std::stringstream summary_text;
   summary_text << summary.rdbuf();
   std::ofstream(out_json) << "{\"boot_s\": " << boot_s << ", \"node_loss_detect_ms\": " << detect_ms
+                          << ", \"reset_operational_ms\": " << reset_operational_ms
                           << ", \"replay_match_pct\": " << match_pct << ", \"daemon\": "
                           << (summary_text.str().empty() ? "{}" : summary_text.str()) << "}\n";
   std::printf("vcan_daemon: daemon summary: %s\n", summary_text.str().c_str());

@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
   const bool booted = client.wait([&] { return client.operational() == n; }, 40);
   std::printf("vcan_soak: %d of %d nodes operational\n", client.operational(), n);
 
+  client.set_joint_state_history(0);  // hours of samples: only the latest is needed
   int health_losses = 0, drive_faults = 0;
   client.on_health = [&](const plantar::cli::NodeView& h) {
     health_losses += !h.alive;

@@ -20,6 +20,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -269,6 +270,7 @@ int watch(RobotClient& c, const Args& a) {
 int record(RobotClient& c, const Args& a) {
   const std::string path = a.text("csv");
   if (path.empty()) usage("record: --csv FILE is required");
+  c.set_joint_state_history(std::numeric_limits<std::size_t>::max());  // --duration bounds it
   c.wait([] { return false; }, a.number("duration", 5));
   std::ofstream out(path);
   out << "t_s";

@@ -114,11 +114,18 @@ class RobotClient {
   int operational() const;
   double position(const std::string& joint) const;  // latest, NaN if unknown
   const std::vector<std::string>& joint_names() const { return names_; }
-  std::vector<JointStateSample>& joint_states() { return joint_states_; }
+  // The joint states taken, oldest first: the newest joint_state_history() of them (default
+  // kDefaultHistory; position() needs none). A client that runs for hours sets what it needs:
+  // kept for ever they grow by ~50 kB/s at the robot's rate, and in User-Mode Linux the page
+  // faults of a growing history stalled a soak's client for up to 0.85 s (docs/reliability.md).
+  std::deque<JointStateSample>& joint_states() { return joint_states_; }
+  static constexpr std::size_t kDefaultHistory = 200000;
+  void set_joint_state_history(std::size_t samples) { joint_state_history_ = samples; }
+  std::size_t joint_state_history() const { return joint_state_history_; }
   std::vector<std::string>& rejections() { return rejections_; }
   std::uint64_t samples(const std::string& topic) const;
 
-  // Subscribes to a foot's contact estimates ("left", "right"); every sample is kept.
+  // Subscribes to a foot's contact estimates ("left", "right"); the newest 200 000 are kept.
   void watch_foot(const std::string& foot);
   std::deque<FootContactView>& foot_contacts() { return foot_contacts_; }
   const FootContactView* latest_contact(const std::string& foot) const;
@@ -162,7 +169,9 @@ class RobotClient {
   dds_entity_t states_;
   std::map<std::pair<std::string, int>, NodeView> nodes_;
   std::vector<std::string> names_;
-  std::vector<JointStateSample> joint_states_;
+  std::deque<JointStateSample> joint_states_;
+  std::size_t joint_state_history_ = kDefaultHistory;
+  JointStateSample latest_state_{};  // position()'s
   std::vector<std::string> rejections_;
   std::map<std::string, std::uint64_t> counts_;
   std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_FootContact>>> contact_readers_;
