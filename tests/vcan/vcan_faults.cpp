@@ -13,8 +13,8 @@
 //     its last frame on the bus; back on the bus it is heard again at its next heartbeat and
 //     reports the command timeout it took while deaf (its safe state); an operator's fault
 //     reset makes it operational (the daemon enables it: a new alive episode);
-//  3. node 7 reboots (SIGUSR2): not declared lost, reported switch-on-disabled; operational
-//     again after an operator's enable;
+//  3. node 7 reboots (SIGUSR2): not declared lost, switch-on-disabled on the bus, then enabled
+//     again by the daemon (the reboot is a new alive episode: daemon.enable_on_start);
 //  4. the daemon is killed (SIGKILL): every drive reaches its safe state (command-timeout fault,
 //     damped stop) one command timeout after the last command on the bus;
 //  5. the daemon restarted: every node heard, and after an operator's fault reset every drive is
@@ -221,33 +221,54 @@ int main(int argc, char** argv) {
   check(gap_ms >= 1500 - kStallMs && gap_ms <= 1500 + 100 + kStallMs,
         "silent on the bus for " + std::to_string(gap_ms) + " ms (1500 ms bus-off)");
 
-  // 3. Node 7 reboots.
+  // 3. Node 7 reboots: a reset faster than the loss timeout. The bus is the record (a transient
+  // state on the health topic, KEEP_LAST 1, may be replaced before this client takes it): its
+  // first switch-on-disabled feedback after the reset, then - plantard counting the reboot from
+  // the Heartbeat's uptime and enabling the drive as at its start (daemon.enable_on_start: a new
+  // alive episode) - its first operation-enabled feedback, with no operator's request.
   lost_reports.clear();
-  state_stamp.clear();
   const std::int64_t reboot_ns = realtime_ns();
   kill(sims[7], SIGUSR2);
-  check(client.wait([&] { return state_stamp.count(7) > 0; }, 3),
-        "node 7 rebooted: reported not enabled");
-  client.wait([] { return false; }, 0.3);
-  check(view(7).drive_state == 1 && lost_reports.count(7) == 0,
-        "node 7 switch-on-disabled (drive state " + std::to_string(view(7).drive_state) +
-            "), not declared lost");
-  std::int64_t first_disabled_ns = 0;
-  for (const Sniffed& s : sniffer.frames()) {
-    can::MotorFeedback fb{};
-    if (first_disabled_ns == 0 && s.frame.timestamp_ns >= reboot_ns &&
-        node_of(s.frame.frame) == 7 && can::decode(s.frame.frame, fb).ok() &&
-        fb.state == can::State::kSwitchOnDisabled)
-      first_disabled_ns = s.frame.timestamp_ns;
+  std::int64_t first_disabled_ns = 0, reenabled_ns = 0;
+  const auto reboot_on_bus = [&] {
+    first_disabled_ns = reenabled_ns = 0;
+    for (const Sniffed& s : sniffer.frames()) {
+      can::MotorFeedback fb{};
+      if (s.frame.timestamp_ns < reboot_ns || node_of(s.frame.frame) != 7 ||
+          !can::decode(s.frame.frame, fb).ok())
+        continue;
+      if (first_disabled_ns == 0 && fb.state == can::State::kSwitchOnDisabled)
+        first_disabled_ns = s.frame.timestamp_ns;
+      if (first_disabled_ns != 0 && fb.state == can::State::kOperationEnabled) {
+        reenabled_ns = s.frame.timestamp_ns;
+        return true;
+      }
+    }
+    return false;
+  };
+  bool reenabled = false;
+  for (int k = 0; k < 12 && !reenabled; ++k) {
+    client.wait([] { return false; }, 0.25);
+    reenabled = reboot_on_bus();
   }
-  const double reboot_seen_ms = ms(state_stamp[7] - first_disabled_ns);
-  check(first_disabled_ns > 0 && reboot_seen_ms >= 0 && reboot_seen_ms <= 1 + kStallMs,
-        "reported " + std::to_string(reboot_seen_ms) +
+  check(reenabled, "node 7 rebooted: switch-on-disabled on the bus, then enabled by the daemon");
+  const double reboot_reenabled_ms = ms(reenabled_ns - first_disabled_ns);
+  // The reset's first Heartbeat comes at most a heartbeat period after its first feedback; the
+  // daemon's enable goes out at its next tick and takes effect in the board's next slice.
+  check(reboot_reenabled_ms >= 0 && reboot_reenabled_ms <= 100 + 2 * 10 + kStallMs,
+        "enabled again " + std::to_string(reboot_reenabled_ms) +
             " ms after its first switch-on-disabled feedback on the bus");
-  const std::int64_t enable7_ns = realtime_ns();
-  check(operator_until(7, 1, [&] { return view(7).operational(); }),
-        "node 7 operational after enable");
-  const double reboot_recovered_ms = ms(realtime_ns() - enable7_ns);
+  client.wait([&] { return view(7).operational(); }, 1);
+  check(view(7).operational() && lost_reports.count(7) == 0,
+        "node 7 operational on the health topic, never declared lost");
+  std::istringstream daemon_log(plantar::vcan::read_text(tmp / "plantard.log"));
+  bool reboot_logged = false;
+  for (std::string line; std::getline(daemon_log, line);) {
+    reboot_logged = reboot_logged || (line.find("event=node ") != std::string::npos &&
+                                      line.find(" node=7 ") != std::string::npos &&
+                                      line.find(" reboots=1 ") != std::string::npos);
+  }
+  check(reboot_logged, "plantard counted the reboot (its node log line: reboots=1)");
 
   // 4. The daemon killed.
   client.on_health = nullptr;
@@ -398,8 +419,7 @@ int main(int argc, char** argv) {
                           << ", \"bus_off_heard_again_ms\": " << bus_off_heard_ms
                           << ", \"bus_off_gap_ms\": " << gap_ms
                           << ", \"bus_off_operational_after_reset_ms\": " << bus_off_recovered_ms
-                          << ", \"reboot_reported_ms\": " << reboot_seen_ms
-                          << ", \"reboot_operational_after_enable_ms\": " << reboot_recovered_ms
+                          << ", \"reboot_reenabled_ms\": " << reboot_reenabled_ms
                           << ", \"daemon_kill_safe_state_ms_max\": " << crash_safe_ms_max
                           << ", \"daemon_restart_all_operational_ms\": " << restart_recovered_ms
                           << ", \"corrupted_on_bus\": " << corrupted
