@@ -102,7 +102,7 @@ NodeStatus* NodeSupervisor::on_frame(std::size_t bus_index, const can::Frame& fr
     const std::string v = version(hb);
     if (!s->alive || hb.node_state != s->node_state || v != s->firmware_version) s->changed = true;
     if (!s->alive && s->ever_seen) set_alarm(*s, "");  // rejoined
-    if (s->alive && hb.uptime_s < s->uptime_s) {        // restarted within the loss timeout
+    if (s->alive && hb.uptime_s < s->uptime_s) {       // restarted within the loss timeout
       ++s->reboots;
       s->changed = true;
     }

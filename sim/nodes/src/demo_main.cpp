@@ -14,9 +14,10 @@
 //                      held load, estimated against the simulated equilibrium
 //   OUT/can/*.log      every CAN frame (candump -l), OUT/*.log the processes' logs
 //
-//   plantar-demo --build DIR --source DIR --out DIR [--per-bus N] [--move-s S]
+//   plantar-demo --build DIR --source DIR --out DIR [--per-bus N] [--move-s S] [--realtime P]
 // --per-bus keeps the first N boards of each bus (default 2: User-Mode Linux has one slow CPU,
-// tests/vcan/README.md; 0 keeps the whole robot).
+// tests/vcan/README.md; 0 keeps the whole robot). --realtime P runs plantard's loop at SCHED_FIFO
+// P as the systemd unit can (in User-Mode Linux the boards then starve: tests/vcan/README.md).
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -54,12 +55,13 @@ struct Options {
   fs::path build, source, out;
   int per_bus = 2;
   double move_s = 8.0;
+  int realtime = 0;  // plantard's --realtime (SCHED_FIFO of its loop, as the systemd unit can)
 };
 
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "plantar-demo: " << error << "\n"
             << "usage: plantar-demo --build DIR --source DIR --out DIR [--per-bus N] "
-               "[--move-s S]\n";
+               "[--move-s S] [--realtime P]\n";
   std::exit(2);
 }
 
@@ -79,11 +81,14 @@ Options parse(int argc, char** argv) {
       o.per_bus = std::atoi(v.c_str());
     else if (a == "--move-s")
       o.move_s = std::atof(v.c_str());
+    else if (a == "--realtime")
+      o.realtime = std::atoi(v.c_str());
     else
       usage("unknown option " + a);
   }
   if (o.build.empty() || o.source.empty() || o.out.empty()) usage("--build, --source, --out");
   if (o.per_bus < 0 || !(o.move_s > 0 && o.move_s <= 600)) usage("bad --per-bus or --move-s");
+  if (o.realtime < 0 || o.realtime > 99) usage("--realtime must be 1..99 (0: off)");
   return o;
 }
 
@@ -338,10 +343,15 @@ int main(int argc, char** argv) {
   plantar::dds::use_config_unless_set((o.source / "config/cyclonedds-loopback.xml").string());
   const auto wall_start = Clock::now();
 
-  const pid_t daemon = plantar::simnode::spawn(
-      {(o.build / "host/plantard/plantard").string(), "--config", config_path.string(), "--sim",
-       "--summary", (o.out / "daemon_summary.json").string()},
-      (o.out / "plantard.log").string());
+  std::vector<std::string> daemon_args = {(o.build / "host/plantard/plantard").string(),
+                                          "--config",
+                                          config_path.string(),
+                                          "--sim",
+                                          "--summary",
+                                          (o.out / "daemon_summary.json").string()};
+  if (o.realtime > 0)
+    daemon_args.insert(daemon_args.end(), {"--realtime", std::to_string(o.realtime)});
+  const pid_t daemon = plantar::simnode::spawn(daemon_args, (o.out / "plantard.log").string());
   plantar::cli::RobotClient client;
   const auto n = config.nodes.size();
   if (!client.wait([&] { return client.nodes().size() == n; }, 30)) {
