@@ -51,6 +51,7 @@
 #include "plantar/plantard/config.hpp"
 #include "plantar/simnode/foot_truth.hpp"
 #include "plantar/simnode/robot_harness.hpp"
+#include "sim_robot_config.hpp"
 
 namespace {
 
@@ -406,25 +407,19 @@ int main(int argc, char** argv) {
   // 5b. A reset faster than the loss timeout (the board's SIGUSR2: power off and on): not lost,
   // seen in its Heartbeat's uptime going back, and enabled again as at its first start
   // (daemon.enable_on_start, supervisor.hpp's episodes) - with no request from this client.
-  // Once its uptime is past 0 s, so that the restart shows in it.
+  // Once its uptime is past 0 s, so that the restart shows in it. Its switch-on-disabled state
+  // lasts ~10 ms, which the health topic (KEEP_LAST 1) may replace before this client takes it:
+  // that the reset happened is the daemon's count (node_reboots, checked at step 7).
   client.wait([] { return false; }, 1.5);
-  bool lost_in_reboot = false, disabled_in_reboot = false;
+  bool lost_in_reboot = false;
   client.on_health = [&](const plantar::cli::NodeView& h) {
-    if (h.node_id != victim.id || h.bus != victim.bus) return;
-    lost_in_reboot = lost_in_reboot || !h.alive;
-    disabled_in_reboot = disabled_in_reboot || (h.alive && h.drive_state != 4);
+    if (h.node_id == victim.id && h.bus == victim.bus) lost_in_reboot = lost_in_reboot || !h.alive;
   };
-  const auto reset_at = std::chrono::steady_clock::now();
   kill(motors[victim.id], SIGUSR2);
-  check(client.wait([&] { return disabled_in_reboot; }, 3),
-        "node " + std::to_string(victim.id) + " reset (SIGUSR2): reported not enabled");
+  client.wait([] { return false; }, 1.0);
   check(client.wait([&] { return operational() == nodes; }, 5) && !lost_in_reboot,
-        std::string("reset: enabled again by the daemon, ") +
+        "node " + std::to_string(victim.id) + " reset (SIGUSR2): operational again, " +
             (lost_in_reboot ? "but it was declared lost" : "never declared lost"));
-  // Reported, not asserted (the client's view, with its polling and DDS transit).
-  const double reset_operational_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - reset_at)
-          .count();
   client.on_health = nullptr;
 
   // 6. What the IDL-only subscriber read: every topic the daemon published here. One more
@@ -475,6 +470,9 @@ int main(int argc, char** argv) {
   waitpid(daemon, &status, 0);
   check(WIFEXITED(status) && WEXITSTATUS(status) == 0, "daemon stopped on SIGTERM with exit 0");
   check(fs::exists(tmp / "summary.json"), "summary written");
+  const std::string summary_json = plantar::vcan::read_text(tmp / "summary.json");
+  check(summary_json.find("\"node_reboots\": 1,") != std::string::npos,
+        "the daemon counted the reset of step 5b (node_reboots 1)");
   client.wait([] { return false; }, 0.3);
   const std::deque<JointStateSample> live = client.joint_states();
   const std::deque<plantar::cli::FootContactView> live_contacts = client.foot_contacts();
@@ -537,14 +535,11 @@ int main(int argc, char** argv) {
 
   if (!imu_boards.empty()) check_replayed_contacts(live_contacts, client.foot_contacts());
 
-  std::ifstream summary(tmp / "summary.json");
-  std::stringstream summary_text;
-  summary_text << summary.rdbuf();
   std::ofstream(out_json) << "{\"boot_s\": " << boot_s << ", \"node_loss_detect_ms\": " << detect_ms
-                          << ", \"reset_operational_ms\": " << reset_operational_ms
-                          << ", \"replay_match_pct\": " << match_pct << ", \"daemon\": "
-                          << (summary_text.str().empty() ? "{}" : summary_text.str()) << "}\n";
-  std::printf("vcan_daemon: daemon summary: %s\n", summary_text.str().c_str());
+                          << ", \"replay_match_pct\": " << match_pct
+                          << ", \"daemon\": " << (summary_json.empty() ? "{}" : summary_json)
+                          << "}\n";
+  std::printf("vcan_daemon: daemon summary: %s\n", summary_json.c_str());
   if (g_failures != 0) {
     std::printf("--- plantard log (tail):\n");
     std::system(("tail -30 " + (tmp / "plantard.log").string()).c_str());

@@ -53,24 +53,24 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 constexpr double kDeadlineMs = 50;  // joint_command's DDS deadline (host/dds/README.md)
 
-long rss_kb(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
-  }
-  return -1;
-}
-
-// A field of /proc/meminfo [kB], -1 if absent: the kernel's page cache beside the daemon's RSS
-// (every frame is recorded: the log's pages fill the cache of a small User-Mode Linux).
-long meminfo_kb(const std::string& field) {
-  std::ifstream in("/proc/meminfo");
+// A "Field: N kB" line of a /proc file [kB], -1 if absent.
+long proc_kb(const std::string& path, const std::string& field) {
+  std::ifstream in(path);
   std::string line;
   while (std::getline(in, line)) {
     if (line.rfind(field + ":", 0) == 0) return std::atol(line.c_str() + field.size() + 1);
   }
   return -1;
+}
+
+long rss_kb(pid_t pid) {
+  return proc_kb("/proc/" + std::to_string(pid) + "/status", "VmRSS");
+}
+
+// The kernel's memory beside the daemon's RSS: every frame is recorded, and the log's pages go
+// to the page cache of a small User-Mode Linux (384 MB; measured to stay below ~120 MB).
+long meminfo_kb(const std::string& field) {
+  return proc_kb("/proc/meminfo", field);
 }
 
 double json_number(const std::string& text, const std::string& key) {
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
   const bool booted = client.wait([&] { return client.operational() == n; }, 40);
   std::printf("vcan_soak: %d of %d nodes operational\n", client.operational(), n);
 
-  client.set_joint_state_history(0);  // hours of samples: only the latest is needed
+  client.set_joint_state_history(1);  // hours of samples: only the latest is needed
   int health_losses = 0, drive_faults = 0;
   client.on_health = [&](const plantar::cli::NodeView& h) {
     health_losses += !h.alive;

@@ -235,11 +235,8 @@ void RobotClient::take_joint_states() {
       if (names_.empty()) {
         for (std::uint32_t k = 0; k < s->name._length; ++k) names_.emplace_back(s->name._buffer[k]);
       }
-      latest_state_ = out;
-      if (joint_state_history_ > 0) {
-        if (joint_states_.size() >= joint_state_history_) joint_states_.pop_front();
-        joint_states_.push_back(std::move(out));
-      }
+      if (joint_states_.size() >= joint_state_history_) joint_states_.pop_front();
+      joint_states_.push_back(std::move(out));
       ++counts_["joint_states"];
     }
     dds_return_loan(states_, samples, n);
@@ -290,8 +287,9 @@ int RobotClient::operational() const {
 
 double RobotClient::position(const std::string& joint) const {
   for (std::size_t k = 0; k < names_.size(); ++k) {
-    if (names_[k] == joint && k < latest_state_.position_rad.size()) {
-      return latest_state_.position_rad[k];
+    if (names_[k] == joint && !joint_states_.empty() &&
+        k < joint_states_.back().position_rad.size()) {
+      return joint_states_.back().position_rad[k];
     }
   }
   return std::nan("");

@@ -115,12 +115,15 @@ class RobotClient {
   double position(const std::string& joint) const;  // latest, NaN if unknown
   const std::vector<std::string>& joint_names() const { return names_; }
   // The joint states taken, oldest first: the newest joint_state_history() of them (default
-  // kDefaultHistory; position() needs none). A client that runs for hours sets what it needs:
+  // kDefaultHistory, at least 1: position() reads the newest). A client that runs for hours
+  // sets what it needs:
   // kept for ever they grow by ~50 kB/s at the robot's rate, and in User-Mode Linux the page
   // faults of a growing history stalled a soak's client for up to 0.85 s (docs/reliability.md).
   std::deque<JointStateSample>& joint_states() { return joint_states_; }
   static constexpr std::size_t kDefaultHistory = 200000;
-  void set_joint_state_history(std::size_t samples) { joint_state_history_ = samples; }
+  void set_joint_state_history(std::size_t samples) {
+    joint_state_history_ = samples > 0 ? samples : 1;
+  }
   std::size_t joint_state_history() const { return joint_state_history_; }
   std::vector<std::string>& rejections() { return rejections_; }
   std::uint64_t samples(const std::string& topic) const;
@@ -171,7 +174,6 @@ class RobotClient {
   std::vector<std::string> names_;
   std::deque<JointStateSample> joint_states_;
   std::size_t joint_state_history_ = kDefaultHistory;
-  JointStateSample latest_state_{};  // position()'s
   std::vector<std::string> rejections_;
   std::map<std::string, std::uint64_t> counts_;
   std::map<std::string, std::unique_ptr<dds::Reader<plantar_msg_FootContact>>> contact_readers_;
