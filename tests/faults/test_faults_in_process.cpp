@@ -153,8 +153,9 @@ TEST(FaultsInProcess, FrameLossTwentyPercent) {
 }
 
 // Corruption past the CAN CRC of 5 % of the E2E-protected frames, both directions: every
-// corrupted frame is caught by the E2E CRC-8 and counted - by the host for the feedback, by the
-// drive for the commands - and none is used; the drives stay enabled.
+// corrupted frame is caught by the E2E CRC-8 and counted - by the host for the feedback and the
+// heartbeats, by the drive for the commands - and none is used; the drives stay enabled, and no
+// corrupted heartbeat passes for a reboot.
 TEST(FaultsInProcess, CorruptionIsCaughtByE2eAndCounted) {
   SimRobot robot({{.corrupt = 0.05, .seed = 31}, {.corrupt = 0.05, .seed = 32}},
                  dir_for("can_corruption"));
@@ -167,15 +168,20 @@ TEST(FaultsInProcess, CorruptionIsCaughtByE2eAndCounted) {
     tx_corrupted += robot.board(k).can.tx_counters().corrupted;
     rx_corrupted += robot.board(k).can.rx_counters().corrupted;
     host_caught += robot.host().node(static_cast<int>(k) + 1).e2e_crc_errors;
-    node_caught += robot.board(k).node.counters().e2e_errors;
+    // The CRC failures: a run of corrupted commands also makes the next good one out of
+    // sequence (a counter jump > 3), an E2E error of its own.
+    node_caught += robot.board(k).node.counters().e2e_crc_errors;
+    EXPECT_GE(robot.board(k).node.counters().e2e_errors,
+              robot.board(k).node.counters().e2e_crc_errors);
+    EXPECT_EQ(robot.host().node(static_cast<int>(k) + 1).reboots, 0u);
   }
   EXPECT_GT(tx_corrupted, 100u);
-  EXPECT_EQ(host_caught, tx_corrupted) << "every corrupted feedback frame caught by the host";
+  EXPECT_EQ(host_caught, tx_corrupted) << "every corrupted feedback or heartbeat caught by the host";
   EXPECT_GT(rx_corrupted, 100u);
   EXPECT_EQ(node_caught, rx_corrupted) << "every corrupted command caught by its drive";
   record("can_corruption", kv("corrupt_probability", 0.05) + ", " +
-                               kv("feedback_corrupted", double(tx_corrupted)) + ", " +
-                               kv("feedback_caught_by_host", double(host_caught)) + ", " +
+                               kv("node_frames_corrupted", double(tx_corrupted)) + ", " +
+                               kv("caught_by_host", double(host_caught)) + ", " +
                                kv("commands_corrupted_at_nodes", double(rx_corrupted)) + ", " +
                                kv("caught_by_nodes", double(node_caught)) + ", " + kv("used", 0));
   expect_log_holds_every_frame(robot);
@@ -215,12 +221,16 @@ void ramp(SimRobot& robot, long ms) {
   }
 }
 
-long count_adjacent_feedback_duplicates(const std::vector<TapRecord>& tap) {
+// The drives' protected frames (feedback, heartbeats) the bus carried twice in a row.
+long count_adjacent_duplicates(const std::vector<TapRecord>& tap) {
   long dups = 0;
   for (std::size_t i = 1; i < tap.size(); ++i) {
     const auto& a = tap[i - 1].frame;
     const auto& b = tap[i].frame;
-    if ((b.id & ~can::kNodeIdMask) == can::MotorFeedback::kInfo.base_id && a.id == b.id &&
+    const std::uint32_t base = b.id & ~can::kNodeIdMask;
+    const bool from_drive =
+        base == can::MotorFeedback::kInfo.base_id || base == can::Heartbeat::kInfo.base_id;
+    if (from_drive && a.id == b.id &&
         std::equal(a.data, a.data + a.length, b.data)) {
       ++dups;
     }
@@ -271,7 +281,7 @@ TEST(FaultsInProcess, DelayedFramesNeverRollTheJointStateBack) {
 }
 
 // 5 % of the frames sent twice, both directions: the copy is refused as a repeated counter -
-// by the host for every duplicated feedback frame - and the drives stay enabled.
+// by the host for every duplicated feedback frame and heartbeat - and the drives stay enabled.
 TEST(FaultsInProcess, DuplicatesAreRefusedAsRepeated) {
   SimRobot robot({{.duplicate = 0.05, .seed = 51}, {.duplicate = 0.05, .seed = 52}},
                  dir_for("can_duplication"));
@@ -279,14 +289,14 @@ TEST(FaultsInProcess, DuplicatesAreRefusedAsRepeated) {
   robot.run_ms(2000);
   EXPECT_TRUE(drive_in(robot.board(0), md::DriveState::kOperationEnabled));
   EXPECT_TRUE(drive_in(robot.board(1), md::DriveState::kOperationEnabled));
-  const long dups = count_adjacent_feedback_duplicates(robot.tap());
+  const long dups = count_adjacent_duplicates(robot.tap());
   EXPECT_GT(dups, 100);
   EXPECT_EQ(
       static_cast<long>(robot.host().node(1).e2e_repeated + robot.host().node(2).e2e_repeated),
       dups);
   EXPECT_GT(robot.board(0).node.counters().e2e_errors, 0u);
   record("can_duplication",
-         kv("duplicate_probability", 0.05) + ", " + kv("feedback_duplicated", double(dups)) + ", " +
+         kv("duplicate_probability", 0.05) + ", " + kv("node_frames_duplicated", double(dups)) + ", " +
              kv("refused_as_repeated",
                 double(robot.host().node(1).e2e_repeated + robot.host().node(2).e2e_repeated)));
   expect_log_holds_every_frame(robot);

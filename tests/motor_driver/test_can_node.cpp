@@ -72,7 +72,8 @@ TEST(MotorCanNode, SendsFeedbackStatusAndHeartbeatAtTheDbcRates) {
     } else if (can::decode(f, s).ok()) {
       ++status;
       EXPECT_NEAR(s.bus_voltage_V, 48.0, 0.5);
-    } else if (can::decode(f, hb).ok()) {
+    } else if (can::decode(f, hb).ok()) {  // CRC checked: E2E-protected since issue 12
+      EXPECT_EQ(hb.alive_counter, heartbeat % 16) << "heartbeat " << heartbeat;
       ++heartbeat;
     }
     EXPECT_EQ(f.id & can::kNodeIdMask, 1u);

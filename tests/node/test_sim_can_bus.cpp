@@ -112,7 +112,7 @@ TEST(CanPort, EncodesWithTheNodeIdAndDecodesBack) {
   EXPECT_EQ(back.uptime_s, 12u);
   EXPECT_EQ(back.fw_minor, 3);
   plantar::can::Heartbeat bad = hb;
-  bad.uptime_s = 1u << 24;  // beyond the 24-bit signal
+  bad.uptime_s = 1u << 23;  // beyond the 23-bit signal
   EXPECT_FALSE(node.send(bad));
   EXPECT_EQ(node.tx_counters().encode_errors, 1u);
   EXPECT_EQ(node.tx_counters().sent, 1u);

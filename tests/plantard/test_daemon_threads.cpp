@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "plantar/can/candump_log.hpp"
+#include "plantar/can/e2e.hpp"
 #include "plantar/can/messages.hpp"
 #include "plantar/cli/robot_client.hpp"
 #include "plantar/plantard/config.hpp"
@@ -73,6 +74,7 @@ int write_log(const fs::path& path) {
     for (std::uint8_t node = 1; node <= 2; ++node) {
       if (k % 50 == 0) {
         can::Heartbeat hb{};
+        hb.alive_counter = static_cast<std::uint8_t>((k / 50) % can::kAliveCounterModulo);
         hb.node_state = can::NodeState::kOperational;
         hb.node_type = can::NodeType::kMotorDriver;
         out << line(hb, node, t + node * 1000);

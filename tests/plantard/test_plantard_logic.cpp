@@ -7,8 +7,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <vector>
 
+#include "plantar/can/e2e.hpp"
 #include "plantar/can/messages.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/config.hpp"
@@ -53,8 +55,12 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
-can::Frame heartbeat(std::uint8_t node, std::uint32_t uptime_s = 0) {
+// A heartbeat as node `node` sends it: its alive counter one on from its last heartbeat, or
+// `counter` where given (the supervisor's E2E check refuses a repeated one).
+can::Frame heartbeat(std::uint8_t node, std::uint32_t uptime_s = 0, int counter = -1) {
+  static std::map<std::uint8_t, can::E2eCounter> counters;
   can::Heartbeat hb{};
+  hb.alive_counter = static_cast<std::uint8_t>(counter >= 0 ? counter : counters[node].next());
   hb.uptime_s = uptime_s;
   hb.node_state = can::NodeState::kOperational;
   hb.node_type = can::NodeType::kMotorDriver;
@@ -472,6 +478,68 @@ TEST(NodeSupervisor, AHeartbeatWhoseUptimeWentBackIsARebootAndANewEpisode) {
   EXPECT_FALSE(r.due(pd::episode(n), true, disabled, 4000000000)) << "an operator's disable";
   s.on_frame(0, heartbeat(3, 0), 4100000000);
   EXPECT_TRUE(r.due(pd::episode(n), true, disabled, 4100000000)) << "rebooted: enabled again";
+}
+
+// Review finding (issue 12): Heartbeat had no E2E protection, and since a reboot (the uptime
+// going back) starts a new alive episode, one corrupted heartbeat could fake a reboot and, with
+// daemon.enable_on_start, re-enable a drive an operator had disabled. Its CRC and alive counter
+// now guard it; a heartbeat that starts a new counter sequence (a restarted node) still counts.
+TEST(NodeSupervisor, ACorruptedOrRepeatedHeartbeatIsRefusedAndFakesNoReboot) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  pd::NodeStatus& n = s.nodes()[0];
+  s.on_frame(0, heartbeat(3, 100, 4), 1000000000);
+  ASSERT_TRUE(n.alive);
+  // Uptime bit 6 (signal start bit 17 + 6 = byte 2, bit 7): 100 s would read as 36 s.
+  can::Frame corrupted = heartbeat(3, 100, 5);
+  corrupted.data[2] ^= 0x80;
+  can::Frame recrc = corrupted;
+  recrc.data[0] = can::e2e_crc(static_cast<std::uint16_t>(recrc.id), recrc.data.data(), recrc.length);
+  can::Heartbeat would_read{};
+  ASSERT_TRUE(can::decode(recrc, would_read).ok());
+  ASSERT_EQ(would_read.uptime_s, 36u) << "the flip must be one that fakes a reboot";
+  EXPECT_EQ(s.on_frame(0, corrupted, 1100000000), &n);
+  EXPECT_FALSE(n.frame_used);
+  EXPECT_EQ(n.e2e_crc_errors, 1u);
+  EXPECT_EQ(n.reboots, 0u);
+  EXPECT_EQ(n.uptime_s, 100u);
+  // The first heartbeat again (counter 4): a duplicate, refused.
+  s.on_frame(0, heartbeat(3, 100, 4), 1200000000);
+  EXPECT_FALSE(n.frame_used);
+  EXPECT_EQ(n.e2e_repeated, 1u);
+  // Restarted: counter and uptime start over (0 after 4 is a jump of 12), taken at once.
+  s.on_frame(0, heartbeat(3, 0, 0), 1300000000);
+  EXPECT_TRUE(n.frame_used);
+  EXPECT_EQ(n.reboots, 1u);
+  EXPECT_EQ(n.e2e_wrong_sequence, 0u) << "a new heartbeat sequence is no fault";
+  EXPECT_EQ(pd::episode(n), 2u);
+  // Up 5 s, then restarted again: its new counter happens to be the last one's (a 1-in-16
+  // chance at each restart), but not its uptime: a new sequence too, not a duplicate.
+  s.on_frame(0, heartbeat(3, 5, 1), 1400000000);
+  s.on_frame(0, heartbeat(3, 5, 2), 1500000000);
+  s.on_frame(0, heartbeat(3, 0, 2), 1550000000);
+  EXPECT_TRUE(n.frame_used);
+  EXPECT_EQ(n.reboots, 2u);
+  EXPECT_EQ(n.e2e_repeated, 1u);
+}
+
+// vcan.faults after finding 11: a node silent for 1.5 s (bus-off) was heard again only at its
+// second heartbeat: its counter had gone on 16 times meanwhile, back to the last value, and the
+// first was refused as a repeat. A loss is the E2E timeout: what follows is a new sequence.
+TEST(NodeSupervisor, ALostNodesFirstHeartbeatStartsANewSequenceWhateverItsCounter) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  pd::NodeStatus& n = s.nodes()[0];
+  s.on_frame(0, heartbeat(3, 10, 5), 1000000000);
+  s.on_frame(0, feedback(3, 7, 0.1f), 1000500000);
+  ASSERT_EQ(s.poll(1000500000 + s.timeout_ns() + 1), 1);
+  s.on_frame(0, heartbeat(3, 12, 5), 2600000000);
+  EXPECT_TRUE(n.frame_used);
+  EXPECT_TRUE(n.alive);
+  EXPECT_EQ(n.e2e_repeated, 0u);
+  s.on_frame(0, feedback(3, 7, 0.2f), 2600500000);
+  EXPECT_TRUE(n.frame_used) << "the feedback's sequence starts over as well";
+  EXPECT_NEAR(n.position_rad, 0.2, 1e-4);
 }
 
 // Soak finding (issue 12): the daemon kept every latency sample, up to ~30 MB an hour of growth.

@@ -372,33 +372,38 @@ int main(int argc, char** argv) {
   std::int64_t run2_from = 0;
   for (const auto& [i, w] : run2_window) run2_from = std::max(run2_from, w.first);
   const std::vector<Sniffed>& all = sniffer.frames();
+  // The protected frames the drives send: their feedback and (since a corrupted one could fake a
+  // reboot) their heartbeats.
   long corrupted = 0, duplicated = 0;
-  std::map<int, const can::Frame*> previous_feedback;
+  std::map<std::pair<int, std::uint32_t>, const can::Frame*> previous;  // by node and message
   for (const Sniffed& s : all) {
     const std::int64_t t_us = s.frame.timestamp_ns / 1000 * 1000;
     const auto w = run2_window.find(s.interface_name);
     if (w == run2_window.end() || t_us < w->second.first || t_us > w->second.second) continue;
     const can::Frame& f = s.frame.frame;
-    if (base_of(f) != can::MotorFeedback::kInfo.base_id) continue;
+    if (base_of(f) != can::MotorFeedback::kInfo.base_id &&
+        base_of(f) != can::Heartbeat::kInfo.base_id)
+      continue;
     if (!can::e2e_crc_ok(f)) {
       ++corrupted;
       continue;
     }
-    const auto prev = previous_feedback.find(node_of(f));
-    if (prev != previous_feedback.end() && prev->second->length == f.length &&
+    const auto key = std::make_pair(node_of(f), base_of(f));
+    const auto prev = previous.find(key);
+    if (prev != previous.end() && prev->second->length == f.length &&
         std::equal(f.data.begin(), f.data.begin() + f.length, prev->second->data.begin()))
       ++duplicated;
-    previous_feedback[node_of(f)] = &f;
+    previous[key] = &f;
   }
   const long crc_errors = json_number(summary2, "e2e_crc_errors");
   const long repeated = json_number(summary2, "e2e_repeated");
   const long wrong_sequence = json_number(summary2, "e2e_wrong_sequence");
   const long frames_lost = json_number(summary2, "frames_lost");
   check(corrupted > 0 && crc_errors == corrupted,
-        "corrupted feedback frames on the bus " + std::to_string(corrupted) +
+        "corrupted feedback and heartbeat frames on the bus " + std::to_string(corrupted) +
             ", refused by the daemon (CRC) " + std::to_string(crc_errors));
   check(duplicated > 0 && repeated == duplicated,
-        "duplicated feedback frames on the bus " + std::to_string(duplicated) +
+        "duplicated feedback and heartbeat frames on the bus " + std::to_string(duplicated) +
             ", refused as repeats " + std::to_string(repeated));
   check(wrong_sequence > 0,
         "late or after-loss frames refused out of sequence: " + std::to_string(wrong_sequence));

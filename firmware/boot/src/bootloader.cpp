@@ -1,5 +1,7 @@
 #include "plantar/boot/bootloader.hpp"
 
+#include "plantar/can/heartbeat.hpp"
+
 namespace plantar::boot {
 
 BootDecision decide(hw::ImageFlash& flash, std::uint16_t board_id, bool stay_requested) {
@@ -59,10 +61,10 @@ void BootloaderNode::on_node_control(const can::Frame& frame, std::uint64_t now_
 
 void BootloaderNode::send_heartbeat(std::uint64_t now_us) {
   can::Heartbeat m{};
+  m.alive_counter = heartbeat_counter_.next();
   m.node_state = can::NodeState::kBootloader;
   m.node_type = can::NodeType::kMotorDriver;
-  const std::uint64_t uptime_s = (now_us - start_us_) / 1000000u;
-  m.uptime_s = static_cast<std::uint32_t>(uptime_s > 0xFFFFFFu ? 0xFFFFFFu : uptime_s);
+  m.uptime_s = can::heartbeat_uptime_s(now_us - start_us_);
   m.fw_major = version_.major;
   m.fw_minor = version_.minor;
   m.fw_patch = version_.patch;

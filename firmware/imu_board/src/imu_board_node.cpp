@@ -2,6 +2,7 @@
 
 #include <type_traits>
 
+#include "plantar/can/heartbeat.hpp"
 #include "plantar/node/param_store.hpp"
 
 namespace plantar::imu_board {
@@ -187,8 +188,8 @@ void ImuBoardNode::send_heartbeat(std::uint64_t now_us) {
   can::Heartbeat m{};
   m.node_state = state_;
   m.node_type = can::NodeType::kImuBoard;
-  const std::uint64_t uptime_s = now_us / 1000000u;
-  m.uptime_s = static_cast<std::uint32_t>(uptime_s > 16777215u ? 16777215u : uptime_s);
+  m.alive_counter = heartbeat_counter_.next();
+  m.uptime_s = can::heartbeat_uptime_s(now_us);
   m.fw_major = kFirmwareVersion[0];
   m.fw_minor = kFirmwareVersion[1];
   m.fw_patch = kFirmwareVersion[2];

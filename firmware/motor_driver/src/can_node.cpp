@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "plantar/boot/board_layout.hpp"
+#include "plantar/can/heartbeat.hpp"
 
 namespace plantar::motor_driver {
 namespace {
@@ -149,6 +150,7 @@ bool MotorDriverNode::decode_protected(const can::Frame& frame, Message& m,
       ++counters_.decode_errors;
     } else {
       ++counters_.e2e_errors;
+      ++counters_.e2e_crc_errors;
     }
     return false;
   }
@@ -410,8 +412,8 @@ void MotorDriverNode::send_heartbeat(std::uint64_t now_us) {
   m.node_state = driver_->power_stage_enabled() ? can::NodeState::kOperational
                                                 : can::NodeState::kPreOperational;
   m.node_type = can::NodeType::kMotorDriver;
-  const std::uint64_t uptime_s = (now_us - boot_us_) / 1000000u;
-  m.uptime_s = static_cast<std::uint32_t>(uptime_s > 0xFFFFFFu ? 0xFFFFFFu : uptime_s);
+  m.alive_counter = heartbeat_counter_.next();
+  m.uptime_s = can::heartbeat_uptime_s(now_us - boot_us_);
   m.fw_major = version_.major;
   m.fw_minor = version_.minor;
   m.fw_patch = version_.patch;

@@ -1,7 +1,14 @@
 #include "plantar/plantard/supervisor.hpp"
 
+#include <algorithm>
+
 namespace plantar::plantard {
 namespace {
+
+bool same_frame(const can::Frame& a, const can::Frame& b) {
+  return a.id == b.id && a.length == b.length &&
+         std::equal(a.data.begin(), a.data.begin() + a.length, b.data.begin());
+}
 
 std::string version(const can::Heartbeat& hb) {
   return std::to_string(hb.fw_major) + "." + std::to_string(hb.fw_minor) + "." +
@@ -10,9 +17,13 @@ std::string version(const can::Heartbeat& hb) {
 
 // Refuses (and counts) a protected frame that fails the E2E check. Data usable: CRC good and
 // the counter one ahead of the last, or two (one frame lost); a repeated counter is a
-// duplicate, any other jump a frame out of order or too many lost.
+// duplicate, any other jump a frame out of order or too many lost. The Heartbeat is the
+// exception: one whose counter jumped, or came round to the last one's with other content,
+// starts a new sequence (the node restarted, which resets its counters), and the heartbeat is
+// how the host learns of that at once. Only a copy of the last heartbeat is a duplicate.
 bool e2e_accept(NodeStatus& s, std::uint32_t base, const can::Frame& frame, std::int64_t now_ns) {
   const auto status = s.e2e[base].on_frame(frame, static_cast<std::uint64_t>(now_ns / 1000));
+  const bool heartbeat = base == can::Heartbeat::kInfo.base_id;
   switch (status) {
     case can::E2eStatus::kOk:
     case can::E2eStatus::kOkSomeLost:
@@ -21,10 +32,12 @@ bool e2e_accept(NodeStatus& s, std::uint32_t base, const can::Frame& frame, std:
       ++s.e2e_crc_errors;
       return false;
     case can::E2eStatus::kRepeated:
+      if (heartbeat && !same_frame(frame, s.last_heartbeat)) return true;
       ++s.e2e_repeated;
       return false;
     case can::E2eStatus::kWrongSequence:
     case can::E2eStatus::kTimeout:
+      if (heartbeat) return true;
       ++s.e2e_wrong_sequence;
       return false;
   }
@@ -33,12 +46,16 @@ bool e2e_accept(NodeStatus& s, std::uint32_t base, const can::Frame& frame, std:
 
 }  // namespace
 
+// The protected messages a node sends (those the host sends, NodeControl and the commands, must
+// not count as hearing from a node when another host tool sends them).
 bool e2e_protected(std::uint32_t base_id) {
   static_assert(can::MotorFeedback::kInfo.e2e && can::ImuQuatA::kInfo.e2e &&
-                can::ImuQuatB::kInfo.e2e && can::ImuQuatC::kInfo.e2e && can::ImuRaw::kInfo.e2e);
+                can::ImuQuatB::kInfo.e2e && can::ImuQuatC::kInfo.e2e && can::ImuRaw::kInfo.e2e &&
+                can::Heartbeat::kInfo.e2e);
   for (const std::uint32_t b :
        {can::MotorFeedback::kInfo.base_id, can::ImuQuatA::kInfo.base_id,
-        can::ImuQuatB::kInfo.base_id, can::ImuQuatC::kInfo.base_id, can::ImuRaw::kInfo.base_id}) {
+        can::ImuQuatB::kInfo.base_id, can::ImuQuatC::kInfo.base_id, can::ImuRaw::kInfo.base_id,
+        can::Heartbeat::kInfo.base_id}) {
     if (b == base_id) return true;
   }
   return false;
@@ -107,6 +124,7 @@ NodeStatus* NodeSupervisor::on_frame(std::size_t bus_index, const can::Frame& fr
       s->changed = true;
     }
     s->uptime_s = hb.uptime_s;
+    s->last_heartbeat = frame;
     s->alive = true;
     s->ever_seen = true;
     s->last_heartbeat_ns = now_ns;
@@ -174,6 +192,10 @@ int NodeSupervisor::poll(std::int64_t now_ns) {
       ++s.losses;
       s.drive_state = kNoDriveState;
       s.has_feedback = false;
+      // The loss is the E2E timeout: the node's next frames start new sequences. (Its counters
+      // went on while it was unheard: after 16 heartbeat periods, say, its next heartbeat would
+      // carry the last one's counter and be refused as a repeat.)
+      s.e2e.clear();
       set_alarm(s, "lost: nothing heard for " +
                        std::to_string((now_ns - s.last_heard_ns) / 1000000) + " ms");
       s.changed = true;

@@ -51,6 +51,7 @@ class BootloaderNode {
   node::CanPort port_;
   UpdateServer server_;
   can::E2eReceiver control_rx_;
+  can::E2eCounter heartbeat_counter_;
   node::Periodic heartbeat_every_;
   std::uint64_t start_us_;
   bool leave_{false};

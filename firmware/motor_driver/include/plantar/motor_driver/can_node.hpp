@@ -35,7 +35,8 @@ struct NodeCounters {
   std::uint32_t commands = 0;
   std::uint32_t clamped = 0;
   std::uint32_t rejected = 0;
-  std::uint32_t e2e_errors = 0;
+  std::uint32_t e2e_errors = 0;      // every protected frame refused: CRC, repeated, out of sequence
+  std::uint32_t e2e_crc_errors = 0;  // of those, the CRC failures (corruption)
   std::uint32_t decode_errors = 0;
 };
 
@@ -91,6 +92,7 @@ class MotorDriverNode {
   can::E2eReceiver command_rx_;
   can::E2eReceiver group_rx_;
   can::E2eCounter feedback_counter_;
+  can::E2eCounter heartbeat_counter_;
   node::Periodic feedback_every_;
   node::Periodic status_every_;
   node::Periodic heartbeat_every_;

@@ -20,7 +20,7 @@ inline bool e2e_protected_frame(const hw::CanFrame& f) {
   for (const can::MessageInfo* m :
        {&can::NodeControl::kInfo, &can::JointCommandGroup::kInfo, &can::MotorCommand::kInfo,
         &can::MotorFeedback::kInfo, &can::ImuQuatA::kInfo, &can::ImuQuatB::kInfo,
-        &can::ImuQuatC::kInfo, &can::ImuRaw::kInfo}) {
+        &can::ImuQuatC::kInfo, &can::ImuRaw::kInfo, &can::Heartbeat::kInfo}) {
     if (m->e2e && m->base_id == base) return true;
   }
   return false;
