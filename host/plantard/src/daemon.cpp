@@ -969,6 +969,7 @@ struct Daemon::Impl {
       }
       const auto wait = std::chrono::duration_cast<std::chrono::microseconds>(next_tick - now);
       loop.run_once_us(std::max(std::chrono::microseconds{0}, wait), now);
+      ++summary.loop_wakes;
       now = clock.read();
       publish_joint_states(clock.realtime_ns(now));
     }
@@ -1101,6 +1102,14 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
       d.log.warn("realtime_unavailable", {{"priority", std::to_string(p.sched_priority)}});
     }
   }
+  // PRIO_PROCESS with 0 is the calling thread under Linux (NPTL): the loop, not the DDS threads.
+  if (d.opt.nice != 0) {
+    if (setpriority(PRIO_PROCESS, 0, d.opt.nice) != 0) {
+      d.log.warn("nice_unavailable", {{"nice", std::to_string(d.opt.nice)}});
+    } else {
+      d.log.info("nice", {{"nice", std::to_string(d.opt.nice)}});
+    }
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   rusage before{};
   getrusage(RUSAGE_SELF, &before);
@@ -1173,6 +1182,7 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"e2e_wrong_sequence\": " << s.e2e_wrong_sequence << ",\n"
       << "  \"ticks\": " << s.ticks << ",\n"
       << "  \"ticks_skipped\": " << s.ticks_skipped << ",\n"
+      << "  \"loop_wakes\": " << s.loop_wakes << ",\n"
       << "  \"longest_tick_gap_ms\": " << s.longest_tick_gap_ms << ",\n"
       << "  \"long_tick_gaps\": " << s.long_tick_gaps << ",\n"
       << "  \"heap_kb_1min\": " << s.heap_kb_1min << ",\n"

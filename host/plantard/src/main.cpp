@@ -3,10 +3,11 @@
 //   plantard --config config/plantard.toml [--sim] [--duration S] [--summary out/x.json]
 //   [--no-record]
 //            [--replay LOG [--replay-speed X]] [--log-level debug|info|warning|error]
-//            [--realtime PRIO] [--check-config]
+//            [--realtime PRIO] [--nice N] [--check-config]
 //
 // Exit codes: 0 clean stop (SIGTERM/SIGINT, --duration, end of replay); 1 a runtime failure
 // (a bus that cannot be opened, DDS); 2 bad usage or configuration (nothing opened).
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -29,18 +30,19 @@ void on_signal(int) {
 const char* kUsage =
     "usage: plantard --config FILE [--sim] [--duration S] [--summary FILE] [--no-record]\n"
     "                [--replay LOG [--replay-speed X]] [--log-level debug|info|warning|error]\n"
-    "                [--realtime PRIO] [--check-config]\n";
+    "                [--realtime PRIO] [--nice N] [--check-config]\n";
 
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "plantard: " << error << "\n" << kUsage;
   std::exit(2);
 }
 
-double number(const std::string& option, const std::string& value) {
+// A finite number, >= 0 unless `signed_ok`.
+double number(const std::string& option, const std::string& value, bool signed_ok = false) {
   char* end = nullptr;
   const double v = std::strtod(value.c_str(), &end);
-  if (end == value.c_str() || *end != '\0' || !(v >= 0))
-    usage(option + ": not a number >= 0: '" + value + "'");
+  const bool ok = end != value.c_str() && *end == '\0' && std::isfinite(v) && (signed_ok || v >= 0);
+  if (!ok) usage(option + ": not a number" + (signed_ok ? "" : " >= 0") + ": '" + value + "'");
   return v;
 }
 
@@ -75,6 +77,11 @@ int main(int argc, char** argv) {
       options.replay_speed = number(a, value());
     else if (a == "--realtime")
       options.realtime_priority = static_cast<int>(number(a, value()));
+    else if (a == "--nice") {
+      const double n = number(a, value(), true);
+      if (n != std::floor(n) || n < -20 || n > 19) usage("--nice must be a whole number -20..19");
+      options.nice = static_cast<int>(n);
+    }
     else if (a == "--check-config")
       check_only = true;
     else if (a == "--sim")

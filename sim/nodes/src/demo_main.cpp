@@ -14,10 +14,14 @@
 //                      held load, estimated against the simulated equilibrium
 //   OUT/can/*.log      every CAN frame (candump -l), OUT/*.log the processes' logs
 //
-//   plantar-demo --build DIR --source DIR --out DIR [--per-bus N] [--move-s S] [--realtime P]
+//   plantar-demo --build DIR --source DIR --out DIR [--per-bus N] [--move-s S] [--nice N]
+//                [--realtime P]
 // --per-bus keeps the first N boards of each bus (default 2: User-Mode Linux has one slow CPU,
-// tests/vcan/README.md; 0 keeps the whole robot). --realtime P runs plantard's loop at SCHED_FIFO
-// P as the systemd unit can (in User-Mode Linux the boards then starve: tests/vcan/README.md).
+// tests/vcan/README.md; 0 keeps the whole robot). --nice N runs plantard's loop at nice N
+// (default -10; 0: as started): the boards share its one CPU here, and the loop should get that
+// CPU first when a frame comes in, yet leave the boards theirs. --realtime P runs the loop at
+// SCHED_FIFO P instead, as the systemd unit does on the NUC; in User-Mode Linux the boards then
+// starve, as they do at nice -20 (tests/vcan/README.md, "The floor").
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -56,12 +60,13 @@ struct Options {
   int per_bus = 2;
   double move_s = 8.0;
   int realtime = 0;  // plantard's --realtime (SCHED_FIFO of its loop, as the systemd unit can)
+  int nice = -10;    // plantard's --nice (its loop's nice value; 0: as started)
 };
 
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "plantar-demo: " << error << "\n"
             << "usage: plantar-demo --build DIR --source DIR --out DIR [--per-bus N] "
-               "[--move-s S] [--realtime P]\n";
+               "[--move-s S] [--nice N] [--realtime P]\n";
   std::exit(2);
 }
 
@@ -83,12 +88,15 @@ Options parse(int argc, char** argv) {
       o.move_s = std::atof(v.c_str());
     else if (a == "--realtime")
       o.realtime = std::atoi(v.c_str());
+    else if (a == "--nice")
+      o.nice = std::atoi(v.c_str());
     else
       usage("unknown option " + a);
   }
   if (o.build.empty() || o.source.empty() || o.out.empty()) usage("--build, --source, --out");
   if (o.per_bus < 0 || !(o.move_s > 0 && o.move_s <= 600)) usage("bad --per-bus or --move-s");
   if (o.realtime < 0 || o.realtime > 99) usage("--realtime must be 1..99 (0: off)");
+  if (o.nice < -20 || o.nice > 19) usage("--nice must be -20..19 (0: as started)");
   return o;
 }
 
@@ -351,6 +359,7 @@ int main(int argc, char** argv) {
                                           (o.out / "daemon_summary.json").string()};
   if (o.realtime > 0)
     daemon_args.insert(daemon_args.end(), {"--realtime", std::to_string(o.realtime)});
+  if (o.nice != 0) daemon_args.insert(daemon_args.end(), {"--nice", std::to_string(o.nice)});
   const pid_t daemon = plantar::simnode::spawn(daemon_args, (o.out / "plantard.log").string());
   plantar::cli::RobotClient client;
   const auto n = config.nodes.size();

@@ -40,6 +40,10 @@ struct DaemonOptions {
   std::optional<std::filesystem::path> summary_json;
   bool record = true;
   int realtime_priority = 0;  // > 0: SCHED_FIFO at this priority and mlockall
+  // != 0: the nice value (-20..19) of the 1 kHz loop's thread, at normal (CFS) scheduling. Where
+  // the simulated robot shares one CPU with the daemon (User-Mode Linux), -20 gives the loop the
+  // CPU first on every frame without starving the boards as SCHED_FIFO does (tests/vcan/README.md).
+  int nice = 0;
 };
 
 struct DaemonSummary {
@@ -65,6 +69,7 @@ struct DaemonSummary {
   std::uint64_t e2e_crc_errors = 0, e2e_repeated = 0, e2e_wrong_sequence = 0;
   std::uint64_t ticks = 0;
   std::uint64_t ticks_skipped = 0;  // ticks that came too late and were dropped (overruns)
+  std::uint64_t loop_wakes = 0;     // returns from the loop's wait: ticks due and frame bursts
   // Pauses of the live loop: the longest wall time between two ticks run, and how many were
   // kLongTickGapMs or more (each is logged as tick_gap): a stalled process or machine.
   double longest_tick_gap_ms = 0;
