@@ -19,3 +19,7 @@ if(TARGET test_plantard_mpc_trackers)
   target_compile_definitions(test_plantard_mpc_trackers PRIVATE
     PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
 endif()
+# The command line's bad values: exit 2 and the option named, nothing opened.
+add_test(NAME unit.plantard_bad_usage
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plantard_bad_usage.sh $<TARGET_FILE:plantard>)
+set_tests_properties(unit.plantard_bad_usage PROPERTIES LABELS unit TIMEOUT 30)
