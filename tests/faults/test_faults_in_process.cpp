@@ -176,7 +176,8 @@ TEST(FaultsInProcess, CorruptionIsCaughtByE2eAndCounted) {
     EXPECT_EQ(robot.host().node(static_cast<int>(k) + 1).reboots, 0u);
   }
   EXPECT_GT(tx_corrupted, 100u);
-  EXPECT_EQ(host_caught, tx_corrupted) << "every corrupted feedback or heartbeat caught by the host";
+  EXPECT_EQ(host_caught, tx_corrupted)
+      << "every corrupted feedback or heartbeat caught by the host";
   EXPECT_GT(rx_corrupted, 100u);
   EXPECT_EQ(node_caught, rx_corrupted) << "every corrupted command caught by its drive";
   record("can_corruption", kv("corrupt_probability", 0.05) + ", " +
@@ -230,8 +231,7 @@ long count_adjacent_duplicates(const std::vector<TapRecord>& tap) {
     const std::uint32_t base = b.id & ~can::kNodeIdMask;
     const bool from_drive =
         base == can::MotorFeedback::kInfo.base_id || base == can::Heartbeat::kInfo.base_id;
-    if (from_drive && a.id == b.id &&
-        std::equal(a.data, a.data + a.length, b.data)) {
+    if (from_drive && a.id == b.id && std::equal(a.data, a.data + a.length, b.data)) {
       ++dups;
     }
   }
@@ -296,7 +296,8 @@ TEST(FaultsInProcess, DuplicatesAreRefusedAsRepeated) {
       dups);
   EXPECT_GT(robot.board(0).node.counters().e2e_errors, 0u);
   record("can_duplication",
-         kv("duplicate_probability", 0.05) + ", " + kv("node_frames_duplicated", double(dups)) + ", " +
+         kv("duplicate_probability", 0.05) + ", " + kv("node_frames_duplicated", double(dups)) +
+             ", " +
              kv("refused_as_repeated",
                 double(robot.host().node(1).e2e_repeated + robot.host().node(2).e2e_repeated)));
   expect_log_holds_every_frame(robot);

@@ -494,7 +494,8 @@ TEST(NodeSupervisor, ACorruptedOrRepeatedHeartbeatIsRefusedAndFakesNoReboot) {
   can::Frame corrupted = heartbeat(3, 100, 5);
   corrupted.data[2] ^= 0x80;
   can::Frame recrc = corrupted;
-  recrc.data[0] = can::e2e_crc(static_cast<std::uint16_t>(recrc.id), recrc.data.data(), recrc.length);
+  recrc.data[0] =
+      can::e2e_crc(static_cast<std::uint16_t>(recrc.id), recrc.data.data(), recrc.length);
   can::Heartbeat would_read{};
   ASSERT_TRUE(can::decode(recrc, would_read).ok());
   ASSERT_EQ(would_read.uptime_s, 36u) << "the flip must be one that fakes a reboot";

@@ -81,8 +81,7 @@ int main(int argc, char** argv) {
       const double n = number(a, value(), true);
       if (n != std::floor(n) || n < -20 || n > 19) usage("--nice must be a whole number -20..19");
       options.nice = static_cast<int>(n);
-    }
-    else if (a == "--check-config")
+    } else if (a == "--check-config")
       check_only = true;
     else if (a == "--sim")
       sim = true;

@@ -52,10 +52,9 @@ bool e2e_protected(std::uint32_t base_id) {
   static_assert(can::MotorFeedback::kInfo.e2e && can::ImuQuatA::kInfo.e2e &&
                 can::ImuQuatB::kInfo.e2e && can::ImuQuatC::kInfo.e2e && can::ImuRaw::kInfo.e2e &&
                 can::Heartbeat::kInfo.e2e);
-  for (const std::uint32_t b :
-       {can::MotorFeedback::kInfo.base_id, can::ImuQuatA::kInfo.base_id,
-        can::ImuQuatB::kInfo.base_id, can::ImuQuatC::kInfo.base_id, can::ImuRaw::kInfo.base_id,
-        can::Heartbeat::kInfo.base_id}) {
+  for (const std::uint32_t b : {can::MotorFeedback::kInfo.base_id, can::ImuQuatA::kInfo.base_id,
+                                can::ImuQuatB::kInfo.base_id, can::ImuQuatC::kInfo.base_id,
+                                can::ImuRaw::kInfo.base_id, can::Heartbeat::kInfo.base_id}) {
     if (b == base_id) return true;
   }
   return false;

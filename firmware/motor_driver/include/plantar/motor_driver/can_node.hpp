@@ -35,7 +35,7 @@ struct NodeCounters {
   std::uint32_t commands = 0;
   std::uint32_t clamped = 0;
   std::uint32_t rejected = 0;
-  std::uint32_t e2e_errors = 0;      // every protected frame refused: CRC, repeated, out of sequence
+  std::uint32_t e2e_errors = 0;  // every protected frame refused: CRC, repeated, out of sequence
   std::uint32_t e2e_crc_errors = 0;  // of those, the CRC failures (corruption)
   std::uint32_t decode_errors = 0;
 };

@@ -41,8 +41,9 @@ struct DaemonOptions {
   bool record = true;
   int realtime_priority = 0;  // > 0: SCHED_FIFO at this priority and mlockall
   // != 0: the nice value (-20..19) of the 1 kHz loop's thread, at normal (CFS) scheduling. Where
-  // the simulated robot shares one CPU with the daemon (User-Mode Linux), -20 gives the loop the
-  // CPU first on every frame without starving the boards as SCHED_FIFO does (tests/vcan/README.md).
+  // the simulated robot shares one CPU with the daemon (User-Mode Linux), the demo's -10 gives the
+  // loop the CPU first on most frames without starving the boards, as SCHED_FIFO and -20 do
+  // (tests/vcan/README.md, "The floor").
   int nice = 0;
 };
 

@@ -45,9 +45,9 @@ struct NodeStatus {
   // Restarts seen while alive: the Heartbeat's uptime went back (a reset shorter than the loss
   // timeout, or the bootloader handing over to a new application).
   std::uint32_t reboots = 0;
-  std::uint32_t uptime_s = 0;  // the last Heartbeat's
+  std::uint32_t uptime_s = 0;   // the last Heartbeat's
   can::Frame last_heartbeat{};  // the last one taken, whole: what a duplicate repeats
-  bool changed = true;         // to publish
+  bool changed = true;          // to publish
   // Liveness: the last heartbeat or E2E-valid frame.
   std::int64_t last_heard_ns = 0;
   // Whether the frame on_frame last handled was used (false: not decodable, or refused by E2E).
