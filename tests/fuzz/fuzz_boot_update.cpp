@@ -154,10 +154,12 @@ void check(Rig& rig, const boot::UpdateCounters& before) {
       c.blocks_written < before.blocks_written || c.block_retries < before.block_retries) {
     std::abort();
   }
-  if (c.blocks_written * boot::kBlockBytes >
-      kSlotBytes + boot::kBlockBytes * c.block_retries + boot::kBlockBytes * 64) {
-    std::abort();  // far more blocks than a slot holds, even counting restarts
-  }
+  // One step (an upload, a command or a frame) writes at most the blocks a slot holds, plus the
+  // blocks it wrote again. (The bound was on the script's total, which grows with its uploads:
+  // finding 6, docs/fuzzing.md.)
+  const std::uint32_t written = c.blocks_written - before.blocks_written;
+  const std::uint32_t retried = c.block_retries - before.block_retries;
+  if (written > kSlotBytes / boot::kBlockBytes + retried) std::abort();
 }
 
 void script(const std::uint8_t* data, std::size_t size) {
