@@ -13,15 +13,12 @@
 
 namespace plantar::simnode {
 
-// Frames of the E2E-protected messages (CRC-8 + alive counter), in either direction: what
-// corruption beyond the CAN CRC can hit and the receivers' E2E checks must catch.
+// Frames of the E2E-protected messages (CRC-8 + alive counter, the DBC's PlantarE2E), in either
+// direction: what corruption beyond the CAN CRC can hit and the receivers' E2E checks must catch.
 inline bool e2e_protected_frame(const hw::CanFrame& f) {
   const std::uint32_t base = f.id & ~can::kNodeIdMask;
-  for (const can::MessageInfo* m :
-       {&can::NodeControl::kInfo, &can::JointCommandGroup::kInfo, &can::MotorCommand::kInfo,
-        &can::MotorFeedback::kInfo, &can::ImuQuatA::kInfo, &can::ImuQuatB::kInfo,
-        &can::ImuQuatC::kInfo, &can::ImuRaw::kInfo, &can::Heartbeat::kInfo}) {
-    if (m->e2e && m->base_id == base) return true;
+  for (const can::MessageInfo& m : can::kMessages) {
+    if (m.e2e && m.base_id == base) return true;
   }
   return false;
 }
