@@ -219,7 +219,8 @@ def gen_struct(index, msg, out):
     out.append(f"  static constexpr MessageKind kKind = MessageKind::k{name};")
     out.append(f'  static constexpr MessageInfo kInfo{{"{name}", 0x{msg["id"]:03X}U, {msg["length"]}, '
                f'{str(msg["fd"]).lower()}, {str(msg["brs"]).lower()}, {msg["cycle_ms"]}, '
-               f'{str(msg["addressed"]).lower()}, {str(msg["e2e"]).lower()}}};')
+               f'{str(msg["addressed"]).lower()}, {str(msg["e2e"]).lower()}, '
+               f'{str(msg["sender"] != "Host").lower()}}};')
     out.append(f'  static constexpr std::array<SignalInfo, {len(msg["signals"])}> kSignals{{{{')
     for sig in msg["signals"]:
         out.append(f'      SignalInfo{{"{sig["name"]}", {sig["start"]}, {sig["length"]}, true, '

@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include <gtest/gtest.h>
+#include <plantar/can/e2e.hpp>
 #include <plantar/can/messages.hpp>
 
 #include "dbc_test_parser.hpp"
@@ -83,18 +84,31 @@ TEST(CanCodec, TimeSyncCarriesAll64Bits) {
 
 TEST(CanCodec, MotorStatusOffsetIsApplied) {
   MotorStatus status;
-  status.bus_voltage_V = 48.0F;   // raw 4800 = 0x12C0
-  status.temp_winding_degC = 25;  // raw 65 = 0x41
-  status.temp_driver_degC = -40;  // raw 0
-  status.fault_code = FaultCode::kUndervoltage;
+  status.alive_counter = 5;
+  status.fault_code = FaultCode::kUndervoltage;  // 4, bits 12..16
+  status.e2e_error_count = 3;                    // bits 17..20
+  status.bus_voltage_V = 48.0F;                  // raw 960 = 0b11'1100'0000, bits 21..31
+  status.temp_winding_degC = 25;                 // raw 65 = 0x41
+  status.temp_driver_degC = -40;                 // raw 0
+  status.can_tx_error_count = 7;
+  status.can_rx_error_count = 9;
   Frame frame;
   ASSERT_TRUE(encode(status, frame, 12).ok());
   EXPECT_EQ(frame.id, 0x24CU);
-  EXPECT_EQ(frame.data[0], 0xC0);
-  EXPECT_EQ(frame.data[1], 0x12);
-  EXPECT_EQ(frame.data[2], 0x41);
-  EXPECT_EQ(frame.data[3], 0x00);
-  EXPECT_EQ(frame.data[4], 4);
+  EXPECT_TRUE(e2e_crc_ok(frame));  // E2E-protected since issue 12: byte 0 is the CRC
+  EXPECT_EQ(frame.data[1], 0x45);  // alive counter 5 | fault code bits 0..3 (4) << 4
+  EXPECT_EQ(frame.data[2], 0x06);  // fault bit 4 (0) | e2e count 3 << 1 | voltage bits 0..2 (0)
+  EXPECT_EQ(frame.data[3], 0x78);  // voltage bits 3..10: 960 >> 3 = 120
+  EXPECT_EQ(frame.data[4], 0x41);
+  EXPECT_EQ(frame.data[5], 0x00);
+  EXPECT_EQ(frame.data[6], 7);
+  EXPECT_EQ(frame.data[7], 9);
+  MotorStatus back;
+  ASSERT_TRUE(decode(frame, back).ok());
+  EXPECT_FLOAT_EQ(back.bus_voltage_V, 48.0F);
+  EXPECT_EQ(back.temp_winding_degC, 25);
+  frame.data[3] ^= 0x01U;  // one voltage bit flipped past the CAN CRC: 47.6 V
+  EXPECT_EQ(decode(frame, back).error, Error::kCrcError);
 }
 
 // ---- every message, every signal, against the test's own parse of the DBC -----------------

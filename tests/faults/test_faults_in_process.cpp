@@ -177,7 +177,7 @@ TEST(FaultsInProcess, CorruptionIsCaughtByE2eAndCounted) {
   }
   EXPECT_GT(tx_corrupted, 100u);
   EXPECT_EQ(host_caught, tx_corrupted)
-      << "every corrupted feedback or heartbeat caught by the host";
+      << "every corrupted feedback, status or heartbeat caught by the host";
   EXPECT_GT(rx_corrupted, 100u);
   EXPECT_EQ(node_caught, rx_corrupted) << "every corrupted command caught by its drive";
   record("can_corruption", kv("corrupt_probability", 0.05) + ", " +
@@ -229,8 +229,10 @@ long count_adjacent_duplicates(const std::vector<TapRecord>& tap) {
     const auto& a = tap[i - 1].frame;
     const auto& b = tap[i].frame;
     const std::uint32_t base = b.id & ~can::kNodeIdMask;
-    const bool from_drive =
-        base == can::MotorFeedback::kInfo.base_id || base == can::Heartbeat::kInfo.base_id;
+    // The drive's E2E-protected frames (MotorStatus since issue 12's last finding).
+    const bool from_drive = base == can::MotorFeedback::kInfo.base_id ||
+                            base == can::MotorStatus::kInfo.base_id ||
+                            base == can::Heartbeat::kInfo.base_id;
     if (from_drive && a.id == b.id && std::equal(a.data, a.data + a.length, b.data)) {
       ++dups;
     }
@@ -281,7 +283,8 @@ TEST(FaultsInProcess, DelayedFramesNeverRollTheJointStateBack) {
 }
 
 // 5 % of the frames sent twice, both directions: the copy is refused as a repeated counter -
-// by the host for every duplicated feedback frame and heartbeat - and the drives stay enabled.
+// by the host for every duplicated feedback, status and heartbeat frame - and the drives stay
+// enabled.
 TEST(FaultsInProcess, DuplicatesAreRefusedAsRepeated) {
   SimRobot robot({{.duplicate = 0.05, .seed = 51}, {.duplicate = 0.05, .seed = 52}},
                  dir_for("can_duplication"));

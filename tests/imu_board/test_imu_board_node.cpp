@@ -155,7 +155,8 @@ TEST(ImuBoardNode, StreamsEveryMessageAtItsDbcRate) {
   EXPECT_TRUE(rig.frames_of<can::ImuRaw>().empty());  // raw_rate_Hz = 0
   expect_consecutive_counters(rig.frames_of<can::ImuQuatA>());
   expect_consecutive_counters(rig.frames_of<can::ImuQuatC>());
-  expect_consecutive_counters(rig.frames_of<can::Heartbeat>());  // E2E-protected too
+  expect_consecutive_counters(rig.frames_of<can::Heartbeat>());       // E2E-protected too
+  expect_consecutive_counters(rig.frames_of<can::ImuBoardStatus>());  // and this, issue 12
   for (const can::Frame& f : rig.received) {
     EXPECT_EQ(f.id & can::kNodeIdMask, kNode);
   }

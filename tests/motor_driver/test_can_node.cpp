@@ -69,7 +69,8 @@ TEST(MotorCanNode, SendsFeedbackStatusAndHeartbeatAtTheDbcRates) {
       }
       previous_counter = m.alive_counter;
       fb.last = m;
-    } else if (can::decode(f, s).ok()) {
+    } else if (can::decode(f, s).ok()) {  // CRC checked: E2E-protected since issue 12
+      EXPECT_EQ(s.alive_counter, status % 16) << "status " << status;
       ++status;
       EXPECT_NEAR(s.bus_voltage_V, 48.0, 0.5);
     } else if (can::decode(f, hb).ok()) {  // CRC checked: E2E-protected since issue 12

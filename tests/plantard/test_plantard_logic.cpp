@@ -365,7 +365,9 @@ TEST(NodeSupervisor, ANodeHeardThroughItsFeedbackIsNotLostWithItsHeartbeats) {
 // present mask are on the node's health, raised and cleared with the board's own status.
 can::Frame imu_board_status(std::uint16_t present_mask, can::ImuBoardStatusFaultCode code,
                             std::uint16_t spi_errors = 0) {
+  static can::E2eCounter counter;  // E2E-protected since issue 12: consecutive counters
   can::ImuBoardStatus st{};
+  st.alive_counter = counter.next();
   st.supply_voltage_V = 5.0f;
   st.imu_present_mask = present_mask;
   st.fault_code = code;
@@ -402,9 +404,9 @@ TEST(NodeSupervisor, AnImuBoardsStatusRaisesAndClearsItsFaultAndNamesTheMissingC
   EXPECT_EQ(n.alarm, "imu board: spi_error, 7 SPI errors");
   n.changed = false;
   // A code the DBC does not name (a newer board's) is shown by its number.
-  s.on_frame(0, imu_board_status(0x1FFF, static_cast<Code>(9)), 4500);
-  EXPECT_EQ(n.fault_code, 9u);
-  EXPECT_EQ(n.alarm, "imu board: fault 9");
+  s.on_frame(0, imu_board_status(0x1FFF, static_cast<Code>(7)), 4500);
+  EXPECT_EQ(n.fault_code, 7u);
+  EXPECT_EQ(n.alarm, "imu board: fault 7");
   s.on_frame(0, imu_board_status(0x1FFF, Code::kNone), 5000);
   EXPECT_EQ(n.fault_code, 0u);
   EXPECT_EQ(n.alarm, "");
@@ -413,6 +415,64 @@ TEST(NodeSupervisor, AnImuBoardsStatusRaisesAndClearsItsFaultAndNamesTheMissingC
   EXPECT_EQ(s.poll(5000 + s.timeout_ns() + 1), 1);
   s.on_frame(0, imu_board_status(0x0FFF, Code::kImuMissing), 5000 + s.timeout_ns() + 2);
   EXPECT_EQ(n.alarm.rfind("lost", 0), 0u);
+}
+
+// Issue 12, the open point of the fault report: MotorStatus and ImuBoardStatus had no E2E
+// protection, so a bit flipped past the CAN CRC would show a wrong fault code on the health
+// topic. They now carry a CRC and an alive counter, and the supervisor checks every protected
+// message a node sends, as the DBC says (its E2E flag and its transmitter).
+can::Frame motor_status(std::uint8_t node, std::uint8_t counter, can::FaultCode code) {
+  can::MotorStatus st{};
+  st.alive_counter = counter;
+  st.fault_code = code;
+  st.bus_voltage_V = 48.0f;
+  can::Frame f{};
+  EXPECT_TRUE(can::encode(st, f, node).ok());
+  return f;
+}
+
+TEST(NodeSupervisor, TheProtectedMessagesAreThoseTheNodesSendWithAnE2eFlag) {
+  for (const auto& m : {can::MotorFeedback::kInfo, can::MotorStatus::kInfo, can::Heartbeat::kInfo,
+                        can::ImuQuatA::kInfo, can::ImuQuatB::kInfo, can::ImuQuatC::kInfo,
+                        can::ImuRaw::kInfo, can::ImuBoardStatus::kInfo}) {
+    EXPECT_TRUE(pd::e2e_protected(m.base_id)) << m.name;
+  }
+  // Sent by the host (another host tool may send them too), or not protected.
+  for (const auto& m :
+       {can::NodeControl::kInfo, can::JointCommandGroup::kInfo, can::MotorCommand::kInfo,
+        can::TimeSync::kInfo, can::ParamResponse::kInfo, can::BootResponse::kInfo}) {
+    EXPECT_FALSE(pd::e2e_protected(m.base_id)) << m.name;
+  }
+}
+
+TEST(NodeSupervisor, ACorruptedOrRepeatedMotorStatusShowsNoWrongFaultCode) {
+  const pd::PlantardConfig c = config();
+  pd::NodeSupervisor s(c);
+  s.on_frame(0, heartbeat(3), 1000000);
+  pd::NodeStatus& n = s.nodes()[0];
+  s.on_frame(0, motor_status(3, 4, can::FaultCode::kUndervoltage), 2000000);
+  ASSERT_TRUE(n.frame_used);
+  EXPECT_EQ(n.fault_code, 4u);
+  // Code 4 with bit 12 flipped reads 5 (encoder fault): the CRC refuses it.
+  can::Frame flipped = motor_status(3, 5, can::FaultCode::kUndervoltage);
+  flipped.data[1] ^= 0x10U;
+  can::MotorStatus read_as{};
+  flipped.data[0] = can::e2e_crc(static_cast<std::uint16_t>(flipped.id), flipped.data.data(), 8);
+  ASSERT_TRUE(can::decode(flipped, read_as).ok());
+  ASSERT_EQ(read_as.fault_code, can::FaultCode::kEncoderFault);  // what it would have shown
+  flipped.data[0] = motor_status(3, 5, can::FaultCode::kUndervoltage).data[0];  // CRC as sent
+  s.on_frame(0, flipped, 2010000);
+  EXPECT_FALSE(n.frame_used);
+  EXPECT_EQ(n.e2e_crc_errors, 1u);
+  EXPECT_EQ(n.fault_code, 4u);
+  // A copy of the last one is refused; the next one in sequence is taken.
+  s.on_frame(0, motor_status(3, 4, can::FaultCode::kNone), 2020000);
+  EXPECT_FALSE(n.frame_used);
+  EXPECT_EQ(n.e2e_repeated, 1u);
+  EXPECT_EQ(n.fault_code, 4u);
+  s.on_frame(0, motor_status(3, 5, can::FaultCode::kNone), 2030000);
+  EXPECT_TRUE(n.frame_used);
+  EXPECT_EQ(n.fault_code, 0u);
 }
 
 // Fault-injection finding (issue 12, vcan.faults at 20 % frame loss): plantard sent a drive's

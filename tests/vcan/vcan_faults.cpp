@@ -372,8 +372,14 @@ int main(int argc, char** argv) {
   std::int64_t run2_from = 0;
   for (const auto& [i, w] : run2_window) run2_from = std::max(run2_from, w.first);
   const std::vector<Sniffed>& all = sniffer.frames();
-  // The protected frames the drives send: their feedback and (since a corrupted one could fake a
-  // reboot) their heartbeats.
+  // The protected frames the drives send (the DBC's E2E flag and transmitter): feedback, status
+  // and heartbeats.
+  const auto node_sends_protected = [](const can::Frame& f) {
+    for (const can::MessageInfo& m : can::kMessages) {
+      if (m.base_id == base_of(f)) return m.e2e && m.from_node;
+    }
+    return false;
+  };
   long corrupted = 0, duplicated = 0;
   std::map<std::pair<int, std::uint32_t>, const can::Frame*> previous;  // by node and message
   for (const Sniffed& s : all) {
@@ -381,9 +387,7 @@ int main(int argc, char** argv) {
     const auto w = run2_window.find(s.interface_name);
     if (w == run2_window.end() || t_us < w->second.first || t_us > w->second.second) continue;
     const can::Frame& f = s.frame.frame;
-    if (base_of(f) != can::MotorFeedback::kInfo.base_id &&
-        base_of(f) != can::Heartbeat::kInfo.base_id)
-      continue;
+    if (!node_sends_protected(f)) continue;
     if (!can::e2e_crc_ok(f)) {
       ++corrupted;
       continue;
@@ -400,11 +404,11 @@ int main(int argc, char** argv) {
   const long wrong_sequence = json_number(summary2, "e2e_wrong_sequence");
   const long frames_lost = json_number(summary2, "frames_lost");
   check(corrupted > 0 && crc_errors == corrupted,
-        "corrupted feedback and heartbeat frames on the bus " + std::to_string(corrupted) +
+        "corrupted feedback, status and heartbeat frames on the bus " + std::to_string(corrupted) +
             ", refused by the daemon (CRC) " + std::to_string(crc_errors));
   check(duplicated > 0 && repeated == duplicated,
-        "duplicated feedback and heartbeat frames on the bus " + std::to_string(duplicated) +
-            ", refused as repeats " + std::to_string(repeated));
+        "duplicated feedback, status and heartbeat frames on the bus " +
+            std::to_string(duplicated) + ", refused as repeats " + std::to_string(repeated));
   check(wrong_sequence > 0,
         "late or after-loss frames refused out of sequence: " + std::to_string(wrong_sequence));
   check(frames_lost == 0, "restarted daemon: frames_lost " + std::to_string(frames_lost));

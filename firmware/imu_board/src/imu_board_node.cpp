@@ -11,6 +11,8 @@ namespace {
 constexpr std::uint32_t kUsPerMs = 1000u;
 // Largest Q15 value the DBC's quaternion signals carry (32767 / 32768).
 constexpr float kQ15Max = 0.999969482421875f;
+constexpr const can::SignalInfo& kSupplySignal = can::ImuBoardStatus::kSignals[5];
+static_assert(kSupplySignal.name == "supply_voltage_V");
 
 float clamp(float v, float lo, float hi) {
   return v < lo ? lo : (v > hi ? hi : v);
@@ -157,7 +159,8 @@ void ImuBoardNode::send_raw() {
 
 void ImuBoardNode::send_board_status() {
   can::ImuBoardStatus m{};
-  m.supply_voltage_V = clamp(supply_V_, 0.0f, 65.535f);
+  m.alive_counter = status_counter_.next();
+  m.supply_voltage_V = clamp(supply_V_, 0.0f, static_cast<float>(kSupplySignal.maximum));
   float temp_sum = 0.0f;
   int temp_count = 0;
   bool missing = false;

@@ -74,8 +74,10 @@ std::int16_t degC(float value_C) {
   return static_cast<std::int16_t>(std::lround(std::fmax(-40.0f, std::fmin(215.0f, value_C))));
 }
 
-std::uint8_t saturate_u8(std::uint32_t n) {
-  return static_cast<std::uint8_t>(n > 255u ? 255u : n);
+// A count saturated at its signal's maximum (the DBC's unsigned counters).
+std::uint8_t saturate_count(std::uint32_t n, const can::SignalInfo& signal) {
+  const auto max = static_cast<std::uint32_t>(signal.maximum);
+  return static_cast<std::uint8_t>(n > max ? max : n);
 }
 
 }  // namespace
@@ -396,14 +398,17 @@ void MotorDriverNode::send_feedback() {
 void MotorDriverNode::send_status() {
   const DriverStatus s = driver_->status();
   const hw::CanErrorState e = port_.controller().error_state();
-  can::MotorStatus m{};
-  m.bus_voltage_V = saturate(s.bus_V, can::MotorStatus::kSignals[0]);
+  using S = can::MotorStatus;
+  static_assert(S::kSignals[3].name == "e2e_error_count" && S::kSignals[4].name == "bus_voltage_V");
+  S m{};
+  m.alive_counter = status_counter_.next();
+  m.bus_voltage_V = saturate(s.bus_V, S::kSignals[4]);
   m.temp_winding_degC = degC(s.winding_C);
   m.temp_driver_degC = -40;  // this board has no bridge temperature sensor: DBC minimum
   m.fault_code = static_cast<can::FaultCode>(s.first_fault);
   m.can_tx_error_count = e.tx_error_count;
   m.can_rx_error_count = e.rx_error_count;
-  m.e2e_error_count = saturate_u8(counters_.e2e_errors);
+  m.e2e_error_count = saturate_count(counters_.e2e_errors, S::kSignals[3]);
   port_.send(m);
 }
 

@@ -46,16 +46,11 @@ bool e2e_accept(NodeStatus& s, std::uint32_t base, const can::Frame& frame, std:
 
 }  // namespace
 
-// The protected messages a node sends (those the host sends, NodeControl and the commands, must
-// not count as hearing from a node when another host tool sends them).
+// The protected messages a node sends, from the DBC: those the host sends (NodeControl, the
+// commands) must not count as hearing from a node when another host tool sends them.
 bool e2e_protected(std::uint32_t base_id) {
-  static_assert(can::MotorFeedback::kInfo.e2e && can::ImuQuatA::kInfo.e2e &&
-                can::ImuQuatB::kInfo.e2e && can::ImuQuatC::kInfo.e2e && can::ImuRaw::kInfo.e2e &&
-                can::Heartbeat::kInfo.e2e);
-  for (const std::uint32_t b : {can::MotorFeedback::kInfo.base_id, can::ImuQuatA::kInfo.base_id,
-                                can::ImuQuatB::kInfo.base_id, can::ImuQuatC::kInfo.base_id,
-                                can::ImuRaw::kInfo.base_id, can::Heartbeat::kInfo.base_id}) {
-    if (b == base_id) return true;
+  for (const can::MessageInfo& m : can::kMessages) {
+    if (m.base_id == base_id) return m.e2e && m.from_node;
   }
   return false;
 }

@@ -76,6 +76,7 @@ struct MessageInfo {
   std::uint16_t cycle_time_ms;  // 0 = event-driven
   bool node_addressed;          // id = base_id | node id
   bool e2e;                     // byte 0 CRC, byte 1 bits 0..3 alive counter
+  bool from_node;               // sent by the nodes (the DBC's transmitter is not the Host)
 };
 
 inline constexpr std::uint32_t kNodeIdMask = 0x3FU;

@@ -83,6 +83,7 @@ class ImuBoardNode {
   node::Periodic raw_period_;
   can::E2eCounter quat_counter_[3];
   can::E2eCounter raw_counter_;
+  can::E2eCounter status_counter_;
   can::E2eCounter heartbeat_counter_;
   std::uint32_t last_spi_errors_ = 0;
   float supply_V_ = 0.0f;

@@ -92,6 +92,7 @@ class MotorDriverNode {
   can::E2eReceiver command_rx_;
   can::E2eReceiver group_rx_;
   can::E2eCounter feedback_counter_;
+  can::E2eCounter status_counter_;
   can::E2eCounter heartbeat_counter_;
   node::Periodic feedback_every_;
   node::Periodic status_every_;
