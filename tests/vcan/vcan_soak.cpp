@@ -24,17 +24,22 @@
 //   heap_kb_1min/_end  the daemon's heap in use (its summary: mallinfo2) a minute after its start
 //                      and at the end; heap_growth_kb: a leak grows it, allocator caching not
 //
-//   vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S [motors|robot]]   (SECONDS <= 7200)
-// motors (default): the motor drivers only; robot: the demo's whole robot, the feet's IMU
-// boards and estimators included.
+//   vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S [motors|robot [NICE]]]
+// (SECONDS <= 7200) motors (default): the motor drivers only; robot: the demo's whole robot, the
+// feet's IMU boards and estimators included. NICE (-20..19, default 0): the nice value of
+// plantard's loop (plantard --nice, as the demo's -10) and of this client's command thread, which
+// stands for the process that commands the robot; the boards stay at 0.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -97,14 +102,22 @@ int wait_exit(pid_t pid, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 5 || argc > 7 ||
-      (argc == 7 && std::string(argv[6]) != "motors" && std::string(argv[6]) != "robot")) {
-    std::fprintf(
-        stderr,
-        "usage: vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S [motors|robot]]\n");
+  if (argc < 5 || argc > 8 ||
+      (argc >= 7 && std::string(argv[6]) != "motors" && std::string(argv[6]) != "robot")) {
+    std::fprintf(stderr,
+                 "usage: vcan_soak BUILD_DIR SOURCE_DIR OUT_DIR SECONDS [WARMUP_S [motors|robot "
+                 "[NICE]]]\n");
     return 2;
   }
-  const bool whole_robot = argc == 7 && std::string(argv[6]) == "robot";
+  const bool whole_robot = argc >= 7 && std::string(argv[6]) == "robot";
+  const std::string nice_arg = argc == 8 ? argv[7] : "0";
+  char* nice_end = nullptr;
+  const long nice = std::strtol(nice_arg.c_str(), &nice_end, 10);
+  if (nice_arg.empty() || *nice_end != '\0' || nice < -20 || nice > 19) {
+    std::fprintf(stderr, "vcan_soak: NICE must be a whole number -20..19, not '%s'\n",
+                 nice_arg.c_str());
+    return 2;
+  }
   const fs::path build = fs::absolute(argv[1]), source = fs::absolute(argv[2]),
                  out = fs::absolute(argv[3]);
   const double seconds = std::atof(argv[4]);
@@ -123,7 +136,8 @@ int main(int argc, char** argv) {
 
   const pid_t daemon = plantar::simnode::spawn(
       {(build / "host/plantard/plantard").string(), "--config", (out / "plantard.toml").string(),
-       "--sim", "--summary", (out / "daemon_summary.json").string()},
+       "--sim", "--summary", (out / "daemon_summary.json").string(), "--nice",
+       std::to_string(nice)},
       (out / "plantard.log").string());
   plantar::cli::RobotClient client;
   if (!client.wait([&] { return static_cast<int>(client.nodes().size()) == n; }, 30)) {
@@ -136,6 +150,13 @@ int main(int argc, char** argv) {
                                (out / "plantard.toml").string(), "--flash-dir",
                                (out / "flash").string(), "--command-timeout", "1.0"},
                               (out / "sim.log").string());
+  // This thread writes the commands. Set after the robot is spawned, which would inherit it.
+  if (nice != 0 && setpriority(PRIO_PROCESS, 0, static_cast<int>(nice)) != 0) {
+    std::fprintf(stderr, "vcan_soak: setpriority(%ld): %s\n", nice, std::strerror(errno));
+    kill(daemon, SIGKILL);
+    kill(robot, SIGKILL);
+    return 1;
+  }
   const bool booted = client.wait([&] { return client.operational() == n; }, 40);
   std::printf("vcan_soak: %d of %d nodes operational\n", client.operational(), n);
 
@@ -228,7 +249,7 @@ int main(int argc, char** argv) {
     << ",\n  \"heap_kb_1min\": " << heap_1min << ",\n  \"heap_kb_end\": " << heap_end
     << ",\n  \"heap_growth_kb\": " << (heap_1min >= 0 ? heap_end - heap_1min : 0)
     << ",\n  \"robot\": \"" << (whole_robot ? "robot" : "motors") << "\""
-    << ",\n  \"deadline_misses\": " << deadline_misses
+    << ",\n  \"nice\": " << nice << ",\n  \"deadline_misses\": " << deadline_misses
     << ",\n  \"deadline_misses_source\": \"DDS offered_deadline_missed, joint_command writer, 50 "
        "ms\""
     << ",\n  \"client_write_gaps_over_deadline\": " << write_gaps_over_deadline
