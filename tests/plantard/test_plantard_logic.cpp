@@ -10,12 +10,14 @@
 #include <map>
 #include <vector>
 
+#include "plantar/can/candump_log.hpp"
 #include "plantar/can/e2e.hpp"
 #include "plantar/can/messages.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/config.hpp"
 #include "plantar/plantard/enable_policy.hpp"
 #include "plantar/plantard/latency_histogram.hpp"
+#include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 
 namespace {
@@ -606,6 +608,114 @@ TEST(NodeSupervisor, ALostNodesFirstHeartbeatStartsANewSequenceWhateverItsCounte
 // Soak finding (issue 12): the daemon kept every latency sample, up to ~30 MB an hour of growth.
 // The histogram's size is fixed, and its percentiles are the exact ones (nth_element on the
 // samples) to the bin.
+// ---- the CAN log (Recorder) ----------------------------------------------------------------
+// Review finding (issue 12, a soak's log directory): files were rotated on an estimate of 48
+// bytes a line, so a 64 MiB setting gave 110 MB files; and a failed write or flush (a full
+// disk) was ignored: the frames counted as recorded while the file lacked them, and a failed
+// rotation threw out of the control loop.
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("plantard_recorder_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+can::TimedFrame log_frame(int k) {
+  can::TimedFrame f{};
+  f.frame.id = 0x101;
+  f.frame.length = 8;
+  f.frame.data[0] = static_cast<std::uint8_t>(k);
+  f.timestamp_ns = 1700000000LL * 1000000000LL + k * 1000000LL;
+  return f;
+}
+
+std::size_t lines_in(const std::filesystem::path& file) {
+  const can::LogReadResult r = can::read_log_file(file.string());
+  EXPECT_TRUE(r.errors.empty()) << file;
+  return r.records.size();
+}
+
+}  // namespace
+
+TEST(Recorder, RotatesAtTheConfiguredSizeAndKeepsEveryFrame) {
+  const auto dir = fresh_dir("rotate");
+  constexpr std::uint64_t kRotate = 4096;
+  pd::Recorder r(dir, kRotate, "t");
+  for (int k = 0; k < 1000; ++k) r.record(log_frame(k), "can0");
+  EXPECT_TRUE(r.flush());
+  EXPECT_EQ(r.frames(), 1000u);
+  EXPECT_EQ(r.frames_unrecorded(), 0u);
+  const std::size_t line_bytes = can::format_log_line({log_frame(0), "can0"}).size() + 1;
+  ASSERT_GT(r.files().size(), 10u);  // 1000 x ~40 bytes in 4 kB files
+  std::size_t lines = 0;
+  for (std::size_t i = 0; i < r.files().size(); ++i) {
+    const auto bytes = std::filesystem::file_size(r.files()[i]);
+    if (i + 1 < r.files().size()) {  // each full file: past the size by less than a line
+      EXPECT_GE(bytes, kRotate) << r.files()[i];
+      EXPECT_LT(bytes, kRotate + line_bytes) << r.files()[i];
+    }
+    lines += lines_in(r.files()[i]);
+  }
+  EXPECT_EQ(lines, 1000u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Recorder, AFullDiskIsCountedAndSaidAndRecordingResumes) {
+  const auto dir = fresh_dir("full");
+  std::filesystem::create_symlink("/dev/full", dir / "t-0.log");  // every write: ENOSPC
+  pd::Recorder r(dir, 1 << 20, "t");
+  for (int k = 0; k < 100; ++k) r.record(log_frame(k), "can0");
+  EXPECT_FALSE(r.flush());
+  EXPECT_TRUE(r.failing());
+  EXPECT_NE(r.error().find("No space left"), std::string::npos) << r.error();
+  EXPECT_EQ(r.frames(), 0u);
+  EXPECT_EQ(r.frames_unrecorded(), 100u);
+  // Still full: reopened, failing again, nothing counted twice, no new file piled up.
+  for (int k = 100; k < 150; ++k) r.record(log_frame(k), "can0");
+  EXPECT_FALSE(r.flush());
+  EXPECT_EQ(r.frames_unrecorded(), 150u);
+  EXPECT_EQ(r.files().size(), 1u);
+  // Space again (the link replaced by a file): the next frames are recorded, appended.
+  std::filesystem::remove(dir / "t-0.log");
+  EXPECT_FALSE(r.flush());  // reopened, but no frame has reached the file yet
+  for (int k = 150; k < 180; ++k) r.record(log_frame(k), "can0");
+  EXPECT_TRUE(r.flush());
+  EXPECT_FALSE(r.failing());
+  EXPECT_EQ(r.frames(), 30u);
+  EXPECT_EQ(r.frames_unrecorded(), 150u);
+  EXPECT_EQ(lines_in(dir / "t-0.log"), 30u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Recorder, AnUnwritableFirstFileIsRefusedAtStartLaterOnesAreRetried) {
+  const auto dir = fresh_dir("open");
+  std::filesystem::create_symlink(dir / "missing" / "x.log", dir / "t-0.log");
+  EXPECT_THROW(pd::Recorder(dir, 1 << 20, "t"), std::runtime_error);
+  std::filesystem::remove(dir / "t-0.log");
+  // Rotation into a file that cannot be opened: counted, retried, no exception.
+  std::filesystem::create_symlink(dir / "missing" / "x.log", dir / "t-1.log");
+  pd::Recorder r(dir, 1, "t");     // rotate after every frame
+  r.record(log_frame(0), "can0");  // to t-0; then t-1 fails to open
+  EXPECT_TRUE(r.failing());
+  r.record(log_frame(1), "can0");
+  EXPECT_EQ(r.frames(), 1u);
+  EXPECT_EQ(r.frames_unrecorded(), 1u);
+  std::filesystem::create_directories(dir / "missing");  // the link now leads somewhere
+  EXPECT_FALSE(r.flush());         // t-0 reopened (appended to); no frame has reached a file since
+  r.record(log_frame(2), "can0");  // into t-0, then the rotation to t-1 works
+  r.record(log_frame(3), "can0");  // into t-1
+  EXPECT_TRUE(r.flush());
+  EXPECT_FALSE(r.failing());
+  EXPECT_EQ(r.frames(), 3u);
+  EXPECT_EQ(r.frames_unrecorded(), 1u);
+  EXPECT_EQ(lines_in(dir / "t-0.log"), 2u);
+  EXPECT_EQ(lines_in(dir / "missing" / "x.log"), 1u);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(LatencyHistogram, FixedSizePercentilesExactToTheBin) {
   static_assert(sizeof(pd::LatencyHistogram) < 200 * 1024);
   pd::LatencyHistogram h;

@@ -249,12 +249,17 @@ LogWriter::~LogWriter() {
   close();
 }
 
-bool LogWriter::open(const std::string& path) {
+bool LogWriter::open(const std::string& path, bool append) {
   close();
-  file_ = std::fopen(path.c_str(), "w");
+  bytes_ = 0;
+  file_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (file_ != nullptr) {
     // 256 KiB: at 10 000 frames/s (~40 bytes each) a flush every 100 ms never fills it.
     std::setvbuf(file_, nullptr, _IOFBF, 256 * 1024);
+    if (append && std::fseek(file_, 0, SEEK_END) == 0) {
+      const long size = std::ftell(file_);
+      bytes_ = size > 0 ? static_cast<std::uint64_t>(size) : 0;
+    }
   }
   return file_ != nullptr;
 }
@@ -264,7 +269,10 @@ bool LogWriter::write(const LogRecord& record) {
   const std::string line = format_log_line(record);
   const bool ok = std::fwrite(line.data(), 1, line.size(), file_) == line.size() &&
                   std::fputc('\n', file_) != EOF;
-  if (ok) ++lines_;
+  if (ok) {
+    ++lines_;
+    bytes_ += line.size() + 1;
+  }
   return ok;
 }
 

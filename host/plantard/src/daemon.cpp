@@ -578,13 +578,29 @@ struct Daemon::Impl {
     // Every 100 ms, not every tick: a write per tick is 1000 system calls a second to the log
     // file system (costly on a NUC's SD card as in User-Mode Linux). A crash loses <= 100 ms.
     if (recorder && now_ns - last_flush_ns >= 100000000) {
-      recorder->flush();
+      flush_recorder();
       last_flush_ns = now_ns;
     }
     if (now_ns - last_memory_ns >= kMemoryPeriodNs) log_memory(now_ns);
   }
 
+  // A frame the log lost (a full disk) is counted and said once per episode, not hidden.
+  void flush_recorder() {
+    const bool ok = recorder->flush();
+    if (ok == recording_ok) return;
+    recording_ok = ok;
+    const std::string unrecorded = std::to_string(recorder->frames_unrecorded());
+    if (!ok) {
+      log.error("recording_failed",
+                {{"error", recorder->error()}, {"frames_unrecorded", unrecorded}});
+    } else {
+      log.info("recording_resumed", {{"frames_unrecorded", unrecorded}});
+    }
+  }
+
   // Every minute: RSS and the heap in use (a soak tells a leak from allocator caching by them).
+  // RSS split into anonymous and file-backed pages, and the heap as the allocator holds it from
+  // the system, so that a slope in RSS can be put down to one of them.
   static constexpr std::int64_t kMemoryPeriodNs = 60'000'000'000;
   void log_memory(std::int64_t now_ns) {
     const bool first = last_memory_ns == 0;
@@ -592,17 +608,26 @@ struct Daemon::Impl {
     if (first) return;  // the start: the period begins
     const long heap_kb = heap_in_use_kb();
     if (summary.heap_kb_1min < 0) summary.heap_kb_1min = heap_kb;
-    log.info("memory",
-             {{"rss_kb", std::to_string(rss_kb())}, {"heap_kb", std::to_string(heap_kb)}});
+    log.info("memory", {{"rss_kb", std::to_string(status_kb("VmRSS"))},
+                        {"rss_anon_kb", std::to_string(status_kb("RssAnon"))},
+                        {"rss_file_kb", std::to_string(status_kb("RssFile"))},
+                        {"heap_kb", std::to_string(heap_kb)},
+                        {"heap_held_kb", std::to_string(heap_held_kb())}});
   }
+  // mallinfo2 sums every arena (Cyclone DDS's threads allocate from their own).
   static long heap_in_use_kb() {
     const struct mallinfo2 m = mallinfo2();
     return static_cast<long>((m.uordblks + m.hblkhd) / 1024);
   }
-  static long rss_kb() {
+  static long heap_held_kb() {
+    const struct mallinfo2 m = mallinfo2();
+    return static_cast<long>((m.arena + m.hblkhd) / 1024);
+  }
+  // A "Field: N kB" line of /proc/self/status, -1 if absent.
+  static long status_kb(const std::string& field) {
     std::ifstream status("/proc/self/status");
     for (std::string line; std::getline(status, line);) {
-      if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+      if (line.rfind(field + ":", 0) == 0) return std::atol(line.c_str() + field.size() + 1);
     }
     return -1;
   }
@@ -1047,6 +1072,7 @@ struct Daemon::Impl {
   NodeSupervisor supervisor;
   CommandGate gate;
   std::optional<Recorder> recorder;
+  bool recording_ok = true;
   dds::Participant dp;
   dds::Writer<JointState> joint_states;
   dds::Writer<Health> health;
@@ -1145,8 +1171,9 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
   s.commands_accepted = d.gate.accepted();
   s.commands_rejected = d.gate.rejected();
   if (d.recorder) {
-    d.recorder->flush();
+    d.flush_recorder();
     s.frames_recorded = d.recorder->frames();
+    s.frames_unrecorded = d.recorder->frames_unrecorded();
   }
   if (d.opt.summary_json) write_summary(s, *d.opt.summary_json);
   return s;
@@ -1162,6 +1189,7 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"frames_tx\": " << s.frames_tx << ",\n"
       << "  \"frames_lost\": " << s.frames_lost << ",\n"
       << "  \"frames_recorded\": " << s.frames_recorded << ",\n"
+      << "  \"frames_unrecorded\": " << s.frames_unrecorded << ",\n"
       << "  \"latency_us_median\": " << s.latency_us_median << ",\n"
       << "  \"latency_us_p99\": " << s.latency_us_p99 << ",\n"
       << "  \"duration_s\": " << s.duration_s << ",\n"

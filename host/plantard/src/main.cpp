@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
     log.info("stop", {{"frames_rx", std::to_string(s.frames_rx)},
                       {"frames_tx", std::to_string(s.frames_tx)},
                       {"frames_lost", std::to_string(s.frames_lost)},
+                      {"frames_unrecorded", std::to_string(s.frames_unrecorded)},
                       {"latency_us_median", std::to_string(s.latency_us_median)},
                       {"nodes_operational", std::to_string(s.nodes_operational)}});
     return 0;

@@ -1,43 +1,91 @@
 #include "plantar/plantard/recorder.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <ctime>
 #include <stdexcept>
 
 namespace plantar::plantard {
 
-Recorder::Recorder(std::filesystem::path dir, std::uint64_t rotate_bytes)
-    : dir_(std::move(dir)), rotate_bytes_(rotate_bytes) {
-  std::filesystem::create_directories(dir_);
+namespace {
+
+std::string time_stem() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&t, &tm);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
-  stem_ = std::string("plantard-") + stamp;
-  open_next();
+  return std::string("plantard-") + stamp;
 }
 
-void Recorder::open_next() {
-  writer_.close();
+}  // namespace
+
+Recorder::Recorder(std::filesystem::path dir, std::uint64_t rotate_bytes, std::string stem)
+    : dir_(std::move(dir)),
+      rotate_bytes_(rotate_bytes),
+      stem_(stem.empty() ? time_stem() : std::move(stem)) {
+  std::filesystem::create_directories(dir_);
+  if (!open_next()) throw std::runtime_error("cannot write the CAN log: " + error_);
+}
+
+bool Recorder::open_next() {
   const auto path = dir_ / (stem_ + "-" + std::to_string(files_.size()) + ".log");
   if (!writer_.open(path.string())) {
-    throw std::runtime_error("cannot write the CAN log " + path.string());
+    fail("open " + path.string());
+    return false;
   }
   files_.push_back(path);
-  bytes_in_file_ = 0;
+  return true;
+}
+
+// After a failure the same file again, appended to: what it holds stays, and a disk that stays
+// full does not leave a new empty file at every retry.
+bool Recorder::reopen() {
+  if (!writer_.open(files_.back().string(), true)) {
+    fail("open " + files_.back().string());
+    return false;
+  }
+  return true;
+}
+
+void Recorder::fail(const std::string& what) {
+  error_ = what + ": " + std::strerror(errno);
+}
+
+// The buffered frames did not all reach the file: count them, close it (the next flush reopens).
+void Recorder::lose_pending(const std::string& what) {
+  fail(what + " " + files_.back().string());
+  unrecorded_ += pending_;
+  pending_ = 0;
+  writer_.close();
 }
 
 void Recorder::record(const can::TimedFrame& frame, const std::string& interface_name) {
-  writer_.write(frame, interface_name);
-  bytes_in_file_ += 48;  // a typical line: rotation needs no exact count
-  ++frames_;
-  if (bytes_in_file_ >= rotate_bytes_) {
+  if (!writer_.is_open()) {
+    ++unrecorded_;
+    return;
+  }
+  ++pending_;
+  if (!writer_.write(frame, interface_name)) {
+    lose_pending("write");
+    return;
+  }
+  if (writer_.bytes_written() >= rotate_bytes_ && flush()) {
+    writer_.close();
     open_next();
   }
 }
 
-void Recorder::flush() {
-  writer_.flush();
+bool Recorder::flush() {
+  if (!writer_.is_open() && !reopen()) return false;
+  if (!writer_.flush()) {
+    lose_pending("flush");
+    return false;
+  }
+  if (pending_ > 0) error_.clear();  // frames reached the file again
+  frames_ += pending_;
+  pending_ = 0;
+  return !failing();
 }
 
 }  // namespace plantar::plantard

@@ -48,16 +48,21 @@ class LogWriter {
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
 
-  bool open(const std::string& path);
+  // append: after what the file holds (bytes_written() starts at its size).
+  bool open(const std::string& path, bool append = false);
   bool write(const LogRecord& record);
   bool write(const TimedFrame& frame, std::string_view interface_name);
+  // false when the buffered lines could not be written (a full disk): they are then lost.
   bool flush();
   void close();
+  bool is_open() const noexcept { return file_ != nullptr; }
   std::uint64_t lines_written() const noexcept { return lines_; }
+  std::uint64_t bytes_written() const noexcept { return bytes_; }  // into this file, buffered
 
  private:
   std::FILE* file_ = nullptr;
   std::uint64_t lines_ = 0;
+  std::uint64_t bytes_ = 0;
 };
 
 }  // namespace plantar::can

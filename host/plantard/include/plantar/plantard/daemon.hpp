@@ -52,9 +52,10 @@ struct DaemonSummary {
   int nodes_operational = 0;  // alive, and motor drivers in operation enabled
   std::uint64_t frames_rx = 0;
   std::uint64_t frames_tx = 0;
-  std::uint64_t frames_lost = 0;  // kernel receive drops + frames the daemon failed to send
-  std::uint64_t frames_recorded = 0;
-  double latency_us_median = 0;  // CAN frame in (kernel time) -> DDS sample written
+  std::uint64_t frames_lost = 0;        // kernel receive drops + frames the daemon failed to send
+  std::uint64_t frames_recorded = 0;    // in the CAN log's files
+  std::uint64_t frames_unrecorded = 0;  // received or sent but not in the log (a full disk)
+  double latency_us_median = 0;         // CAN frame in (kernel time) -> DDS sample written
   double latency_us_p99 = 0;
   double duration_s = 0;
   double cpu_share = 0;  // (user + system) / wall
