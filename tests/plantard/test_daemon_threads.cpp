@@ -124,6 +124,8 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   // A client keeping only the newest 3 joint states (a soak's: its history must not grow).
   plantar::cli::RobotClient lean;
   lean.set_joint_state_history(3);
+  // No daemon yet: a node request has no reader, and says so (plantar-cli exited 0 here).
+  EXPECT_FALSE(client.request("leg", 1, 4, 0.2));
   pd::DaemonSummary summary;
   static volatile std::sig_atomic_t never = 0;  // the replay ends by itself
   std::thread daemon_thread([&] {
@@ -133,11 +135,13 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   // Commands at 100 Hz while the replay runs: inside the limits, small steps from the latched
   // feedback position (hip 0.1 rad, knee 0.2 rad).
   int sent = 0;
+  int acknowledged = -1;  // a fault reset to node 1 once the daemon runs: its reader acknowledges
   const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(1100);
   while (std::chrono::steady_clock::now() < end) {
     client.pump();
     lean.pump();
     if (client.position("hip") == client.position("hip")) {  // feedback seen: holding latched
+      if (acknowledged < 0) acknowledged = client.request("leg", 1, 4, 0.5) ? 1 : 0;
       client.command({"hip", "knee"}, {0.1 + 0.001 * (sent % 10), 0.2});
       ++sent;
     }
@@ -159,6 +163,7 @@ TEST(DaemonThreads, ReplayWithADdsClientInAnotherThread) {
   EXPECT_LT(lean.joint_states().front().stamp_ns, lean.joint_states().back().stamp_ns);
   EXPECT_NEAR(lean.position("knee"), 0.2, 1e-4);
   EXPECT_GT(sent, 0);
+  EXPECT_EQ(acknowledged, 1);
   EXPECT_GT(summary.commands_accepted, 0u);
   EXPECT_EQ(summary.commands_rejected, 0u);
   fs::remove_all(dir);

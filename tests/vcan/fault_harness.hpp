@@ -160,7 +160,7 @@ inline bool operator_until(cli::RobotClient& client, const std::string& bus, int
   return client.wait(
       [&] {
         if (std::chrono::steady_clock::now() >= next) {
-          client.request(bus, id, command);
+          client.request(bus, id, command, 0);  // no wait: the health shows whether it took
           next += std::chrono::milliseconds(500);
         }
         return done();

@@ -304,9 +304,16 @@ int main(int argc, char** argv) {
   }
 
   // 5. Restarted.
+  // Where the time to recover goes: the daemon's start until it hears every node, until its
+  // request reader matches this client's writer (the killed daemon's stays matched until its
+  // lease ends), and the 0.5 s rounds of fault resets.
+  const int request_readers_before = client.request_readers();
   const std::int64_t restart_ns = realtime_ns();
   daemon = start_daemon("summary2.json");
+  double request_reader_matched_ms = -1;
   const auto heard_since_restart = [&] {
+    if (request_reader_matched_ms < 0 && client.request_readers() > request_readers_before)
+      request_reader_matched_ms = ms(realtime_ns() - restart_ns);
     int n = 0;
     for (const auto& [key, v] : client.nodes()) n += v.alive && v.stamp_ns > restart_ns;
     return n;
@@ -321,11 +328,17 @@ int main(int argc, char** argv) {
   // The operator's fault reset to each drive still in fault, again every 0.5 s until it took:
   // the daemon's request reader may match this client's writer after the health did.
   auto next_reset = std::chrono::steady_clock::now();
+  int reset_rounds = 0;
+  const double restart_heard_ms = ms(realtime_ns() - restart_ns);
   check(client.wait(
             [&] {
+              heard_since_restart();  // notes when the request reader matched
               if (std::chrono::steady_clock::now() >= next_reset) {
+                // No waiting for acks: the killed daemon's reader stays matched until its lease
+                // ends, and would never acknowledge.
                 for (const auto& [key, v] : client.nodes())
-                  if (v.drive_state == 7) client.request(key.first, key.second, 4);
+                  if (v.drive_state == 7) client.request(key.first, key.second, 4, 0);
+                ++reset_rounds;
                 next_reset += std::chrono::milliseconds(500);
               }
               return operational_since_restart() == nodes;
@@ -333,6 +346,10 @@ int main(int argc, char** argv) {
             10),
         "after the fault reset all 4 operational again");
   const double restart_recovered_ms = ms(realtime_ns() - restart_ns);
+  std::printf(
+      "vcan_faults: restart: every node heard %.0f ms, request reader matched %.0f ms, %d "
+      "reset rounds, all operational %.0f ms\n",
+      restart_heard_ms, request_reader_matched_ms, reset_rounds, restart_recovered_ms);
   client.wait([] { return false; }, 3.0);
   const std::int64_t term_ns = realtime_ns();
   check(plantar::vcan::stop_run(daemon, sims, client, sniffer), "restarted daemon stopped cleanly");
@@ -431,6 +448,10 @@ int main(int argc, char** argv) {
                           << ", \"reboot_reenabled_ms\": " << reboot_reenabled_ms
                           << ", \"daemon_kill_safe_state_ms_max\": " << crash_safe_ms_max
                           << ", \"daemon_restart_all_operational_ms\": " << restart_recovered_ms
+                          << ", \"daemon_restart_all_heard_ms\": " << restart_heard_ms
+                          << ", \"daemon_restart_request_reader_matched_ms\": "
+                          << request_reader_matched_ms
+                          << ", \"daemon_restart_reset_rounds\": " << reset_rounds
                           << ", \"corrupted_on_bus\": " << corrupted
                           << ", \"refused_crc\": " << crc_errors
                           << ", \"duplicated_on_bus\": " << duplicated

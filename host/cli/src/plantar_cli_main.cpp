@@ -190,11 +190,16 @@ int feet(RobotClient& c, const Args& a) {
   return c.foot_contacts().empty() ? 1 : 0;
 }
 
+// Until 2026-12-23 this waited a fixed 0.5 s for discovery and exited 0 whatever happened: a
+// request written before plantard's reader matched was lost without a word.
 int request(RobotClient& c, const Args& a, int command) {
-  c.wait([] { return false; }, 0.5);  // discovery
-  c.request(a.text("bus"), static_cast<int>(a.number("node", 0)), command);
-  c.wait([] { return false; }, 0.5);
-  return 0;
+  constexpr double kSeconds = 5.0;
+  if (c.request(a.text("bus"), static_cast<int>(a.number("node", 0)), command, kSeconds)) return 0;
+  std::fprintf(stderr,
+               "plantar-cli: no plantard acknowledged the request within %.0f s (is it running, "
+               "with this DDS configuration?)\n",
+               kSeconds);
+  return 1;
 }
 
 int move(RobotClient& c, const Args& a) {

@@ -270,13 +270,15 @@ void RobotClient::command(const std::vector<std::string>& joints,
   commands_.write(c);
 }
 
-void RobotClient::request(const std::string& bus, int node_id, int command) {
+bool RobotClient::request(const std::string& bus, int node_id, int command, double seconds) {
+  if (!wait([&] { return requests_.matched_readers() > 0; }, seconds)) return false;
   plantar_msg_NodeRequest r{};
   r.header.frame_id = const_cast<char*>("plantar-cli");
   r.bus = const_cast<char*>(bus.c_str());
   r.node_id = static_cast<std::uint8_t>(node_id);
   r.command = static_cast<std::uint8_t>(command);
   requests_.write(r);
+  return requests_.wait_for_acks(seconds);
 }
 
 int RobotClient::operational() const {

@@ -390,7 +390,9 @@ int main(int argc, char** argv) {
   };
   const bool booted = client.wait([&] { return static_cast<std::size_t>(alive()) == n; }, 30);
   std::printf("plantar-demo: boot: %ld of %zu nodes alive\n", static_cast<long>(alive()), n);
-  client.request("", 0, 1);  // enable every motor driver
+  if (!client.request("", 0, 1)) {  // enable every motor driver
+    std::printf("plantar-demo: enable: plantard did not acknowledge the request\n");
+  }
   const bool enabled =
       client.wait([&] { return static_cast<std::size_t>(client.operational()) == n; }, 15);
   std::printf("plantar-demo: enable: %d of %zu operational\n", client.operational(), n);

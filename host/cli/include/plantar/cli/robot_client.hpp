@@ -103,7 +103,13 @@ class RobotClient {
   // The joint_command writer (its 50 ms deadline: dds_get_offered_deadline_missed_status).
   dds_entity_t command_writer() const { return commands_.id(); }
   // command as can_defs NodeControl: 1 enable, 2 disable, 3 quick stop, 4 fault reset, 5 reboot.
-  void request(const std::string& bus, int node_id, int command);
+  // Waits (pumping) up to `seconds` for a reader of the requests (plantard's) to match, writes,
+  // and waits up to `seconds` more for every matched reader's acknowledgement: false if there
+  // was no reader or one did not acknowledge (it died, or is not plantard's). What plantard
+  // then does shows on the health topic.
+  bool request(const std::string& bus, int node_id, int command, double seconds = 2.0);
+  // The readers of the requests matched now (plantard's; a killed one's until its lease ends).
+  int request_readers() const { return requests_.matched_readers(); }
   // Reads (write false) or writes a node's parameter through plantard; waits up to `seconds`
   // for the answer. Empty: no answer from plantard.
   std::optional<ParamAnswer> param(const std::string& bus, int node_id, int index, int subindex,

@@ -69,6 +69,17 @@ class Writer {
     }
   }
   dds_entity_t id() const { return id_; }
+  // The readers matched now. A volatile sample written before a reader matched never reaches
+  // it: discovery of a new participant takes from milliseconds to seconds.
+  int matched_readers() const {
+    dds_publication_matched_status_t status{};
+    if (dds_get_publication_matched_status(id_, &status) != DDS_RETCODE_OK) return 0;
+    return static_cast<int>(status.current_count);
+  }
+  // A reliable writer: true once every matched reader acknowledged all it was sent.
+  bool wait_for_acks(double seconds) {
+    return dds_wait_for_acks(id_, static_cast<dds_duration_t>(seconds * 1e9)) == DDS_RETCODE_OK;
+  }
 
  private:
   std::string name_;
