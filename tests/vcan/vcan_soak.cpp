@@ -3,6 +3,7 @@
 // inside the vcan kernel, a DDS client commanding every joint at 50 Hz (a slow sine around the
 // stand posture, as the demo). Writes OUT/summary.json:
 //   frames_lost        the daemon's summary (kernel receive drops + frames it failed to send)
+//   frames_unrecorded  the daemon's summary: frames not in its CAN log (a write that failed)
 //   rss_kb_start/_end  the daemon's VmRSS after the warm-up and at the end; rss_growth_kb
 //   deadline_misses    DDS offered-deadline-missed count of the client's joint_command writer
 //                      after the warm-up (the topic's 50 ms deadline, host/dds/README.md); the
@@ -16,9 +17,9 @@
 //                      between two ticks run (its summary; each of 50 ms or more is logged)
 //   duration_s         the soak's measured window (after the warm-up)
 //   nodes_operational  the daemon's summary at the end; node_losses, drive faults seen
-// and exits non-zero unless no frame was lost, no node lost, no drive faulted (the drives'
-// deadline: a command within their command timeout, 1 s here as in every User-Mode Linux run),
-// every node operational at the end and the RSS flat (growth <= 1 MiB + 1 %: allocator noise;
+// and exits non-zero unless no frame was lost or unrecorded, no node lost, no drive faulted (the
+// drives' deadline: a command within their command timeout, 1 s here as in every User-Mode Linux
+// run), every node operational at the end and the RSS flat (growth <= 1 MiB + 1 %: allocator noise;
 // a leak of one allocation per frame would grow it by megabytes).
 //
 //   heap_kb_1min/_end  the daemon's heap in use (its summary: mallinfo2) a minute after its start
@@ -68,8 +69,12 @@ long proc_kb(const std::string& path, const std::string& field) {
   return -1;
 }
 
+long status_kb(pid_t pid, const std::string& field) {
+  return proc_kb("/proc/" + std::to_string(pid) + "/status", field);
+}
+
 long rss_kb(pid_t pid) {
-  return proc_kb("/proc/" + std::to_string(pid) + "/status", "VmRSS");
+  return status_kb(pid, "VmRSS");
 }
 
 // The kernel's memory beside the daemon's RSS: every frame is recorded, and the log's pages go
@@ -216,10 +221,10 @@ int main(int argc, char** argv) {
     }
     if (now >= next_print) {
       std::printf(
-          "vcan_soak: t=%6.0f s  operational %d/%d  daemon VmRSS %ld kB  kernel: MemAvailable "
-          "%ld kB, Cached %ld kB\n",
-          t, client.operational(), n, rss_kb(daemon), meminfo_kb("MemAvailable"),
-          meminfo_kb("Cached"));
+          "vcan_soak: t=%6.0f s  operational %d/%d  daemon VmRSS %ld kB (anon %ld, file %ld)  "
+          "kernel: MemAvailable %ld kB, Cached %ld kB\n",
+          t, client.operational(), n, rss_kb(daemon), status_kb(daemon, "RssAnon"),
+          status_kb(daemon, "RssFile"), meminfo_kb("MemAvailable"), meminfo_kb("Cached"));
       std::fflush(stdout);
       next_print += std::chrono::seconds(60);
     }
@@ -238,13 +243,15 @@ int main(int argc, char** argv) {
 
   const std::string d = plantar::vcan::read_text(out / "daemon_summary.json");
   const long frames_lost = static_cast<long>(json_number(d, "frames_lost"));
+  const long frames_unrecorded = static_cast<long>(json_number(d, "frames_unrecorded"));
   const long nodes_operational = static_cast<long>(json_number(d, "nodes_operational"));
   const long node_losses = static_cast<long>(json_number(d, "node_losses"));
   const long growth = rss_end - rss_start;
   const long heap_1min = static_cast<long>(json_number(d, "heap_kb_1min"));
   const long heap_end = static_cast<long>(json_number(d, "heap_kb_end"));
   std::ostringstream s;
-  s << "{\n  \"frames_lost\": " << frames_lost << ",\n  \"rss_kb_start\": " << rss_start
+  s << "{\n  \"frames_lost\": " << frames_lost
+    << ",\n  \"frames_unrecorded\": " << frames_unrecorded << ",\n  \"rss_kb_start\": " << rss_start
     << ",\n  \"rss_kb_end\": " << rss_end << ",\n  \"rss_growth_kb\": " << growth
     << ",\n  \"heap_kb_1min\": " << heap_1min << ",\n  \"heap_kb_end\": " << heap_end
     << ",\n  \"heap_growth_kb\": " << (heap_1min >= 0 ? heap_end - heap_1min : 0)
@@ -274,8 +281,9 @@ int main(int argc, char** argv) {
   const bool heap_flat = heap_1min < 0 || heap_end - heap_1min <= 256 + heap_1min / 100;
   const bool flat = rss_start > 0 && growth <= 1024 + rss_start / 100 && heap_flat;
   const bool ok = booted && WIFEXITED(daemon_status) && WEXITSTATUS(daemon_status) == 0 &&
-                  frames_lost == 0 && node_losses == 0 && health_losses == 0 && drive_faults == 0 &&
-                  operational_at_end == n && nodes_operational == n && flat;
+                  frames_lost == 0 && frames_unrecorded == 0 && node_losses == 0 &&
+                  health_losses == 0 && drive_faults == 0 && operational_at_end == n &&
+                  nodes_operational == n && flat;
   std::printf(
       "vcan_soak: %s (frames lost %ld, nodes lost %ld, drive faults %d, deadline misses "
       "%u, operational %ld/%d, RSS %+ld kB, heap %+ld kB)\n",
