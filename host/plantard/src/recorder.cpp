@@ -31,7 +31,8 @@ Recorder::Recorder(std::filesystem::path dir, std::uint64_t rotate_bytes, std::s
 bool Recorder::open_next() {
   const auto path = dir_ / (stem_ + "-" + std::to_string(files_.size()) + ".log");
   if (!writer_.open(path.string())) {
-    fail("open " + path.string());
+    const int error = errno;
+    fail(error, "open " + path.string());
     return false;
   }
   files_.push_back(path);
@@ -42,19 +43,21 @@ bool Recorder::open_next() {
 // full does not leave a new empty file at every retry.
 bool Recorder::reopen() {
   if (!writer_.open(files_.back().string(), true)) {
-    fail("open " + files_.back().string());
+    const int error = errno;
+    fail(error, "open " + files_.back().string());
     return false;
   }
   return true;
 }
 
-void Recorder::fail(const std::string& what) {
-  error_ = what + ": " + std::strerror(errno);
+// `error`: the errno of the failed call, taken before the message is built.
+void Recorder::fail(int error, const std::string& what) {
+  error_ = what + ": " + std::strerror(error);
 }
 
 // The buffered frames did not all reach the file: count them, close it (the next flush reopens).
-void Recorder::lose_pending(const std::string& what) {
-  fail(what + " " + files_.back().string());
+void Recorder::lose_pending(int error, const std::string& what) {
+  fail(error, what + " " + files_.back().string());
   unrecorded_ += pending_;
   pending_ = 0;
   writer_.close();
@@ -67,7 +70,8 @@ void Recorder::record(const can::TimedFrame& frame, const std::string& interface
   }
   ++pending_;
   if (!writer_.write(frame, interface_name)) {
-    lose_pending("write");
+    const int error = errno;
+    lose_pending(error, "write");
     return;
   }
   if (writer_.bytes_written() >= rotate_bytes_ && flush()) {
@@ -79,7 +83,8 @@ void Recorder::record(const can::TimedFrame& frame, const std::string& interface
 bool Recorder::flush() {
   if (!writer_.is_open() && !reopen()) return false;
   if (!writer_.flush()) {
-    lose_pending("flush");
+    const int error = errno;
+    lose_pending(error, "flush");
     return false;
   }
   if (pending_ > 0) error_.clear();  // frames reached the file again

@@ -36,8 +36,8 @@ class Recorder {
  private:
   bool open_next();
   bool reopen();
-  void fail(const std::string& what);
-  void lose_pending(const std::string& what);
+  void fail(int error, const std::string& what);
+  void lose_pending(int error, const std::string& what);
 
   std::filesystem::path dir_;
   std::uint64_t rotate_bytes_;
