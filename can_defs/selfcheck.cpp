@@ -5,6 +5,7 @@
 #include <plantar/can/crc8.hpp>
 #include <plantar/can/e2e.hpp>
 #include <plantar/can/frame.hpp>
+#include <plantar/can/message_lookup.hpp>
 #include <plantar/can/messages.hpp>
 
 namespace plantar::can {
@@ -13,6 +14,9 @@ namespace {
 constexpr std::array<std::uint8_t, 9> kCheckInput{'1', '2', '3', '4', '5', '6', '7', '8', '9'};
 static_assert(crc8_j1850(kCheckInput.data(), kCheckInput.size()) == 0x4B,
               "CRC-8 SAE J1850 check value");
+static_assert(find_message(MotorStatus::kInfo.base_id)->name == "MotorStatus",
+              "find_message: by base id");
+static_assert(find_message(0x7C0U) == nullptr, "find_message: an id no message has");
 
 constexpr bool feedback_round_trips() {
   MotorFeedback sent{};

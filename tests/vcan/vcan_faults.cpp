@@ -48,6 +48,7 @@
 #include "fault_harness.hpp"
 #include "plantar/can/candump_log.hpp"
 #include "plantar/can/e2e.hpp"
+#include "plantar/can/message_lookup.hpp"
 #include "plantar/can/messages.hpp"
 #include "plantar/can/socketcan.hpp"
 #include "plantar/cli/robot_client.hpp"
@@ -392,10 +393,8 @@ int main(int argc, char** argv) {
   // The protected frames the drives send (the DBC's E2E flag and transmitter): feedback, status
   // and heartbeats.
   const auto node_sends_protected = [](const can::Frame& f) {
-    for (const can::MessageInfo& m : can::kMessages) {
-      if (m.base_id == base_of(f)) return m.e2e && m.from_node;
-    }
-    return false;
+    const can::MessageInfo* m = can::find_message(base_of(f));
+    return m != nullptr && m->e2e && m->from_node;
   };
   long corrupted = 0, duplicated = 0;
   std::map<std::pair<int, std::uint32_t>, const can::Frame*> previous;  // by node and message

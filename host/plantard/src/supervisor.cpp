@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "plantar/can/message_lookup.hpp"
+
 namespace plantar::plantard {
 namespace {
 
@@ -49,10 +51,8 @@ bool e2e_accept(NodeStatus& s, std::uint32_t base, const can::Frame& frame, std:
 // The protected messages a node sends, from the DBC: those the host sends (NodeControl, the
 // commands) must not count as hearing from a node when another host tool sends them.
 bool e2e_protected(std::uint32_t base_id) {
-  for (const can::MessageInfo& m : can::kMessages) {
-    if (m.base_id == base_id) return m.e2e && m.from_node;
-  }
-  return false;
+  const can::MessageInfo* m = can::find_message(base_id);
+  return m != nullptr && m->e2e && m->from_node;
 }
 
 NodeSupervisor::NodeSupervisor(const PlantardConfig& config)

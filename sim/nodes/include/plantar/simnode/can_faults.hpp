@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "plantar/can/message_lookup.hpp"
 #include "plantar/can/messages.hpp"
 #include "plantar/hw/can_controller.hpp"
 #include "plantar/hw/sim/fault_injecting_can.hpp"
@@ -16,11 +17,8 @@ namespace plantar::simnode {
 // Frames of the E2E-protected messages (CRC-8 + alive counter, the DBC's PlantarE2E), in either
 // direction: what corruption beyond the CAN CRC can hit and the receivers' E2E checks must catch.
 inline bool e2e_protected_frame(const hw::CanFrame& f) {
-  const std::uint32_t base = f.id & ~can::kNodeIdMask;
-  for (const can::MessageInfo& m : can::kMessages) {
-    if (m.e2e && m.base_id == base) return true;
-  }
-  return false;
+  const can::MessageInfo* m = can::find_message(f.id & ~can::kNodeIdMask);
+  return m != nullptr && m->e2e;
 }
 
 // Node-side fault options; --help text of plantar-sim-motor.
