@@ -38,6 +38,7 @@ if(NOT PLANTAR_MCU)
   include(PlantarVcan)
   add_subdirectory(host)
   add_subdirectory(sim/nodes)
+  add_subdirectory(sim/twin)
 endif()
 add_subdirectory(tests)
 

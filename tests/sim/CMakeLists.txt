@@ -6,3 +6,6 @@ plantar_add_host_test(NAME sim_softfoot_simulator SOURCES test_softfoot_simulato
                       LIBS plantar::sim LABELS unit)
 plantar_add_host_test(NAME sim_softfoot_imu SOURCES test_softfoot_imu.cpp LIBS plantar::sim
                       LABELS unit)
+# The MuJoCo twin (issue 24).
+plantar_add_host_test(NAME sim_twin_model SOURCES test_twin_model.cpp LIBS plantar::twin
+                      LABELS unit)

@@ -1,0 +1,36 @@
+// The one place that maps the twin's joints between the URDF/MuJoCo convention and the host's
+// leg4 convention (seed 003 D-H angles, common/leg4.hpp, biped.hpp).
+//
+// biped.urdf's zero pose is the straight stance, where leg4's angles are (-pi/2, 0, 0, 0) for
+// both legs, and its joint axes are leg4's D-H z axes there (the right leg's mirrored: -M a).
+// Hence q_host = q_urdf + kHostOffset_rad[i], and the sign is +1 for every joint: velocities
+// and torques are the same numbers in both conventions. tests/sim/test_twin_model.cpp checks
+// this against leg4/biped at random angles (ankle positions and Jacobians).
+#pragma once
+
+#include <array>
+#include <string_view>
+
+namespace plantar::sim::twin {
+
+inline constexpr int kJoints = 8;  // L hip roll, L hip pitch, L knee, L ankle pitch, R same
+using JointArray = std::array<double, kJoints>;
+
+inline constexpr double kHalfPi = 1.57079632679489661923;
+inline constexpr JointArray kHostOffset_rad{-kHalfPi, 0, 0, 0, -kHalfPi, 0, 0, 0};
+
+// Joint names in biped.urdf, in the twin's order (checked when the model loads).
+inline constexpr std::array<std::string_view, kJoints> kJointNames{
+    "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch",
+    "r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch"};
+inline constexpr std::string_view kTrunkLink = "trunk";
+inline constexpr std::array<std::string_view, 2> kFootLinks{"l_foot", "r_foot"};
+
+inline constexpr double host_from_urdf(int joint, double q_urdf_rad) {
+  return q_urdf_rad + kHostOffset_rad[static_cast<std::size_t>(joint)];
+}
+inline constexpr double urdf_from_host(int joint, double q_host_rad) {
+  return q_host_rad - kHostOffset_rad[static_cast<std::size_t>(joint)];
+}
+
+}  // namespace plantar::sim::twin
