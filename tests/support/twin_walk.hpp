@@ -28,6 +28,7 @@ struct TwinWalkOptions {
   double push_duration_s = 0.1;
   double fall_height_m = 0.6;        // B below this: fallen
   bool truth_state = false;          // controller on the twin's truth instead of the estimate
+  bool foot_forces = true;           // the feet's vertical loads (as the SoftFoot estimator gives)
 };
 
 struct TwinWalkSample {
@@ -76,18 +77,32 @@ inline TwinWalkRun run_twin_walk(sim::twin::TwinPlant& plant, locomotion::Walkin
   plant.reset_standing(o.knee_bend_rad);
   const locomotion::LocomotionInput first = twin_input(plant);
   stack.start(first, first.q_rad);
-  const double stand_s = 0.5;
+  const double stand_s = 1.0;  // LocomotionParams::stand_s
   const double end_s = stand_s + plan.duration_s() + o.extra_time_s;
   const int substeps = std::max(1, static_cast<int>(std::lround(o.control_period_s / plant.timestep_s())));
   bool pushed = false;
   double sum_v2 = 0, sum_h2 = 0, sum_o2 = 0;
   long n_err = 0;
   const Eigen::Vector3d start_base = plant.truth().base_pos_world_m;
-  const Eigen::Vector3d start_est = stack.output().estimate.position_m;
+  const Eigen::Vector3d start_est = stack.estimator().estimate().position_m;
   while (plant.time_s() < end_s) {
     locomotion::LocomotionInput in = twin_input(plant);
+    if (o.foot_forces) {
+      for (int f = 0; f < 2; ++f) in.foot_force_N[f] = plant.truth().feet[f].force_world_N.z();
+      in.foot_force_valid = true;
+    }
     const auto t0 = std::chrono::steady_clock::now();
-    const locomotion::LocomotionOutput& out = stack.step(in);
+    estimation::FloatingBaseEstimate truth_state;
+    {
+      const sim::twin::TwinTruth& t = plant.truth();
+      truth_state.t_s = t.t_s;
+      truth_state.rotation = t.base_quat_world.toRotationMatrix();
+      truth_state.position_m = t.base_pos_world_m - start_base + start_est;
+      truth_state.velocity_mps = t.base_vel_world_mps;
+      truth_state.omega_world_rad_s = truth_state.rotation * t.base_omega_body_radps;
+      truth_state.valid = true;
+    }
+    const locomotion::LocomotionOutput& out = stack.step(in, o.truth_state ? &truth_state : nullptr);
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     run.mean_step_us += us;
     run.max_step_us = std::max(run.max_step_us, us);

@@ -58,9 +58,53 @@ bool FloatingBaseKf::initialise(const FloatingBaseInput& in, const Eigen::Vector
   p_.diagonal().setConstant(1e-4);
   p_.diagonal().segment<3>(vel(0)).setConstant(1e-2);
   t_s_ = in.t_s;
+  t_start_s_ = in.t_s;
   initialised_ = true;
+  calibrating_ = params_.gyro_bias_calibration_s > 0;
+  gyro_sum_.setZero();
+  accel_sum_.setZero();
+  calibration_samples_ = 0;
+  gyro_bias_.setZero();
+  linear_accel_world_.setZero();
   publish(in.t_s, rotation_ * in.gyro_body_rad_s);
   return true;
+}
+
+// At rest (calibration): attitude from the mean accelerometer reading, the gyro's mean is its
+// bias. After: Madgwick on the bias-corrected gyro.
+bool FloatingBaseKf::update_attitude(const FloatingBaseInput& in, double dt_s, Eigen::Vector3d& gyro) {
+  if (calibrating_) {
+    const double since_s = in.t_s - t_start_s_;
+    if (since_s < params_.gyro_bias_settle_s) {  // settling: follow the accelerometer quickly
+      MadgwickSettings<double> s = attitude_.settings();
+      s.beta = params_.settle_madgwick_beta;
+      s.sample_rate_Hz = 1.0 / dt_s;
+      attitude_.configure(s);
+      return attitude_.update_imu(in.gyro_body_rad_s, in.accel_body_mps2);
+    }
+    gyro_sum_ += in.gyro_body_rad_s;
+    accel_sum_ += in.accel_body_mps2;
+    ++calibration_samples_;
+    gyro_bias_ = gyro_sum_ / static_cast<double>(calibration_samples_);
+    gyro = Eigen::Vector3d::Zero();
+    if (!attitude_.initialise_from_accel(accel_sum_)) return false;
+    calibrating_ = since_s < params_.gyro_bias_settle_s + params_.gyro_bias_calibration_s;
+    if (!calibrating_) {
+      MadgwickSettings<double> s = attitude_.settings();
+      s.beta = params_.madgwick_beta;
+      attitude_.configure(s);
+    }
+    return true;
+  }
+  gyro = in.gyro_body_rad_s - gyro_bias_;
+  if (std::abs(dt_s * attitude_.settings().sample_rate_Hz - 1.0) > 1e-6) {
+    MadgwickSettings<double> s = attitude_.settings();  // the filter integrates over 1 / rate
+    s.sample_rate_Hz = 1.0 / dt_s;
+    attitude_.configure(s);
+  }
+  const Eigen::Vector3d gravity_body =
+      in.accel_body_mps2 - rotation_.transpose() * linear_accel_world_;
+  return attitude_.update_imu(gyro, gravity_body);
 }
 
 bool FloatingBaseKf::update(const FloatingBaseInput& in) {
@@ -69,17 +113,13 @@ bool FloatingBaseKf::update(const FloatingBaseInput& in) {
     return false;
   }
   const double dt_s = in.t_s > t_s_ ? in.t_s - t_s_ : kDefaultDt_s;
-  if (std::abs(dt_s * attitude_.settings().sample_rate_Hz - 1.0) > 1e-6) {
-    MadgwickSettings<double> s = attitude_.settings();  // the filter integrates over 1 / rate
-    s.sample_rate_Hz = 1.0 / dt_s;
-    attitude_.configure(s);
-  }
-  if (!attitude_.update_imu(in.gyro_body_rad_s, in.accel_body_mps2)) {
+  Eigen::Vector3d gyro = in.gyro_body_rad_s;
+  if (!update_attitude(in, dt_s, gyro)) {
     ++counters_.refused_inputs;
     return false;
   }
   rotation_ = rotation_matrix(attitude_.quaternion());
-  const Eigen::Vector3d omega_world = rotation_ * in.gyro_body_rad_s;
+  const Eigen::Vector3d omega_world = rotation_ * gyro;
   const Eigen::Vector3d accel_world =
       rotation_ * in.accel_body_mps2 + Eigen::Vector3d(0, 0, -params_.gravity_mps2);
   const StateVec x_saved = x_;
@@ -89,6 +129,11 @@ bool FloatingBaseKf::update(const FloatingBaseInput& in) {
     x_ = x_saved;
     p_ = p_saved;
     ++counters_.covariance_resets;
+  }
+  if (params_.linear_accel_filter_s > 0 && !calibrating_) {
+    const Eigen::Vector3d a = (x_.segment<3>(vel(0)) - x_saved.segment<3>(vel(0))) / dt_s;
+    const double alpha = dt_s / (params_.linear_accel_filter_s + dt_s);
+    linear_accel_world_ += alpha * (a - linear_accel_world_);
   }
   t_s_ = in.t_s;
   ++counters_.updates;
@@ -176,6 +221,8 @@ void FloatingBaseKf::publish(double t_s, const Eigen::Vector3d& omega_world) {
   }
   estimate_.position_sigma_m = p_.diagonal().segment<3>(pos(0)).cwiseSqrt();
   estimate_.velocity_sigma_mps = p_.diagonal().segment<3>(vel(0)).cwiseSqrt();
+  estimate_.gyro_bias_rad_s = gyro_bias_;
+  estimate_.calibrating = calibrating_;
   estimate_.valid = initialised_ && x_.allFinite();
 }
 

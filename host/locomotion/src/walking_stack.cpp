@@ -86,17 +86,23 @@ void WalkingStack::hold_posture() {
   }
 }
 
-std::array<bool, 2> WalkingStack::contact(const LocomotionInput& in, double plan_t_s) const {
+// The controller's contact: the plan one tick late (it lifts a foot on the first tick of the
+// planned swing only while the foot still reads as in contact, controller.hpp). The estimator's
+// (`loaded`): planned and, where the feet's loads are measured, carrying weight: a foot that
+// lands late must not be taken as fixed to the ground.
+std::array<bool, 2> WalkingStack::contact(const LocomotionInput& in, double plan_t_s,
+                                          std::array<bool, 2>& loaded) const {
   std::array<bool, 2> c{};
   for (const LegSide side : kSides) {
     const auto s = static_cast<std::size_t>(leg_index(side));
-    const bool planned = plan_.stance(side, plan_t_s) != nullptr;
-    c[s] = in.foot_force_valid ? in.foot_force_N[s] > params_.contact_force_N : planned;
+    c[s] = plan_.stance(side, plan_t_s - 1e-3) != nullptr;
+    loaded[s] = c[s] && (!in.foot_force_valid || in.foot_force_N[s] > params_.contact_force_N);
   }
   return c;
 }
 
-const LocomotionOutput& WalkingStack::step(const LocomotionInput& in) {
+const LocomotionOutput& WalkingStack::step(const LocomotionInput& in,
+                                            const estimation::FloatingBaseEstimate* state_override) {
   if (out_.phase == LocomotionPhase::kIdle || out_.phase == LocomotionPhase::kSafe) return out_;
   if (!finite(in)) {
     go_safe("non-finite input");
@@ -104,12 +110,13 @@ const LocomotionOutput& WalkingStack::step(const LocomotionInput& in) {
   }
   const double plan_t = in.t_s - start_s_ - params_.stand_s;
   out_.plan_time_s = plan_t;
-  out_.contact = plan_t < 0 ? std::array<bool, 2>{true, true} : contact(in, plan_t);
-  if (!kf_.update(estimator_input(in, out_.contact)) || !kf_.estimate().valid) {
+  std::array<bool, 2> loaded{true, true};
+  out_.contact = plan_t < 0 ? std::array<bool, 2>{true, true} : contact(in, plan_t, loaded);
+  if (!kf_.update(estimator_input(in, loaded)) || !kf_.estimate().valid) {
     go_safe("estimator refused its input");
     return out_;
   }
-  out_.estimate = kf_.estimate();
+  out_.estimate = state_override != nullptr ? *state_override : kf_.estimate();
   const Eigen::Matrix3d& r = out_.estimate.rotation;
   const double tilt = std::acos(std::clamp(r(2, 2), -1.0, 1.0));
   if (tilt > params_.fall_tilt_rad) {
@@ -117,7 +124,8 @@ const LocomotionOutput& WalkingStack::step(const LocomotionInput& in) {
     return out_;
   }
   if (plan_t < 0) {
-    hold_posture();
+    out_.phase = LocomotionPhase::kStand;
+    hold_posture();  // rigid and still: the estimator calibrates the trunk gyro's bias
   } else if (plan_t > plan_.duration_s()) {
     out_.phase = LocomotionPhase::kDone;
     walk(in);  // keep balancing on both feet after the plan ends
@@ -132,7 +140,7 @@ const LocomotionOutput& WalkingStack::step(const LocomotionInput& in) {
 void WalkingStack::walk(const LocomotionInput& in) {
   const estimation::FloatingBaseEstimate& e = out_.estimate;
   gait::RobotMeasurement m;
-  m.t_s = std::min(out_.plan_time_s, plan_.duration_s());
+  m.t_s = std::clamp(out_.plan_time_s, 0.0, plan_.duration_s());
   m.com_m = e.position_m;
   m.com_velocity_mps = e.velocity_mps;
   m.rotation = e.rotation;
@@ -166,7 +174,8 @@ void WalkingStack::walk(const LocomotionInput& in) {
     swing_q_prev_[s] = q_ref;
     swing_prev_valid_[s] = true;
     for (int j = 0; j < 4; ++j) {
-      out_.joints[4 * leg + j] = swing_joint(leg, j, q_ref, qd_ref, 0.0);
+      out_.joints[4 * leg + j] =
+          swing_joint(leg, j, q_ref, qd_ref, params_.swing_cartesian_feedforward ? c.tau_Nm[s](j) : 0.0);
     }
   }
 }

@@ -317,7 +317,14 @@ void TwinPlant::compute_foot_truth() {
 ImuSample TwinPlant::trunk_imu() {
   const double dt = last_imu_t_s_ < 0 ? model_->opt.timestep
                                       : std::max(model_->opt.timestep, data_->time - last_imu_t_s_);
+  const bool first_sample = last_imu_t_s_ < 0;
   last_imu_t_s_ = data_->time;
+  // The accelerometer's mean over the sample period (an IMU's low-pass, DLPF), not the last
+  // MuJoCo step's: a sample every other step would alias the contact's step-to-step ringing.
+  const Eigen::Vector3d v_now = truth_.base_vel_world_mps;
+  const Eigen::Vector3d mean_accel_world =
+      first_sample ? last_accel_world_mps2_ : Eigen::Vector3d((v_now - last_imu_vel_world_mps_) / dt);
+  last_imu_vel_world_mps_ = v_now;
   const double bandwidth_Hz = 0.5 / dt;  // white noise sampled at 1/dt (Nyquist band)
   const double gyro_sigma = config_.imu.gyro_noise_density_dps_per_rtHz * M_PI / 180.0 * std::sqrt(bandwidth_Hz);
   const double accel_sigma = config_.imu.accel_noise_density_ug_per_rtHz * 1e-6 *
@@ -326,7 +333,7 @@ ImuSample TwinPlant::trunk_imu() {
   s.t_s = data_->time;
   const Eigen::Matrix3d r_wb = truth_.base_quat_world.toRotationMatrix();
   const Eigen::Vector3d specific =
-      r_wb.transpose() * (last_accel_world_mps2_ + Eigen::Vector3d(0, 0, config_.gravity_mps2));
+      r_wb.transpose() * (mean_accel_world + Eigen::Vector3d(0, 0, config_.gravity_mps2));
   for (int k = 0; k < 3; ++k) {
     s.gyro_body_radps(k) = truth_.base_omega_body_radps(k) + gyro_bias_radps_(k) + gyro_sigma * normal_(rng_);
     s.accel_body_mps2(k) = specific(k) + accel_sigma * normal_(rng_);

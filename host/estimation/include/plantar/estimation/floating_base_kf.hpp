@@ -41,6 +41,16 @@ struct FloatingBaseKfParams {
   double foot_velocity_noise_mps = 0.05;      // a stance foot's slip and the joint velocities
   double foot_height_noise_m = 5e-3;          // ground height under a stance foot
   double swing_measurement_noise_scale = 1e3; // swing rows: noise times this
+  // The robot stands still for this long after initialise(): the gyro's mean over it is its
+  // bias (an MPU-9250's is up to 5 deg/s, more than Madgwick's beta can pull back), and the
+  // attitude comes from the mean accelerometer reading meanwhile. 0: no calibration.
+  // The attitude filter sees the accelerometer minus the trunk's linear acceleration (the KF
+  // velocity's derivative, low-passed with this time constant): walking's +-1 m/s^2 would
+  // otherwise tilt the gravity it corrects towards. 0: off.
+  double linear_accel_filter_s = 0.02;
+  double gyro_bias_settle_s = 0.4;        // first the robot settles: attitude by Madgwick at
+  double settle_madgwick_beta = 0.5;      // this gain on the raw gyro, nothing averaged
+  double gyro_bias_calibration_s = 0.5;   // then the averaging window
 };
 
 struct FloatingBaseInput {
@@ -61,6 +71,8 @@ struct FloatingBaseEstimate {
   std::array<Eigen::Vector3d, 2> foot_m{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Zero();  // sqrt of the diagonal
   Eigen::Vector3d velocity_sigma_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();  // calibrated at rest
+  bool calibrating = false;  // still within gyro_bias_calibration_s of the start
   bool valid = false;  // initialised and every update so far finite
 };
 
@@ -95,6 +107,7 @@ class FloatingBaseKf {
   void predict(double dt_s, const Eigen::Vector3d& accel_world_mps2, const std::array<bool, 2>& contact);
   bool correct(const FloatingBaseInput& in, const Eigen::Vector3d& omega_world);
   void publish(double t_s, const Eigen::Vector3d& omega_world);
+  bool update_attitude(const FloatingBaseInput& in, double dt_s, Eigen::Vector3d& gyro_rad_s);
 
   FloatingBaseKfParams params_;
   BipedLegs<double> legs_;
@@ -103,7 +116,13 @@ class FloatingBaseKf {
   StateMat p_ = StateMat::Identity();
   Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();
   double t_s_ = 0;
+  double t_start_s_ = 0;
   bool initialised_ = false;
+  bool calibrating_ = false;
+  Eigen::Vector3d gyro_sum_ = Eigen::Vector3d::Zero(), accel_sum_ = Eigen::Vector3d::Zero();
+  long calibration_samples_ = 0;
+  Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d linear_accel_world_ = Eigen::Vector3d::Zero();  // low-passed dv/dt
   FloatingBaseEstimate estimate_;
   FloatingBaseCounters counters_;
 };

@@ -4,14 +4,16 @@
 //   tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff, evaluated on the drive.
 //
 // Which mode each phase uses (seed 003 §4.2):
-//   stand     the initial posture held by joint position tracking (stiff kp, kd), no torques;
+//   stand     the initial posture held by stiff joint position tracking, no torques, while the
+//             estimator calibrates the trunk gyro's bias (the robot must stand still);
 //   stance    the MPC's (or VMC's) ground wrench as joint torques tau = -J^T w in tau_ff, with a
 //             small kd (damping) and no kp: a stance leg must not fight the wrench it produces;
 //   swing     joint position tracking of the IK of the 6th-order Bezier foot curve (q_ref, qd_ref
 //             from the IK at t and t + dt), moderate kp, kd, the curve's joint torques in tau_ff;
 //   safe      non-finite estimate, a fall (trunk tilt past a limit) or the plan done: every joint
 //             in damping only (kp 0, kd safe_kd, tau_ff 0): the drives' own damped stop.
-// Contact: planned stance gated by the measured foot force (SoftFoot pads or none).
+// Contact: the plan's for the controller; for the estimator the plan's gated by the measured foot
+// load (SoftFoot pads), where there is one.
 // The same object runs in plantard (fed from CAN) and in-process on the twin: one code path.
 #pragma once
 
@@ -45,15 +47,16 @@ inline double impedance_torque_Nm(const JointImpedance& c, double q_rad, double 
 }
 
 struct LocomotionParams {
-  double stand_kp_Nm_per_rad = 600;
-  double stand_kd_Nms_per_rad = 20;
+  double stand_kp_Nm_per_rad = 3000;  // stiff: the robot stands still while the gyro calibrates
+  double stand_kd_Nms_per_rad = 200;  // damps the robot rocking on its ankles (~2 Hz)
   double stance_kd_Nms_per_rad = 2;
   double swing_kp_Nm_per_rad = 300;
   double swing_kd_Nms_per_rad = 10;
+  bool swing_cartesian_feedforward = true;  // the controller's swing torques (J^T F) in tau_ff
   double safe_kd_Nms_per_rad = 20;
   double contact_force_N = 40;        // a foot carrying more is in contact (when forces are known)
   double fall_tilt_rad = 0.5;         // trunk roll or pitch beyond this: a fall
-  double stand_s = 0.5;               // posture held before the plan's clock starts
+  double stand_s = 1.0;               // posture held (gyro calibration) before the plan starts
   gait::StanceMode mode = gait::StanceMode::kMpc;
 };
 
@@ -90,8 +93,10 @@ class WalkingStack {
   // `q_stand_rad` held for stand_s, then the plan runs. Returns false on non-finite input.
   bool start(const LocomotionInput& in, const std::array<double, kJoints>& q_stand_rad);
 
-  // One control period.
-  const LocomotionOutput& step(const LocomotionInput& in);
+  // One control period. `state_override` (tests and experiments only): the controller acts on
+  // this state (a simulation's truth) instead of the estimate; the estimator still runs.
+  const LocomotionOutput& step(const LocomotionInput& in,
+                               const estimation::FloatingBaseEstimate* state_override = nullptr);
 
   const LocomotionOutput& output() const { return out_; }
   const estimation::FloatingBaseKf& estimator() const { return kf_; }
@@ -103,7 +108,7 @@ class WalkingStack {
   void walk(const LocomotionInput& in);
   JointImpedance swing_joint(int leg, int j, const Eigen::Vector4d& q_ref, const Eigen::Vector4d& qd_ref,
                              double tau_ff) const;
-  std::array<bool, 2> contact(const LocomotionInput& in, double plan_t_s) const;
+  std::array<bool, 2> contact(const LocomotionInput& in, double plan_t_s, std::array<bool, 2>& loaded) const;
 
   const gait::GaitPlan& plan_;
   LocomotionParams params_;

@@ -120,6 +120,7 @@ class TwinPlant {
   std::normal_distribution<double> normal_{0.0, 1.0};
   Eigen::Vector3d gyro_bias_radps_ = Eigen::Vector3d::Zero();
   double last_imu_t_s_ = -1;
+  Eigen::Vector3d last_imu_vel_world_mps_ = Eigen::Vector3d::Zero();  // B's velocity at the last sample
 };
 
 }  // namespace plantar::sim::twin
