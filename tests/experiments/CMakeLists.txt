@@ -68,12 +68,6 @@ plantar_add_experiment(NAME walking SOURCES walking.cpp TIMEOUT 300
                             nlohmann_json::nlohmann_json)
 target_compile_definitions(experiment_walking PRIVATE PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}" PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
-# Development driver of the walk on the twin (issue 25), not a test.
-add_executable(walk_twin_dev walk_twin_dev.cpp)
-target_link_libraries(walk_twin_dev PRIVATE plantar::locomotion plantar::twin plantar::sim
-                      plantar::test_support tomlplusplus::tomlplusplus)
-target_compile_definitions(walk_twin_dev PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
-target_include_directories(walk_twin_dev PRIVATE ${PLANTAR_SOURCE_DIR}/tests/support)
 # Seed 003's walk on the MuJoCo twin through the walking stack (issue 25 item 5). Its bar does
 # not hold yet (the robot falls within a few steps on the estimate): the ctest is disabled, not
 # weakened; `./plantar experiment walking-twin` runs it and exits 1 (docs/walking_twin.md).

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   gait::ControllerParams cp = cfg.controller;
   cp.mpc.state_weights(0) = cp.mpc.state_weights(1) = env("WRP", cp.mpc.state_weights(0));
   cp.mpc.state_weights(6) = cp.mpc.state_weights(7) = env("WW", cp.mpc.state_weights(6));
+  cp.mpc.state_weights(0) = env("WR", cp.mpc.state_weights(0));
+  cp.mpc.state_weights(10) = env("WVY", cp.mpc.state_weights(10));
   cp.mpc.state_weights(5) = env("WZ", cp.mpc.state_weights(5));
   cp.mpc.state_weights(4) = env("WY", cp.mpc.state_weights(4));
   cp.mpc.state_weights(3) = env("WX", cp.mpc.state_weights(3));

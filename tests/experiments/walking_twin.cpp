@@ -41,6 +41,15 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(args.out_dir);
   test::GaitConfig cfg = test::load_gait_config();
   cfg.gait.steps = 20;  // issue 25: >= 20 steps
+  // The MPC re-tuned on the twin (gait.toml's weights were tuned on the massless-leg SRB plant):
+  // a hand coordinate search on the estimate path, one weight at a time over x {1000, 4000,
+  // 8000}, y {2000, 8000, 12000, 20000}, roll {50, 1000, 1500, 2000, 3000}, pitch {100, 200,
+  // 600, 1000, 3000}, omega {5, 20}, v_y {20, 100}, 12 steps each, keeping the setting with the
+  // smallest max(|roll|, |pitch|) among those that did not fall (2026-12-24, docs/walking_twin.md).
+  // The VMC's gains were not re-tuned: the comparison below is not yet a fair one.
+  cfg.controller.mpc.state_weights(3) = 4000;  // x
+  cfg.controller.mpc.state_weights(4) = 8000;  // y
+  cfg.controller.mpc.state_weights(0) = 1000;  // roll
   const gait::GaitPlan plan(cfg.gait, cfg.robot, cfg.control_period_s);
   const sim::twin::TwinConfig twin_cfg = sim::twin::load_twin_config(sim::twin::default_twin_config_path());
   const Case cases[] = {{"mpc_estimate", gait::StanceMode::kMpc, false},
@@ -50,12 +59,13 @@ int main(int argc, char** argv) {
   nlohmann::json summary;
   summary["plan"] = {{"steps", cfg.gait.steps},
                      {"speed_mps", cfg.gait.step_length_m / (cfg.gait.single_support_s + cfg.gait.double_support_s)}};
-  summary["bars"] = {{"steps_min", 20}, {"trunk_tilt_max_deg", 3.0}, {"velocity_rmse_max_mps", 0.05}};
+  summary["bars"] = {{"steps_min", 20}, {"speed_min_mps", 0.27}, {"trunk_tilt_max_deg", 3.0},
+                     {"velocity_rmse_max_mps", 0.05}};
   bool all_ok = true;
   std::ofstream trace(args.out_dir / "trace.csv");
   trace << "case,t_s,plan_t_s,x_m,z_m,x_est_m,roll_deg,pitch_deg,roll_est_deg,pitch_est_deg,fz_left_N,fz_right_N\n";
-  std::printf("%-13s %6s %6s %6s %8s %8s %8s %8s %9s\n", "case", "fallen", "steps", "dist", "roll_max",
-              "pitch_max", "v_rmse", "o_rmse", "step_us");
+  std::printf("%-13s %6s %6s %6s %6s %8s %8s %8s %8s %9s\n", "case", "fallen", "steps", "dist", "speed",
+              "roll_max", "pitch_max", "v_rmse", "o_rmse", "step_us");
   for (const Case& c : cases) {
     sim::twin::TwinPlant plant(twin_cfg);
     estimation::FloatingBaseKfParams kf;
@@ -74,8 +84,7 @@ int main(int argc, char** argv) {
             << s.force_N[1].z() << '\n';
     }
     const int steps = steps_landed(plan, run);
-    const double walk_s = std::max(1e-9, std::min(run.samples.back().plan_t_s, plan.duration_s()));
-    const bool ok = !run.fallen && steps >= 20 && run.roll_max_deg <= 3 && run.pitch_max_deg <= 3 &&
+    const bool ok = !run.fallen && steps >= 20 && run.cruise_speed_mps >= 0.3 - 0.03 && run.roll_max_deg <= 3 && run.pitch_max_deg <= 3 &&
                     (c.truth_state || run.velocity_rmse_mps <= 0.05);
     if (!c.truth_state) all_ok = all_ok && ok;  // the bar is on the real path, the estimate
     summary["cases"][c.name] = {
@@ -84,7 +93,7 @@ int main(int argc, char** argv) {
         {"fall_reason", run.safe_reason},
         {"steps", steps},
         {"distance_m", run.distance_m},
-        {"speed_mps", run.distance_m / walk_s},
+        {"speed_mps", run.cruise_speed_mps},
         {"trunk_roll_max_deg", run.roll_max_deg},
         {"trunk_pitch_max_deg", run.pitch_max_deg},
         {"torque_clamps", run.torque_clamps},
@@ -97,7 +106,8 @@ int main(int argc, char** argv) {
         {"stack_step_us_mean", run.mean_step_us},
         {"stack_step_us_max", run.max_step_us},
         {"bar_held", ok}};
-    std::printf("%-13s %6d %6d %6.2f %8.1f %8.1f %8.3f %8.2f %9.0f\n", c.name, run.fallen, steps, run.distance_m,
+    std::printf("%-13s %6d %6d %6.2f %6.2f %8.1f %8.1f %8.3f %8.2f %9.0f\n", c.name, run.fallen, steps,
+                run.distance_m, run.cruise_speed_mps,
                 run.roll_max_deg, run.pitch_max_deg, run.velocity_rmse_mps, run.orientation_error_rms_deg,
                 run.mean_step_us);
   }

@@ -50,6 +50,7 @@ struct TwinWalkRun {
   double roll_max_deg = 0, pitch_max_deg = 0;
   double velocity_rmse_mps = 0, height_error_rms_m = 0, orientation_error_rms_deg = 0;
   double distance_m = 0, drift_m = 0;
+  double cruise_speed_mps = 0;  // trunk x advance from the first lift-off to the last touch-down
   double mean_step_us = 0, max_step_us = 0;
 };
 
@@ -131,11 +132,12 @@ inline TwinWalkRun run_twin_walk(sim::twin::TwinPlant& plant, locomotion::Walkin
     s.plan_t_s = out.plan_time_s;
     s.base_m = truth.base_pos_world_m;
     s.vel_mps = truth.base_vel_world_mps;
-    s.base_est_m = out.estimate.position_m - start_est + start_base;
-    s.vel_est_mps = out.estimate.velocity_mps;
+    const estimation::FloatingBaseEstimate& kf = stack.estimator().estimate();  // the KF's own
+    s.base_est_m = kf.position_m - start_est + start_base;
+    s.vel_est_mps = kf.velocity_mps;
     s.com_ref_m = out.control.reference.position_m;
     roll_pitch(truth.base_quat_world.toRotationMatrix(), s.roll_rad, s.pitch_rad);
-    roll_pitch(out.estimate.rotation, s.roll_est_rad, s.pitch_est_rad);
+    roll_pitch(kf.rotation, s.roll_est_rad, s.pitch_est_rad);
     for (int f = 0; f < 2; ++f) s.force_N[f] = truth.feet[f].force_world_N;
     s.contact = out.contact;
     s.phase = out.phase;
@@ -146,7 +148,7 @@ inline TwinWalkRun run_twin_walk(sim::twin::TwinPlant& plant, locomotion::Walkin
       run.pitch_max_deg = std::max(run.pitch_max_deg, std::abs(s.pitch_rad) * 180 / M_PI);
       sum_v2 += (s.vel_est_mps - s.vel_mps).squaredNorm();
       sum_h2 += std::pow(s.base_est_m.z() - s.base_m.z(), 2);
-      const Eigen::Matrix3d dr = out.estimate.rotation.transpose() * truth.base_quat_world.toRotationMatrix();
+      const Eigen::Matrix3d dr = kf.rotation.transpose() * truth.base_quat_world.toRotationMatrix();
       // roll/pitch error only: yaw is unobservable without a magnetometer
       double er, ep;
       roll_pitch(dr, er, ep);
@@ -170,6 +172,15 @@ inline TwinWalkRun run_twin_walk(sim::twin::TwinPlant& plant, locomotion::Walkin
     const TwinWalkSample& last = run.samples.back();
     run.distance_m = (last.base_m - start_base).head<2>().norm();
     run.drift_m = (last.base_est_m - last.base_m).head<2>().norm();
+    const TwinWalkSample* a = nullptr;
+    const TwinWalkSample* b = nullptr;
+    for (const TwinWalkSample& s : run.samples) {
+      if (a == nullptr && s.plan_t_s >= plan.walk_start_s()) a = &s;
+      if (s.plan_t_s <= plan.walk_end_s()) b = &s;
+    }
+    if (a != nullptr && b != nullptr && b->t_s > a->t_s) {
+      run.cruise_speed_mps = (b->base_m.x() - a->base_m.x()) / (b->t_s - a->t_s);
+    }
   }
   return run;
 }
