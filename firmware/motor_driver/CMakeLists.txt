@@ -16,7 +16,7 @@ add_custom_target(plantar_motor_driver_config DEPENDS ${config_hpp})
 
 add_library(plantar_motor_driver STATIC
   src/app.cpp src/current_loop.cpp src/encoder_calibration.cpp src/fault_monitor.cpp src/faults.cpp
-  src/joint_loop.cpp
+  src/impedance.cpp src/joint_loop.cpp
   src/measurements.cpp src/motor_driver.cpp src/parameters.cpp src/state_machine.cpp
   src/can_node.cpp)
 add_library(plantar::motor_driver ALIAS plantar_motor_driver)

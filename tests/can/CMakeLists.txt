@@ -12,6 +12,10 @@ foreach(t can_codec can_bus_load)
     target_compile_definitions(test_${t} PRIVATE PLANTAR_CAN_DBC_PATH="${PLANTAR_CAN_DBC}")
   endif()
 endforeach()
+if(TARGET test_can_bus_load)
+  target_compile_definitions(test_can_bus_load PRIVATE
+    PLANTAR_PLANTARD_TOML="${PLANTAR_SOURCE_DIR}/config/plantard.toml")
+endif()
 
 # A short libFuzzer run of every fuzz target, 1 s each (tests/fuzz/run_fuzz.sh, docs/fuzzing.md;
 # `./plantar fuzz` runs them longer). Most of the time is the first build of the targets.

@@ -4,6 +4,7 @@
 
 #include "plantar/boot/board_layout.hpp"
 #include "plantar/can/heartbeat.hpp"
+#include "plantar/can/joint_command_group.hpp"
 
 namespace plantar::motor_driver {
 namespace {
@@ -24,6 +25,15 @@ PLANTAR_SAME_CODE(kCommandTimeout, kCommandTimeout);
 PLANTAR_SAME_CODE(kInvalidSensorData, kInvalidSensorData);
 PLANTAR_SAME_CODE(kCalibrationFailed, kCalibrationFailed);
 #undef PLANTAR_SAME_CODE
+
+// The drive's impedance gain limits are the DBC's ranges (a gain the bus can carry is one the
+// drive takes unclamped).
+static_assert(can::JointCommandGroup::kSignals[21].name == "j0_kp_Nm_per_rad" &&
+              can::JointCommandGroup::kSignals[21].maximum == static_cast<double>(kImpedanceKpMax_Nm_per_rad));
+static_assert(can::JointCommandGroup::kSignals[22].name == "j0_kd_Nms_per_rad" &&
+              can::JointCommandGroup::kSignals[22].maximum == static_cast<double>(kImpedanceKdMax_Nms_per_rad));
+static_assert(static_cast<int>(CommandResult::kRejectedNegativeGain) ==
+              static_cast<int>(CommandOutcome::kRejectedNegativeGain));
 
 // Commands may drop a frame or two (1 kHz stream); the command timeout guards staleness. A
 // master silent for 100 ms is gone (the drive's default command timeout): the next frame starts
@@ -181,18 +191,14 @@ void MotorDriverNode::on_frame(const can::Frame& frame, std::uint64_t now_us) {
   } else if (base == can::MotorCommand::kInfo.base_id) {
     can::MotorCommand m{};
     if (decode_protected(frame, m, command_rx_, now_us)) {
-      on_joint_command(m.mode, m.position_rad, m.velocity_rad_s, m.torque_ff_Nm);
+      // No gains in the 8-byte frame: impedance only through the group command.
+      on_joint_command(m.mode, {m.position_rad, m.velocity_rad_s, m.torque_ff_Nm, 0.0f, 0.0f},
+                       false);
     }
   } else if (group_frame) {
     can::JointCommandGroup m{};
     if (!decode_protected(frame, m, group_rx_, now_us)) return;
-    const float slots[6][3] = {{m.j0_position_rad, m.j0_velocity_rad_s, m.j0_torque_ff_Nm},
-                               {m.j1_position_rad, m.j1_velocity_rad_s, m.j1_torque_ff_Nm},
-                               {m.j2_position_rad, m.j2_velocity_rad_s, m.j2_torque_ff_Nm},
-                               {m.j3_position_rad, m.j3_velocity_rad_s, m.j3_torque_ff_Nm},
-                               {m.j4_position_rad, m.j4_velocity_rad_s, m.j4_torque_ff_Nm},
-                               {m.j5_position_rad, m.j5_velocity_rad_s, m.j5_torque_ff_Nm}};
-    on_joint_command(m.mode, slots[slot_][0], slots[slot_][1], slots[slot_][2]);
+    on_joint_command(m.mode, can::joint_slot(m, slot_), true);
   } else if (base == can::ParamRequest::kInfo.base_id) {
     can::ParamRequest m{};
     if (!can::decode(frame, m).ok()) {
@@ -228,8 +234,8 @@ void MotorDriverNode::on_node_control(const can::NodeControl& m) {
   }
 }
 
-void MotorDriverNode::on_joint_command(can::Mode mode, float position_rad, float velocity_rad_s,
-                                       float torque_ff_Nm) {
+void MotorDriverNode::on_joint_command(can::Mode mode, const can::JointSlotCommand& c,
+                                       bool has_gains) {
   ++counters_.commands;
   CommandOutcome outcome = CommandOutcome::kRejectedUnsupportedMode;
   if (mode == can::Mode::kHold) {
@@ -241,8 +247,12 @@ void MotorDriverNode::on_joint_command(can::Mode mode, float position_rad, float
     holding_ = outcome == CommandOutcome::kAccepted;
   } else if (mode == can::Mode::kPosition) {
     holding_ = false;
-    outcome =
-        static_cast<CommandOutcome>(driver_->command({position_rad, velocity_rad_s, torque_ff_Nm}));
+    outcome = static_cast<CommandOutcome>(
+        driver_->command({c.position_rad, c.velocity_rad_s, c.torque_ff_Nm}));
+  } else if (mode == can::Mode::kImpedance && has_gains) {
+    holding_ = false;
+    outcome = static_cast<CommandOutcome>(driver_->command_impedance(
+        {c.position_rad, c.velocity_rad_s, c.torque_ff_Nm, c.kp_Nm_per_rad, c.kd_Nms_per_rad}));
   } else {
     holding_ = false;
   }
@@ -273,6 +283,21 @@ node::ParamOutcome MotorDriverNode::read_diagnostic(std::uint8_t subindex) const
       return {node::Result::kOk, static_cast<std::uint32_t>(s.first_fault)};
     case DiagnosticIndex::kLatchedFaults:
       return {node::Result::kOk, s.latched_faults};
+    case DiagnosticIndex::kClampedPosition:
+      return {node::Result::kOk, driver_->clamp_counters().position};
+    case DiagnosticIndex::kClampedVelocity:
+      return {node::Result::kOk, driver_->clamp_counters().velocity};
+    case DiagnosticIndex::kClampedTorqueFf:
+      return {node::Result::kOk, driver_->clamp_counters().torque_ff};
+    case DiagnosticIndex::kClampedKp:
+      return {node::Result::kOk, driver_->clamp_counters().kp};
+    case DiagnosticIndex::kClampedKd:
+      return {node::Result::kOk, driver_->clamp_counters().kd};
+    case DiagnosticIndex::kJointMode: {
+      const JointLoop& loop = driver_->joint_loop();
+      return {node::Result::kOk,
+              static_cast<std::uint32_t>(loop.mode()) + (loop.blending() ? 2u : 0u)};
+    }
   }
   return {node::Result::kUnknownIndex, 0u};
 }

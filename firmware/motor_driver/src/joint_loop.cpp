@@ -20,10 +20,10 @@ ReferenceGenerator::ReferenceGenerator(float bandwidth_Hz, float velocity_max_ra
       a_max_(acceleration_max_rad_s2),
       dt_(dt_s) {}
 
-void ReferenceGenerator::reset(float position_rad) {
+void ReferenceGenerator::reset(float position_rad, float velocity_rad_s) {
   target_ = {position_rad, 0.0f, 0.0f};
   position_rad_ = position_rad;
-  velocity_rad_s_ = 0.0f;
+  velocity_rad_s_ = clamp(velocity_rad_s, v_max_);
   acceleration_rad_s2_ = 0.0f;
 }
 
@@ -61,11 +61,31 @@ void JointLoop::reset(float position_rad) {
   reference_.reset(position_rad);
   torque_ff_Nm_ = 0.0f;
   pid_.reset();
+  mode_ = JointMode::kPosition;
+  blend_.finish();
+  last_position_rad_ = position_rad;
+  last_velocity_rad_s_ = 0.0f;
 }
 
 void JointLoop::set_target(const JointReference& target) {
+  if (mode_ == JointMode::kImpedance) {
+    // The position mode takes over from where the joint is and how it moves.
+    reference_.reset(last_position_rad_, last_velocity_rad_s_);
+    pid_.reset();
+    mode_ = JointMode::kPosition;
+    blend_.start();
+  }
   reference_.set_target(target);
   torque_ff_Nm_ = target.torque_ff_Nm;
+}
+
+void JointLoop::set_impedance(const ImpedanceReference& reference) {
+  if (mode_ == JointMode::kPosition) {
+    mode_ = JointMode::kImpedance;
+    gains_.reset(reference.kp_Nm_per_rad, reference.kd_Nms_per_rad);
+    blend_.start();
+  }
+  impedance_ = reference;
 }
 
 void JointLoop::select(JointController controller) {
@@ -82,30 +102,65 @@ float JointLoop::nominal_bias_Nm(float position_rad, float velocity_rad_s) const
          c.nominal_gravity_torque_Nm * std::sin(position_rad);
 }
 
-JointLoopOutput JointLoop::step(float position_rad, float velocity_rad_s, float current_limit_A) {
+bool JointLoop::position_torque(float position_rad, float velocity_rad_s, float& torque_Nm) {
   reference_.step();
-  JointLoopOutput out{0.0f, 0.0f, position_rad - reference_.position_rad(), false, false};
-  float torque = 0.0f;
   if (controller_ == JointController::kUk) {
     const UkJointOutput<float> uk = uk_.update(
         {position_rad, velocity_rad_s, reference_.position_rad(), reference_.velocity_rad_s(),
          reference_.acceleration_rad_s2(), config_->nominal_inertia_kgm2,
          nominal_bias_Nm(position_rad, velocity_rad_s), config_->uk_rho_rad_s2});
     if (!uk.valid) {
-      return out;
+      return false;
     }
-    torque = uk.tau_Nm;
-  } else {
-    const PidOutput<float> pid =
-        pid_.update(reference_.position_rad(), position_rad, config_->joint_period_s());
-    if (pid.rejected) {
-      return out;
-    }
-    // The PID differentiates the measurement (no set-point kick); adding kd times the
-    // reference velocity makes its derivative act on the error, as a textbook PID does.
-    torque = pid.output + config_->pid_kd_Nms_per_rad * reference_.velocity_rad_s();
+    torque_Nm = uk.tau_Nm + torque_ff_Nm_;
+    return true;
   }
-  torque += torque_ff_Nm_;
+  const PidOutput<float> pid =
+      pid_.update(reference_.position_rad(), position_rad, config_->joint_period_s());
+  if (pid.rejected) {
+    return false;
+  }
+  // The PID differentiates the measurement (no set-point kick); adding kd times the
+  // reference velocity makes its derivative act on the error, as a textbook PID does.
+  torque_Nm = pid.output + config_->pid_kd_Nms_per_rad * reference_.velocity_rad_s() + torque_ff_Nm_;
+  return true;
+}
+
+float JointLoop::impedance_torque(float position_rad, float velocity_rad_s) {
+  gains_.step(impedance_.kp_Nm_per_rad, impedance_.kd_Nms_per_rad);
+  ImpedanceReference in_effect = impedance_;
+  in_effect.kp_Nm_per_rad = gains_.kp_Nm_per_rad();
+  in_effect.kd_Nms_per_rad = gains_.kd_Nms_per_rad();
+  return impedance_torque_Nm(in_effect, position_rad, velocity_rad_s);
+}
+
+JointLoopOutput JointLoop::step(float position_rad, float velocity_rad_s, float current_limit_A) {
+  last_position_rad_ = position_rad;
+  last_velocity_rad_s_ = velocity_rad_s;
+  const bool blending = blend_.active();
+  const float incoming = blend_.step();
+  const bool run_position = mode_ == JointMode::kPosition || blending;
+  const bool run_impedance = mode_ == JointMode::kImpedance || blending;
+  JointLoopOutput out{0.0f, 0.0f, 0.0f, false, false};
+  float position_Nm = 0.0f;
+  if (run_position && !position_torque(position_rad, velocity_rad_s, position_Nm)) {
+    return out;
+  }
+  const float impedance_Nm = run_impedance ? impedance_torque(position_rad, velocity_rad_s) : 0.0f;
+  if (mode_ == JointMode::kImpedance) {
+    // Once the position law is faded out its reference follows the joint (a switch back then
+    // starts where the joint is); while it fades out it runs undisturbed.
+    if (!blend_.active()) {
+      reference_.reset(position_rad, velocity_rad_s);
+    }
+    out.tracking_error_rad = position_rad - impedance_.position_rad;
+  } else {
+    out.tracking_error_rad = position_rad - reference_.position_rad();
+  }
+  const float w_impedance = mode_ == JointMode::kImpedance ? incoming : 1.0f - incoming;
+  const float torque = blending ? (1.0f - w_impedance) * position_Nm + w_impedance * impedance_Nm
+                       : mode_ == JointMode::kImpedance ? impedance_Nm
+                                                        : position_Nm;
   const float torque_max = current_limit_A * config_->output_torque_per_A();
   out.torque_limited = std::fabs(torque) > torque_max;
   out.torque_Nm = std::fmax(-torque_max, std::fmin(torque_max, torque));

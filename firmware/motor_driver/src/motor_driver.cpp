@@ -5,16 +5,14 @@
 namespace plantar::motor_driver {
 namespace {
 
-float clamp_flagged(float value, float lo, float hi, bool& clamped) {
-  if (value < lo) {
-    clamped = true;
-    return lo;
+// Clamps to [lo, hi]; a clamp is flagged and counted in `count`.
+float clamp_counted(float value, float lo, float hi, bool& clamped, std::uint32_t& count) {
+  if (value >= lo && value <= hi) {
+    return value;
   }
-  if (value > hi) {
-    clamped = true;
-    return hi;
-  }
-  return value;
+  clamped = true;
+  ++count;
+  return value < lo ? lo : hi;
 }
 
 }  // namespace
@@ -145,10 +143,44 @@ CommandResult MotorDriver::command(const JointReference& reference) {
   const float torque_max = c.phase_current_limit_A * c.output_torque_per_A();
   bool clamped = false;
   const JointReference limited{
-      clamp_flagged(reference.position_rad, c.position_min_rad, c.position_max_rad, clamped),
-      clamp_flagged(reference.velocity_rad_s, -c.velocity_max_rad_s, c.velocity_max_rad_s, clamped),
-      clamp_flagged(reference.torque_ff_Nm, -torque_max, torque_max, clamped)};
+      clamp_counted(reference.position_rad, c.position_min_rad, c.position_max_rad, clamped,
+                    clamps_.position),
+      clamp_counted(reference.velocity_rad_s, -c.velocity_max_rad_s, c.velocity_max_rad_s, clamped,
+                    clamps_.velocity),
+      clamp_counted(reference.torque_ff_Nm, -torque_max, torque_max, clamped, clamps_.torque_ff)};
   joint_loop_.set_target(limited);
+  last_command_period_ = periods_;
+  return clamped ? CommandResult::kClamped : CommandResult::kAccepted;
+}
+
+CommandResult MotorDriver::command_impedance(const ImpedanceReference& reference) {
+  if (state_.state() != DriveState::kOperationEnabled) {
+    return CommandResult::kRejectedNotEnabled;
+  }
+  const float fields[] = {reference.position_rad, reference.velocity_rad_s,
+                          reference.torque_ff_Nm, reference.kp_Nm_per_rad,
+                          reference.kd_Nms_per_rad};
+  for (const float f : fields) {
+    if (!std::isfinite(f)) {
+      return CommandResult::kRejectedNotFinite;
+    }
+  }
+  if (reference.kp_Nm_per_rad < 0.0f || reference.kd_Nms_per_rad < 0.0f) {
+    return CommandResult::kRejectedNegativeGain;
+  }
+  const MotorDriverConfig& c = *config_;
+  const float torque_max = c.phase_current_limit_A * c.output_torque_per_A();
+  bool clamped = false;
+  const ImpedanceReference limited{
+      clamp_counted(reference.position_rad, c.position_min_rad, c.position_max_rad, clamped,
+                    clamps_.position),
+      clamp_counted(reference.velocity_rad_s, -c.velocity_max_rad_s, c.velocity_max_rad_s, clamped,
+                    clamps_.velocity),
+      clamp_counted(reference.torque_ff_Nm, -torque_max, torque_max, clamped, clamps_.torque_ff),
+      clamp_counted(reference.kp_Nm_per_rad, 0.0f, kImpedanceKpMax_Nm_per_rad, clamped, clamps_.kp),
+      clamp_counted(reference.kd_Nms_per_rad, 0.0f, kImpedanceKdMax_Nms_per_rad, clamped,
+                    clamps_.kd)};
+  joint_loop_.set_impedance(limited);
   last_command_period_ = periods_;
   return clamped ? CommandResult::kClamped : CommandResult::kAccepted;
 }

@@ -29,6 +29,7 @@ struct BusConfig {
 
 inline constexpr BusConfig kClassic1M{false, 1'000'000, 1'000'000};
 inline constexpr BusConfig kFd1M5M{true, 1'000'000, 5'000'000};
+inline constexpr BusConfig kFd1M8M{true, 1'000'000, 8'000'000};  // FDCAN's and MCP2518FD's maximum
 
 constexpr std::uint32_t classic_frame_bits(std::uint32_t payload_bytes) noexcept {
   const std::uint32_t data_bits = 8U * payload_bytes;

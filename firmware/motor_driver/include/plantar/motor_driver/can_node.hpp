@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "plantar/can/e2e.hpp"
+#include "plantar/can/joint_command_group.hpp"
 #include "plantar/hw/can_controller.hpp"
 #include "plantar/hw/motor_io.hpp"
 #include "plantar/motor_driver/motor_driver.hpp"
@@ -69,8 +70,8 @@ class MotorDriverNode {
   bool decode_protected(const can::Frame& frame, Message& m, can::E2eReceiver& receiver,
                         std::uint64_t now_us);
   void on_node_control(const can::NodeControl& m);
-  void on_joint_command(can::Mode mode, float position_rad, float velocity_rad_s,
-                        float torque_ff_Nm);
+  // has_gains: the frame carries kp/kd (JointCommandGroup), so impedance mode is possible.
+  void on_joint_command(can::Mode mode, const can::JointSlotCommand& command, bool has_gains);
   void on_param_request(const can::ParamRequest& m);
   node::ParamOutcome handle_special_param(const can::ParamRequest& m, bool& handled);
   node::ParamOutcome read_diagnostic(std::uint8_t subindex) const;

@@ -1,10 +1,17 @@
-// The 2 kHz joint loop: a reference smoother on the commanded position/velocity, then the U-K
-// robust controller (DESIGN.md §5, single joint) or the PID baseline, selectable at run time,
-// producing the output torque and the q-axis current that makes it.
+// The 2 kHz joint loop, in one of two modes:
+//  - position: a reference smoother on the commanded position/velocity, then the U-K robust
+//    controller (DESIGN.md §5, single joint) or the PID baseline, selectable at run time;
+//  - impedance: tau = kp (q_ref - q) + kd (dq_ref - dq) + tau_ff (impedance.hpp).
+// Either produces the output torque and the q-axis current that makes it. A mode switch
+// crossfades the two laws' torques over kModeBlendPeriods (both run meanwhile), so switching
+// position -> impedance -> position never steps the torque.
 #pragma once
+
+#include <cstdint>
 
 #include "plantar/common/joint_control.hpp"
 #include "plantar/motor_driver/config.hpp"
+#include "plantar/motor_driver/impedance.hpp"
 
 namespace plantar::motor_driver {
 
@@ -22,7 +29,7 @@ class ReferenceGenerator {
  public:
   ReferenceGenerator(float bandwidth_Hz, float velocity_max_rad_s, float acceleration_max_rad_s2,
                      float dt_s);
-  void reset(float position_rad);
+  void reset(float position_rad, float velocity_rad_s = 0.0f);
   void set_target(const JointReference& target);
   void step();
   float position_rad() const { return position_rad_; }
@@ -40,6 +47,8 @@ class ReferenceGenerator {
   float acceleration_rad_s2_{0};
 };
 
+enum class JointMode : std::uint8_t { kPosition = 0, kImpedance = 1 };
+
 struct JointLoopOutput {
   float torque_Nm;
   float iq_ref_A;
@@ -52,21 +61,37 @@ class JointLoop {
  public:
   explicit JointLoop(const MotorDriverConfig& config);
 
+  // Position mode, holding position_rad, no crossfade.
   void reset(float position_rad);
+  // Position mode (a switch from impedance starts the crossfade).
   void set_target(const JointReference& target);
+  // Impedance mode (a switch from position starts the crossfade). Limits are the caller's.
+  void set_impedance(const ImpedanceReference& reference);
   // current_limit_A: the present limit (after derating); the torque is clamped to it.
   JointLoopOutput step(float position_rad, float velocity_rad_s, float current_limit_A);
   void select(JointController controller);
   JointController controller() const { return controller_; }
+  JointMode mode() const { return mode_; }
+  bool blending() const { return blend_.active(); }
   const ReferenceGenerator& reference() const { return reference_; }
+  const GainSlew& gains() const { return gains_; }
 
  private:
   float nominal_bias_Nm(float position_rad, float velocity_rad_s) const;
+  // The position mode's torque (U-K or PID, plus its feed-forward); false if invalid.
+  bool position_torque(float position_rad, float velocity_rad_s, float& torque_Nm);
+  float impedance_torque(float position_rad, float velocity_rad_s);
 
   const MotorDriverConfig* config_;
   JointController controller_;
   ReferenceGenerator reference_;
   float torque_ff_Nm_{0};
+  JointMode mode_{JointMode::kPosition};
+  ModeBlend blend_;
+  ImpedanceReference impedance_{0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+  GainSlew gains_;
+  float last_position_rad_{0};  // the latest measurement: where a switch to position starts
+  float last_velocity_rad_s_{0};
   UkJointController<float> uk_;
   Pid<float> pid_;
 };

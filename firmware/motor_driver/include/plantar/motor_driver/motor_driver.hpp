@@ -24,6 +24,18 @@ enum class CommandResult : std::uint8_t {
   kClamped = 1,             // accepted, outside limits: clamped (and flagged)
   kRejectedNotEnabled = 2,  // the drive is not in operation enabled
   kRejectedNotFinite = 3,
+  // 4 is CommandOutcome::kRejectedUnsupportedMode (parameters.hpp)
+  kRejectedNegativeGain = 5,  // impedance kp or kd < 0: a negative stiffness is never clamped
+};
+
+// Per-field count of command values clamped to the drive's limits (position and impedance
+// commands; diagnostics 0x2400.8..12).
+struct CommandClampCounters {
+  std::uint32_t position = 0;   // to [position_min_rad, position_max_rad]
+  std::uint32_t velocity = 0;   // to +-velocity_max_rad_s
+  std::uint32_t torque_ff = 0;  // to +-phase_current_limit_A * K_t * N
+  std::uint32_t kp = 0;         // to kImpedanceKpMax_Nm_per_rad
+  std::uint32_t kd = 0;         // to kImpedanceKdMax_Nms_per_rad
 };
 
 struct DriverStatus {
@@ -46,7 +58,12 @@ class MotorDriver {
   // The ISR body: measurements in, duties out.
   hw::PwmCommand on_pwm_period(const hw::MotorSensorSample& sample);
 
+  // Position mode (U-K or PID) towards the reference.
   CommandResult command(const JointReference& reference);
+  // Impedance mode (impedance.hpp). Both refuse every field if one is not finite, clamp each
+  // field to its limit (counted per field) and restart the command timeout.
+  CommandResult command_impedance(const ImpedanceReference& reference);
+  const CommandClampCounters& clamp_counters() const { return clamps_; }
   ControlResult control(NodeControl control);
   void select_controller(JointController controller) { joint_loop_.select(controller); }
   // Rebuilds the current and joint loops and the encoder offset from the configuration after a
@@ -67,6 +84,7 @@ class MotorDriver {
   const Measurements& measurements() const { return measurements_; }
   const CurrentLoopOutput& last_current_loop() const { return last_current_; }
   const JointLoopOutput& last_joint_loop() const { return last_joint_; }
+  const JointLoop& joint_loop() const { return joint_loop_; }
   MeasurementProcessor& measurement_processor() { return measurement_; }
   const MotorDriverConfig& config() const { return *config_; }
 
@@ -89,6 +107,7 @@ class MotorDriver {
   Measurements measurements_{};
   CurrentLoopOutput last_current_{};
   JointLoopOutput last_joint_{};
+  CommandClampCounters clamps_{};
   FaultBits latched_{0};
   FaultBits active_{0};
   Fault first_fault_{Fault::kNone};

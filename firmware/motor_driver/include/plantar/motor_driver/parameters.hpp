@@ -34,6 +34,13 @@ enum class DiagnosticIndex : std::uint8_t {
   kParamStoreStatus = 5,  // StoreResult of the load at boot or of the last save
   kFirstFault = 6,        // Fault code
   kLatchedFaults = 7,     // FaultBits
+  // Command values clamped to the drive's limits, per field (CommandClampCounters).
+  kClampedPosition = 8,
+  kClampedVelocity = 9,
+  kClampedTorqueFf = 10,
+  kClampedKp = 11,
+  kClampedKd = 12,
+  kJointMode = 13,  // JointMode in effect: 0 position, 1 impedance (+2 while crossfading)
 };
 
 // The result of a joint command from CAN (diagnostic 0x2400.0): the driver's CommandResult
@@ -43,7 +50,8 @@ enum class CommandOutcome : std::uint8_t {
   kClamped = 1,
   kRejectedNotEnabled = 2,
   kRejectedNotFinite = 3,
-  kRejectedUnsupportedMode = 4,  // velocity, torque and impedance modes
+  kRejectedUnsupportedMode = 4,  // velocity and torque modes; impedance through MotorCommand
+  kRejectedNegativeGain = 5,     // impedance kp or kd < 0
 };
 
 inline constexpr std::size_t kParameterCount = 33;
