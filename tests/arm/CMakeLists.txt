@@ -44,3 +44,7 @@ plantar_add_replay_arm_targets(DATA imu_replay_data.hpp
 plantar_add_arm_test(NAME lm3s6965_imu_spi KINDS m3
                      SOURCES test_lm3s6965_imu_spi.cpp ${PLANTAR_SOURCE_DIR}/tests/support/mcu_test_main.cpp
                      LIBS plantar::test_support plantar::hw_lm3s6965)
+
+# The motor driver's impedance mode (issue 25): the joint loop's law, crossfade and gain slew on
+# the host (label unit) and on QEMU (label arm), the same source.
+plantar_add_dual_test(NAME motor_impedance SOURCES test_motor_impedance.cpp LIBS plantar::motor_driver)
