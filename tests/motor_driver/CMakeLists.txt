@@ -18,3 +18,5 @@ plantar_add_host_test(NAME motor_driver_parameters SOURCES test_parameters_doc.c
                       LIBS plantar::motor_driver)
 target_compile_definitions(test_motor_driver_parameters PRIVATE
   PLANTAR_PARAMETERS_MD="${PLANTAR_SOURCE_DIR}/firmware/motor_driver/PARAMETERS.md")
+plantar_add_host_test(NAME motor_driver_impedance SOURCES test_impedance.cpp
+                      LIBS plantar::motor_driver plantar::hw_sim LABELS integration)
