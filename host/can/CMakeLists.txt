@@ -3,6 +3,7 @@ add_library(plantar_can STATIC
   src/socketcan.cpp
   src/error_frame.cpp
   src/candump_log.cpp
+  src/joint_command.cpp
   src/socketcan_controller.cpp)
 add_library(plantar::can ALIAS plantar_can)
 target_include_directories(plantar_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -29,3 +29,5 @@ if(NOT PLANTAR_MCU)
   set_tests_properties(fuzz.all_short PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77
                                           RESOURCE_LOCK plantar_vcan COST 100)
 endif()
+plantar_add_host_test(NAME can_joint_command SOURCES test_joint_command.cpp LIBS plantar::can
+                      LABELS unit)
