@@ -72,7 +72,7 @@ PT_TEST(ImpedanceRamp, PositionToImpedanceToPositionHasNoStep) {
   loop.reset(q);
   float last = uk_hold_torque_Nm(c, q);
   // Position mode holding q: a constant torque, the bias (no step from the expected value).
-  PT_EXPECT_LE(run_periods(loop, 200, q, 0.0f, last), 1e-4);
+  PT_EXPECT_LE(run_periods(loop, 200, q, 0.0f, last), 1e-4f);
   PT_EXPECT_NEAR(last, uk_hold_torque_Nm(c, q), 1e-4);
 
   // To impedance: tau_imp = 100 (0.3 - 0.1) = 20 N m. Without the crossfade that is a step of
@@ -85,7 +85,7 @@ PT_TEST(ImpedanceRamp, PositionToImpedanceToPositionHasNoStep) {
   PT_EXPECT_NEAR(up, d / md::kModeBlendPeriods, 1e-4);
   PT_EXPECT_NEAR(last, tau_imp, 1e-4);
   PT_EXPECT_FALSE(loop.blending());
-  PT_EXPECT_LE(run_periods(loop, 100, q, 0.0f, last), 1e-5);
+  PT_EXPECT_LE(run_periods(loop, 100, q, 0.0f, last), 1e-5f);
 
   // Back to position, holding where the joint is: the U-K starts at the measured state (bias
   // only) and the crossfade brings the torque down by the same D/40 per period.
