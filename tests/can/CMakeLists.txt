@@ -31,3 +31,10 @@ if(NOT PLANTAR_MCU)
 endif()
 plantar_add_host_test(NAME can_joint_command SOURCES test_joint_command.cpp LIBS plantar::can
                       LABELS unit)
+# The same hand-computed impedance frame through an independent DBC reader (python3-canmatrix).
+if(NOT PLANTAR_MCU)
+  add_test(NAME unit.can_impedance_frame_canmatrix
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_impedance_frame_canmatrix.py
+                   ${PLANTAR_CAN_DBC})
+  set_tests_properties(unit.can_impedance_frame_canmatrix PROPERTIES LABELS unit)
+endif()

@@ -35,6 +35,8 @@ TEST(ImpedanceGroup, EncodedFrameMatchesHandComputedBytes) {
   // bits 361..381: j5 kp 2000 / 0.5 = 4000 | kd 100 / 0.2 = 500 << 12 = 0x1F4FA0, at bit 1 of
   //                byte 45: 0x3E9F40
   // byte 0: CRC-8 SAE J1850 over 81 00 and bytes 1..47, by a separate bitwise implementation.
+  // check_impedance_frame_canmatrix.py decodes these bytes with python3-canmatrix (independent
+  // DBC reader) back to the targets.
   std::array<std::uint8_t, 48> expected{};
   expected[0] = 0x9B;
   expected[1] = 0x45;

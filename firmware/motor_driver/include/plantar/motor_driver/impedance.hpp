@@ -24,9 +24,9 @@ struct ImpedanceReference {
 //    101 rad/s, a factor 60 under the 2 kHz loop's Nyquist rate (6283 rad/s): the sampled loop
 //    keeps its continuous-time margins. Stiffer gets no better than the position mode's U-K.
 //  kd <= 100 N m s/rad: kd T / J = 100 * 0.5e-3 / 0.194 = 0.26, far from the sampled PD's
-//    stability edge (~2 without delay, ~1 with one period of delay); and kd times the velocity
-//    estimate's noise grows past the current sensing's own torque noise (sigma 0.05 A * 22.7
-//    N m/A = 1.1 N m) at the top of this range.
+//    stability edge (~2 without delay, ~1 with one period of delay); and kd multiplies the
+//    velocity estimate's noise: at 100, each 0.01 rad/s of it is 1 N m, the current sensing's
+//    own torque noise (sigma 0.05 A * 22.7 N m/A = 1.1 N m).
 inline constexpr float kImpedanceKpMax_Nm_per_rad = 2000.0f;
 inline constexpr float kImpedanceKdMax_Nms_per_rad = 100.0f;
 
