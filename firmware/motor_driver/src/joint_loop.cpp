@@ -63,18 +63,21 @@ void JointLoop::reset(float position_rad) {
   pid_.reset();
   mode_ = JointMode::kPosition;
   blend_.finish();
-  last_position_rad_ = position_rad;
-  last_velocity_rad_s_ = 0.0f;
+  steady_position_ = true;
 }
 
 void JointLoop::set_target(const JointReference& target) {
   if (mode_ == JointMode::kImpedance) {
-    // The position mode takes over from where the joint is and how it moves.
-    reference_.reset(last_position_rad_, last_velocity_rad_s_);
-    pid_.reset();
+    // The position mode takes over from where the joint is and how it moves: in steady
+    // impedance mode its reference has followed the joint (step()). In a crossfade it has been
+    // running on, and goes on undisturbed.
+    if (!blend_.active()) {
+      pid_.reset();
+    }
     mode_ = JointMode::kPosition;
     blend_.start();
   }
+  steady_position_ = !blend_.active();
   reference_.set_target(target);
   torque_ff_Nm_ = target.torque_ff_Nm;
 }
@@ -84,6 +87,7 @@ void JointLoop::set_impedance(const ImpedanceReference& reference) {
     mode_ = JointMode::kImpedance;
     gains_.reset(reference.kp_Nm_per_rad, reference.kd_Nms_per_rad);
     blend_.start();
+    steady_position_ = false;
   }
   impedance_ = reference;
 }
@@ -102,7 +106,11 @@ float JointLoop::nominal_bias_Nm(float position_rad, float velocity_rad_s) const
          c.nominal_gravity_torque_Nm * std::sin(position_rad);
 }
 
-bool JointLoop::position_torque(float position_rad, float velocity_rad_s, float& torque_Nm) {
+// Inlined into both callers: the steady position mode is the ISR's budget (a call here cost 34
+// instructions per joint period on the M4F, bench_motor_driver).
+[[gnu::always_inline]] inline bool JointLoop::position_torque(float position_rad,
+                                                              float velocity_rad_s,
+                                                              float& torque_Nm) {
   reference_.step();
   if (controller_ == JointController::kUk) {
     const UkJointOutput<float> uk = uk_.update(
@@ -135,38 +143,46 @@ float JointLoop::impedance_torque(float position_rad, float velocity_rad_s) {
 }
 
 JointLoopOutput JointLoop::step(float position_rad, float velocity_rad_s, float current_limit_A) {
-  last_position_rad_ = position_rad;
-  last_velocity_rad_s_ = velocity_rad_s;
-  const bool blending = blend_.active();
-  const float incoming = blend_.step();
-  const bool run_position = mode_ == JointMode::kPosition || blending;
-  const bool run_impedance = mode_ == JointMode::kImpedance || blending;
   JointLoopOutput out{0.0f, 0.0f, 0.0f, false, false};
-  float position_Nm = 0.0f;
-  if (run_position && !position_torque(position_rad, velocity_rad_s, position_Nm)) {
-    return out;
-  }
-  const float impedance_Nm = run_impedance ? impedance_torque(position_rad, velocity_rad_s) : 0.0f;
-  if (mode_ == JointMode::kImpedance) {
-    // Once the position law is faded out its reference follows the joint (a switch back then
-    // starts where the joint is); while it fades out it runs undisturbed.
-    if (!blend_.active()) {
-      reference_.reset(position_rad, velocity_rad_s);
+  float torque = 0.0f;
+  if (steady_position_) [[likely]] {
+    // The steady position mode: exactly the U-K/PID loop (the path the ISR budget is set by).
+    if (!position_torque(position_rad, velocity_rad_s, torque)) {
+      return out;
     }
-    out.tracking_error_rad = position_rad - impedance_.position_rad;
-  } else {
     out.tracking_error_rad = position_rad - reference_.position_rad();
+  } else if (!blend_.active()) {
+    torque = impedance_torque(position_rad, velocity_rad_s);
+    // The position reference follows the joint, so that a switch back starts where it is.
+    reference_.reset(position_rad, velocity_rad_s);
+    out.tracking_error_rad = position_rad - impedance_.position_rad;
+  } else if (!blended_torque(position_rad, velocity_rad_s, torque)) {
+    return out;
+  } else {
+    out.tracking_error_rad = position_rad - (mode_ == JointMode::kImpedance
+                                                 ? impedance_.position_rad
+                                                 : reference_.position_rad());
   }
-  const float w_impedance = mode_ == JointMode::kImpedance ? incoming : 1.0f - incoming;
-  const float torque = blending ? (1.0f - w_impedance) * position_Nm + w_impedance * impedance_Nm
-                       : mode_ == JointMode::kImpedance ? impedance_Nm
-                                                        : position_Nm;
   const float torque_max = current_limit_A * config_->output_torque_per_A();
   out.torque_limited = std::fabs(torque) > torque_max;
   out.torque_Nm = std::fmax(-torque_max, std::fmin(torque_max, torque));
   out.iq_ref_A = out.torque_Nm / config_->output_torque_per_A();
   out.valid = std::isfinite(out.iq_ref_A);
   return out;
+}
+
+// During a crossfade both laws run undisturbed (the outgoing one as it would have gone on).
+bool JointLoop::blended_torque(float position_rad, float velocity_rad_s, float& torque_Nm) {
+  const float incoming = blend_.step();
+  float position_Nm = 0.0f;
+  if (!position_torque(position_rad, velocity_rad_s, position_Nm)) {
+    return false;
+  }
+  const float impedance_Nm = impedance_torque(position_rad, velocity_rad_s);
+  const float w_impedance = mode_ == JointMode::kImpedance ? incoming : 1.0f - incoming;
+  torque_Nm = (1.0f - w_impedance) * position_Nm + w_impedance * impedance_Nm;
+  steady_position_ = mode_ == JointMode::kPosition && !blend_.active();
+  return true;
 }
 
 }  // namespace plantar::motor_driver

@@ -81,6 +81,8 @@ class JointLoop {
   // The position mode's torque (U-K or PID, plus its feed-forward); false if invalid.
   bool position_torque(float position_rad, float velocity_rad_s, float& torque_Nm);
   float impedance_torque(float position_rad, float velocity_rad_s);
+  // The crossfade's torque (advances it one period); false if the position law is invalid.
+  bool blended_torque(float position_rad, float velocity_rad_s, float& torque_Nm);
 
   const MotorDriverConfig* config_;
   JointController controller_;
@@ -88,10 +90,9 @@ class JointLoop {
   float torque_ff_Nm_{0};
   JointMode mode_{JointMode::kPosition};
   ModeBlend blend_;
+  bool steady_position_{true};  // position mode, no crossfade: the fast path of step()
   ImpedanceReference impedance_{0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
   GainSlew gains_;
-  float last_position_rad_{0};  // the latest measurement: where a switch to position starts
-  float last_velocity_rad_s_{0};
   UkJointController<float> uk_;
   Pid<float> pid_;
 };
