@@ -114,6 +114,27 @@ PT_TEST(ImpedanceRamp, SwitchBackMidCrossfadeContinuesFromTheMix) {
   PT_EXPECT_NEAR(last, uk_hold_torque_Nm(c, q), 1e-4);
 }
 
+PT_TEST(ImpedanceRamp, BackToImpedanceMidCrossfadeSlewsToTheNewGains) {
+  const md::MotorDriverConfig& c = md::kDefaultConfig;
+  md::JointLoop loop(c);
+  const float q = 0.1f;
+  loop.reset(q);
+  loop.set_impedance({0.3f, 0.0f, 0.0f, 100.0f, 0.0f});  // 20 N m
+  float last = uk_hold_torque_Nm(c, q);
+  run_periods(loop, md::kModeBlendPeriods, q, 0.0f, last);
+  loop.set_target({q, 0.0f, 0.0f});
+  run_periods(loop, 10, q, 0.0f, last);  // a quarter of the way down
+  // Back to impedance with kp 400: the impedance law has been running, so its gains slew on
+  // from 100. Per period: w dtau_imp + dw (tau_imp - tau_pos) <= 50 N m/rad * 0.2 rad + (80 -
+  // 2.0) / 40 = 11.95 N m; taken at once the gains would add 0.75 * 300 * 0.2 = 45 N m.
+  loop.set_impedance({0.3f, 0.0f, 0.0f, 400.0f, 0.0f});
+  const float worst = run_periods(loop, md::kModeBlendPeriods, q, 0.0f, last);
+  const float d_max = 400.0f * (0.3f - q) - uk_hold_torque_Nm(c, q);
+  PT_EXPECT_LE(worst, md::kKpSlewPerPeriod * 0.2f + d_max / md::kModeBlendPeriods + 1e-3f);
+  PT_EXPECT_GE(worst, md::kKpSlewPerPeriod * 0.2f * 0.75f);  // the slew, not more and not less
+  PT_EXPECT_NEAR(last, 400.0 * 0.2, 1e-3);
+}
+
 PT_TEST(ImpedanceRamp, GainJumpsAreSlewed) {
   const md::MotorDriverConfig& c = md::kDefaultConfig;
   md::JointLoop loop(c);

@@ -85,7 +85,11 @@ void JointLoop::set_target(const JointReference& target) {
 void JointLoop::set_impedance(const ImpedanceReference& reference) {
   if (mode_ == JointMode::kPosition) {
     mode_ = JointMode::kImpedance;
-    gains_.reset(reference.kp_Nm_per_rad, reference.kd_Nms_per_rad);
+    if (!blend_.active()) {
+      // Entering from steady position mode the crossfade makes the full gains continuous; back
+      // during a crossfade the impedance law has been running and its gains slew on.
+      gains_.reset(reference.kp_Nm_per_rad, reference.kd_Nms_per_rad);
+    }
     blend_.start();
     steady_position_ = false;
   }
