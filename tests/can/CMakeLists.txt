@@ -12,6 +12,10 @@ foreach(t can_codec can_bus_load)
     target_compile_definitions(test_${t} PRIVATE PLANTAR_CAN_DBC_PATH="${PLANTAR_CAN_DBC}")
   endif()
 endforeach()
+if(TARGET test_can_bus_load)
+  target_compile_definitions(test_can_bus_load PRIVATE
+    PLANTAR_PLANTARD_TOML="${PLANTAR_SOURCE_DIR}/config/plantard.toml")
+endif()
 
 # A short libFuzzer run of every fuzz target, 1 s each (tests/fuzz/run_fuzz.sh, docs/fuzzing.md;
 # `./plantar fuzz` runs them longer). Most of the time is the first build of the targets.
@@ -24,4 +28,13 @@ if(NOT PLANTAR_MCU)
   # 50) follow it one by one on an otherwise idle machine.
   set_tests_properties(fuzz.all_short PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77
                                           RESOURCE_LOCK plantar_vcan COST 100)
+endif()
+plantar_add_host_test(NAME can_joint_command SOURCES test_joint_command.cpp LIBS plantar::can
+                      LABELS unit)
+# The same hand-computed impedance frame through an independent DBC reader (python3-canmatrix).
+if(NOT PLANTAR_MCU)
+  add_test(NAME unit.can_impedance_frame_canmatrix
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_impedance_frame_canmatrix.py
+                   ${PLANTAR_CAN_DBC})
+  set_tests_properties(unit.can_impedance_frame_canmatrix PROPERTIES LABELS unit)
 endif()
