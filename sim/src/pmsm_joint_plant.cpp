@@ -224,6 +224,17 @@ void PmsmJointPlant::set_bridge_enabled(bool enabled) {
   }
 }
 
+void PmsmJointPlant::prescribe_motion(double theta_motor_rad, double omega_motor_rad_s,
+                                      double alpha_motor_rad_s2) {
+  double* y = N_VGetArrayPointer(solver_->y);
+  y[kThetaM] = theta_motor_rad;
+  y[kOmegaM] = omega_motor_rad_s;
+  motion_prescribed_ = true;
+  prescribed_alpha_rad_s2_ = alpha_motor_rad_s2;
+  state_changed_ = true;
+  inputs_changed_ = true;
+}
+
 void PmsmJointPlant::advance(double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
     throw std::invalid_argument("PmsmJointPlant::advance: dt_s must be positive and finite");
@@ -282,6 +293,11 @@ void PmsmJointPlant::derivatives(const double* s, double* ds) const {
   const double q_dot_moving = rotor_locked_ ? 0.0 : q_dot;
   ds[kFrictionLoss] = friction * q_dot_moving;
   ds[kExternalWork] = external_torque_Nm_ * q_dot_moving;
+  if (motion_prescribed_) {  // the multibody owns the mechanics (prescribe_motion)
+    ds[kOmegaM] = prescribed_alpha_rad_s2_;
+    ds[kFrictionLoss] = 0.0;
+    ds[kExternalWork] = 0.0;
+  }
 }
 
 double PmsmJointPlant::electromagnetic_torque(double i_d_A, double i_q_A) const {

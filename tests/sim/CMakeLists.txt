@@ -9,3 +9,7 @@ plantar_add_host_test(NAME sim_softfoot_imu SOURCES test_softfoot_imu.cpp LIBS p
 # The MuJoCo twin (issue 24).
 plantar_add_host_test(NAME sim_twin_model SOURCES test_twin_model.cpp LIBS plantar::twin
                       LABELS unit)
+plantar_add_host_test(NAME sim_twin_robot SOURCES test_twin_robot.cpp LIBS plantar::twin
+                      LABELS unit TIMEOUT 120)
+plantar_add_host_test(NAME sim_pmsm_prescribed_motion SOURCES test_pmsm_prescribed_motion.cpp
+                      LIBS plantar::sim LABELS unit)

@@ -55,6 +55,13 @@ class PmsmJointPlant {
   // line-to-line back-EMF stays below the bus (no diode regeneration), i.e. for output speeds
   // below V_bus / (sqrt(3) psi_f p N), ~1.8 rad/s for the reference joint.
   void set_bridge_enabled(bool enabled);
+  // Mechanical side imposed from outside (a multibody co-simulation, sim/twin): the rotor
+  // restarts at (theta, omega) and, until the next call, turns with the constant acceleration
+  // alpha (motor side); the gear, link, friction and gravity are then the multibody's, and
+  // this plant integrates the windings and their temperature only (friction and external-work
+  // ledgers stay zero). Once called, the plant's own mechanical model is off for good.
+  void prescribe_motion(double theta_motor_rad, double omega_motor_rad_s,
+                        double alpha_motor_rad_s2);
 
   // Integrates to time_s() + dt_s. Throws std::runtime_error if CVODE fails.
   void advance(double dt_s);
@@ -94,6 +101,8 @@ class PmsmJointPlant {
   bool bridge_enabled_ = true;
   bool inputs_changed_ = true;
   bool state_changed_ = false;  // y modified outside the integrator (lock, open bridge)
+  bool motion_prescribed_ = false;    // prescribe_motion() was called
+  double prescribed_alpha_rad_s2_ = 0;
   double time_s_ = 0;
   EnergyLedger energy_;
 };

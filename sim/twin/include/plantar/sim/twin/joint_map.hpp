@@ -33,4 +33,13 @@ inline constexpr double urdf_from_host(int joint, double q_host_rad) {
   return q_host_rad - kHostOffset_rad[static_cast<std::size_t>(joint)];
 }
 
+// The motor drivers' (and CAN's) angle is the URDF's: zero at the straight stance, same sign
+// (plantard.toml's limits, e.g. hip roll +-0.5 rad, knee 0..2.2 rad, are in this convention).
+inline constexpr double drive_from_host(int joint, double q_host_rad) {
+  return urdf_from_host(joint, q_host_rad);
+}
+inline constexpr double host_from_drive(int joint, double q_drive_rad) {
+  return host_from_urdf(joint, q_drive_rad);
+}
+
 }  // namespace plantar::sim::twin
