@@ -68,3 +68,12 @@ plantar_add_experiment(NAME walking SOURCES walking.cpp TIMEOUT 300
                             nlohmann_json::nlohmann_json)
 target_compile_definitions(experiment_walking PRIVATE PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}" PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
+# The MuJoCo twin checked against physics (issue 24 item 3).
+find_package(urdfdom REQUIRED)
+plantar_add_experiment(NAME twin SOURCES twin.cpp twin_standing.cpp twin_coupling.cpp TIMEOUT 300
+                       LIBS plantar::twin plantar::test_support nlohmann_json::nlohmann_json
+                            ${urdfdom_LIBRARIES} tomlplusplus::tomlplusplus)
+target_include_directories(experiment_twin SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_compile_definitions(experiment_twin PRIVATE
+                           PLANTAR_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}")

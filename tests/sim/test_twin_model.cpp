@@ -25,23 +25,10 @@ std::string config_file(const std::string& name) {
   return std::filesystem::path(tw::default_twin_config_path()).parent_path() / name;
 }
 
-plantar::Leg4Geometry<double> gait_geometry() {
-  const std::string path = config_file("gait.toml");
-  const toml::table root = plantar::sim::parse_config_file(path);
-  const plantar::sim::TableReader r(root, path);
-  plantar::Leg4Geometry<double> g;
-  g.hip_height_m = r.positive("robot.hip_height_m");
-  g.hip_width_m = r.positive("robot.hip_width_m");
-  g.l1_m = r.positive("robot.l1_m");
-  g.l2_m = r.positive("robot.l2_m");
-  g.l3_m = r.positive("robot.l3_m");
-  return g;
-}
-
 class TwinModel : public ::testing::Test {
  protected:
   tw::TwinPlant plant{tw::load_twin_config(tw::default_twin_config_path())};
-  BipedLegs<double> legs{gait_geometry()};
+  BipedLegs<double> legs{tw::load_gait_leg_geometry(config_file("gait.toml"))};
 };
 
 TEST_F(TwinModel, AnklePositionsAndJacobiansEqualTheHostsAtRandomAngles) {

@@ -72,6 +72,27 @@ TwinConfig load_twin_config(const std::string& toml_path) {
   }
 }
 
+Leg4Geometry<double> load_gait_leg_geometry(const std::string& gait_toml, double* com_height_m) {
+  try {
+    const toml::table root = parse_config_file(gait_toml);
+    const TableReader r(root, gait_toml);
+    Leg4Geometry<double> g;
+    g.hip_height_m = r.positive("robot.hip_height_m");
+    g.hip_width_m = r.positive("robot.hip_width_m");
+    g.l1_m = r.positive("robot.l1_m");
+    g.l2_m = r.positive("robot.l2_m");
+    g.l3_m = r.positive("robot.l3_m");
+    if (com_height_m != nullptr) {
+      *com_height_m = r.positive("robot.com_height_m");
+    }
+    return g;
+  } catch (const ConfigError& e) {
+    throw TwinError(e.what());
+  }
+}
+
+std::string default_gait_config_path() { return std::string(PLANTAR_CONFIG_DIR) + "/gait.toml"; }
+
 std::string default_twin_config_path() { return std::string(PLANTAR_CONFIG_DIR) + "/twin.toml"; }
 
 }  // namespace plantar::sim::twin

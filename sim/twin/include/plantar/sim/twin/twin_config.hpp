@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "plantar/common/leg4.hpp"
 #include "plantar/sim/mpu9250_model.hpp"  // ImuSensorParams
 
 namespace plantar::sim::twin {
@@ -52,5 +53,10 @@ struct TwinConfig {
 
 TwinConfig load_twin_config(const std::string& toml_path);
 std::string default_twin_config_path();  // the repository's config/twin.toml
+
+// The host's leg geometry from gait.toml [robot] (hip height/width, l1..l3) and its COM height
+// (the height of B in the host's stance): what the host's leg4/biped are built from.
+Leg4Geometry<double> load_gait_leg_geometry(const std::string& gait_toml, double* com_height_m = nullptr);
+std::string default_gait_config_path();
 
 }  // namespace plantar::sim::twin
