@@ -35,3 +35,9 @@ target_link_libraries(plantar-demo PRIVATE plantar::simnode plantar::cli plantar
                                            plantar::tsc_clock nlohmann_json::nlohmann_json)
 plantar_host_warnings(plantar-demo)
 add_dependencies(plantar-demo plantard plantar-sim-robot)
+
+# The whole robot on the MuJoCo twin on vcan, in real time or in lock-step with plantard.
+add_executable(plantar-sim-twin src/sim_twin_main.cpp)
+target_link_libraries(plantar-sim-twin PRIVATE plantar::plantard plantar::twin plantar::can plantar::simnode
+                      plantar::tsc_clock)
+plantar_host_warnings(plantar-sim-twin)

@@ -123,6 +123,24 @@ MpcParams read_mpc(const Reader& r) {
   return m;
 }
 
+SwingPdParams read_swing(const Reader& r) {
+  SwingPdParams w;
+  w.kp_N_per_m = r.vector<3>("swing.kp_N_per_m", kNonNeg);
+  w.kd_Ns_per_m = r.vector<3>("swing.kd_Ns_per_m", kNonNeg);
+  r.numbers({{"swing.ankle_kp_Nm_per_rad", &w.ankle_kp_Nm_per_rad, kNonNeg},
+             {"swing.ankle_kd_Nms_per_rad", &w.ankle_kd_Nms_per_rad, kNonNeg}});
+  return w;
+}
+
+VmcParams read_vmc(const Reader& r) {
+  VmcParams v;
+  v.kp_pos_per_s2 = r.vector<3>("vmc.kp_pos_per_s2", kNonNeg);
+  v.kd_pos_per_s = r.vector<3>("vmc.kd_pos_per_s", kNonNeg);
+  v.kp_rot_Nm_per_rad = r.vector<3>("vmc.kp_rot_Nm_per_rad", kNonNeg);
+  v.kd_rot_Nms_per_rad = r.vector<3>("vmc.kd_rot_Nms_per_rad", kNonNeg);
+  return v;
+}
+
 }  // namespace
 
 GaitFile load_gait_file(const std::string& path) {
@@ -138,6 +156,8 @@ GaitFile load_gait_file(const std::string& path) {
   f.robot = read_robot(r);
   f.gait = read_gait(r);
   f.mpc = read_mpc(r);
+  f.swing = read_swing(r);
+  f.vmc = read_vmc(r);
   f.control_period_s = r.number("mpc.control_period_s", kPos);
   return f;
 }

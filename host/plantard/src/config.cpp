@@ -3,6 +3,7 @@
 #include "plantar/sole/errors.hpp"
 
 #include <toml++/toml.h>
+#include <algorithm>
 #include <cstdint>
 #include <fstream>
 #include <set>
@@ -203,6 +204,49 @@ ImpactMpcSchedule parse_impact_mpc(const Table& t) {
   return s;
 }
 
+template <std::size_t N>
+std::array<double, N> fixed_numbers(const Table& t, std::string_view key, double lo, double hi) {
+  const toml::node* n = t.raw().get(key);
+  const toml::array* a = n == nullptr ? nullptr : n->as_array();
+  if (a == nullptr || a->size() != N) t.fail(std::string(key), "must be an array of " + std::to_string(N) + " numbers");
+  std::array<double, N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const auto v = (*a)[i].value<double>();
+    if (!v || !(*v >= lo && *v <= hi)) {
+      t.fail(std::string(key) + "[" + std::to_string(i) + "]",
+             "must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    out[i] = *v;
+  }
+  return out;
+}
+
+LocomotionSchedule parse_locomotion(const Table& t, const std::filesystem::path& base) {
+  t.only({"enabled", "gait", "mode", "steps", "joints", "joint_offsets_rad", "trunk_imu_bus",
+          "trunk_imu_node", "trunk_imu_timeout_s", "mpc_state_weights"});
+  LocomotionSchedule s;
+  s.gait = base / t.get<std::string>("gait");
+  s.mode = t.get_or<std::string>("mode", "mpc");
+  if (s.mode != "mpc" && s.mode != "vmc") t.fail("mode", "must be \"mpc\" or \"vmc\"");
+  s.steps = static_cast<int>(t.integer("steps", 0, 1, 1000));
+  const toml::node* j = t.raw().get("joints");
+  const toml::array* ja = j == nullptr ? nullptr : j->as_array();
+  if (ja == nullptr || ja->size() != 8) t.fail("joints", "must be an array of the 8 joint names");
+  for (std::size_t i = 0; i < 8; ++i) {
+    const auto name = (*ja)[i].value<std::string>();
+    if (!name) t.fail("joints[" + std::to_string(i) + "]", "must be a joint name");
+    s.joints[i] = *name;
+  }
+  s.joint_offsets_rad = fixed_numbers<8>(t, "joint_offsets_rad", -3.2, 3.2);
+  s.trunk_imu_bus = t.get<std::string>("trunk_imu_bus");
+  s.trunk_imu_node = static_cast<int>(t.integer("trunk_imu_node", 40, 1, 63));
+  s.trunk_imu_timeout_s = t.number("trunk_imu_timeout_s", 0.01, 0.002, 1);
+  if (t.raw().get("mpc_state_weights") != nullptr) {
+    s.mpc_state_weights = fixed_numbers<12>(t, "mpc_state_weights", 0, 1e7);
+  }
+  return s;
+}
+
 }  // namespace
 
 const BusConfig* PlantardConfig::bus(const std::string& name) const {
@@ -224,7 +268,7 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
     throw ConfigError(m.str());
   }
   const Table top(root, "", file);
-  top.only({"daemon", "softfoot", "sole", "walking_mpc", "impact_mpc", "bus", "node"});
+  top.only({"daemon", "softfoot", "sole", "walking_mpc", "impact_mpc", "locomotion", "bus", "node"});
   const toml::table* daemon = root["daemon"].as_table();
   if (daemon == nullptr) top.fail("daemon", "missing [daemon] table");
   PlantardConfig cfg;
@@ -248,6 +292,13 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
     const Table t(*i->as_table(), "impact_mpc", file);
     const ImpactMpcSchedule s = parse_impact_mpc(t);
     if (enabled(t)) cfg.impact_mpc = s;
+  }
+  std::optional<Table> locomotion_table;
+  if (const toml::node* l = root.get("locomotion")) {
+    if (!l->is_table()) top.fail("locomotion", "must be a [locomotion] table");
+    locomotion_table.emplace(*l->as_table(), "locomotion", file);
+    const LocomotionSchedule s = parse_locomotion(*locomotion_table, origin.parent_path());
+    if (enabled(*locomotion_table)) cfg.locomotion = s;
   }
   const auto buses = array_of_tables(root, "bus", file);
   if (buses.empty()) top.fail("bus", "no [[bus]] declared");
@@ -274,6 +325,19 @@ PlantardConfig parse_config(const std::string& text, const std::filesystem::path
       }
     }
     cfg.nodes.push_back(n);
+  }
+  if (cfg.locomotion) {  // its joints and trunk IMU bus must be configured
+    const Table& t = *locomotion_table;
+    for (std::size_t i = 0; i < cfg.locomotion->joints.size(); ++i) {
+      const std::string& name = cfg.locomotion->joints[i];
+      const bool known = std::any_of(cfg.nodes.begin(), cfg.nodes.end(), [&](const NodeConfig& n) {
+        return n.kind == NodeKind::kMotorDriver && n.joint == name;
+      });
+      if (!known) t.fail("joints[" + std::to_string(i) + "]", "'" + name + "' is no motor driver's joint");
+    }
+    if (cfg.bus(cfg.locomotion->trunk_imu_bus) == nullptr) {
+      t.fail("trunk_imu_bus", "'" + cfg.locomotion->trunk_imu_bus + "' is not a declared [[bus]]");
+    }
   }
   return cfg;
 }
@@ -306,6 +370,13 @@ PlantardConfig load_config(const std::filesystem::path& path, bool sim) {
       if (cfg.walking_mpc->knots > 0) cfg.walking_mpc->loaded->mpc.knots = cfg.walking_mpc->knots;
     } catch (const gait::GaitError& e) {
       throw ConfigError(path.string() + ": walking_mpc.gait: " + e.what());
+    }
+  }
+  if (cfg.locomotion) {
+    try {
+      cfg.locomotion->loaded = gait::load_gait_file(cfg.locomotion->gait.string());
+    } catch (const gait::GaitError& e) {
+      throw ConfigError(path.string() + ": locomotion.gait: " + e.what());
     }
   }
   return cfg;

@@ -27,6 +27,7 @@
 #include "plantar/plantard/foot_sole.hpp"
 #include "plantar/plantard/impact_plan.hpp"
 #include "plantar/plantard/latency_histogram.hpp"
+#include "plantar/plantard/locomotion_bridge.hpp"
 #include "plantar/plantard/recorder.hpp"
 #include "plantar/plantard/supervisor.hpp"
 #include "plantar/plantard/systemd.hpp"
@@ -204,6 +205,10 @@ struct Daemon::Impl {
     if (cfg.sole) add_soles();
     if (cfg.walking_mpc) add_walking_mpc();
     if (cfg.impact_mpc) add_impact_mpcs();
+    if (cfg.locomotion) {
+      locomotion = std::make_unique<LocomotionBridge>(*cfg.locomotion, cfg.nodes,
+                                                      1.0 / cfg.daemon.tick_hz);
+    }
     cycle_seen.resize(cfg.buses.size());
     if (opt.record && !opt.replay_log) {
       recorder.emplace(cfg.daemon.log_dir, cfg.daemon.log_rotate_bytes);
@@ -216,6 +221,15 @@ struct Daemon::Impl {
     if (recorder) recorder->record(tf, cfg.buses[bus].interface);
     if (tf.is_error_frame() || tf.is_extended() || tf.is_remote()) return;
     const can::Frame& f = tf.frame;
+    if (f.id == can::SimClock::kInfo.base_id) {  // lock-step: the period's frames are all in
+      can::SimClock c{};
+      if (can::decode(f, c).ok()) sim_clock_us = static_cast<std::int64_t>(c.sim_time_us);
+      return;
+    }
+    if (locomotion && locomotion->is_trunk_imu(cfg.buses[bus].name, f)) {
+      locomotion->on_trunk_imu(f, now_ns);
+      return;
+    }
     NodeStatus* node = supervisor.on_frame(bus, f, now_ns);
     if (node == nullptr || !node->frame_used) return;  // unknown node, or refused (E2E)
     const std::uint32_t base = f.id & ~can::kNodeIdMask;
@@ -572,6 +586,7 @@ struct Daemon::Impl {
     run_walking_mpc(now_ns);
     run_impact_mpcs(now_ns);
     enable_on_start(now_ns);
+    run_locomotion(now_ns);
     if (!opt.replay_log) send_commands(now_ns);
     flush_tx();
     publish_health(now_ns);
@@ -794,6 +809,54 @@ struct Daemon::Impl {
                               {"command", std::to_string(static_cast<int>(command))}});
   }
 
+  // ---- the walking stack ([locomotion]) ------------------------------------------------------
+  void run_locomotion(std::int64_t now_ns) {
+    if (!locomotion) return;
+    std::array<LocomotionJointSample, locomotion::kJoints> joints{};
+    for (int k = 0; k < locomotion::kJoints; ++k) {
+      const NodeStatus* s = supervisor.find_joint(locomotion->joints()[k]);
+      if (s == nullptr) continue;
+      joints[k] = {s->position_rad, s->velocity_rad_s,
+                   s->alive && s->has_feedback &&
+                       s->drive_state == static_cast<std::uint8_t>(can::State::kOperationEnabled)};
+    }
+    const std::string phase = locomotion->counters().phase;
+    locomotion_active = locomotion->tick(now_ns, joints);
+    if (locomotion->counters().phase != phase) {
+      log.info("locomotion", {{"phase", locomotion->counters().phase},
+                              {"reason", locomotion->counters().safe_reason}});
+    }
+  }
+
+  // The slot's impedance target when the walking stack drives this joint.
+  std::optional<can::JointImpedanceTarget> impedance_target(const NodeStatus& s) const {
+    if (!locomotion_active) return std::nullopt;
+    const auto& names = locomotion->joints();
+    const auto it = std::find(names.begin(), names.end(), s.config->joint);
+    if (it == names.end()) return std::nullopt;
+    return locomotion->targets()[static_cast<std::size_t>(it - names.begin())];
+  }
+
+  void send_impedance_group(std::size_t bus, int group, const std::array<const NodeStatus*, 6>& slots) {
+    std::array<std::optional<can::JointImpedanceTarget>, can::kJointGroupSlots> targets{};
+    bool any = false;
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+      if (slots[k] == nullptr) continue;
+      targets[k] = impedance_target(*slots[k]);
+      any = any || targets[k].has_value();
+    }
+    if (!any) return;
+    can::JointCommandGroup g{};
+    const can::ImpedanceGroupResult r = can::make_impedance_group(targets, g);
+    summary.locomotion_fields_clamped += r.clamped_fields;
+    if (!r.status.ok()) {
+      log.error("impedance_refused", {{"bus", cfg.buses[bus].name}});
+      return;
+    }
+    g.alive_counter = group_counters[{cfg.buses[bus].name, group}].next();
+    send(bus, g, static_cast<std::uint8_t>(group));
+  }
+
   void send_commands(std::int64_t now_ns) {
     for (std::size_t b = 0; b < cfg.buses.size(); ++b) {
       std::map<int, std::array<const NodeStatus*, 6>> groups;
@@ -804,7 +867,9 @@ struct Daemon::Impl {
         groups[(s.config->id - 1) / 6 + 1][static_cast<std::size_t>((s.config->id - 1) % 6)] = &s;
       }
       for (const auto& [group, slots] : groups) {
-        if (cfg.buses[b].fd) {
+        if (cfg.buses[b].fd && locomotion_active) {
+          send_impedance_group(b, group, slots);
+        } else if (cfg.buses[b].fd) {
           send_group(b, group, slots);
         } else {
           for (const NodeStatus* s : slots) {
@@ -951,6 +1016,9 @@ struct Daemon::Impl {
         // the log reproduces the live run's outputs bit for bit, stamps included.
         can::TimedFrame t = f;
         t.timestamp_ns -= t.timestamp_ns % 1000;
+        // Lock-step: the simulated time of the last SimClock (the frames of a period come
+        // before the SimClock that closes it): deterministic, unlike the kernel's stamp.
+        if (opt.lockstep) t.timestamp_ns = std::max<std::int64_t>(sim_clock_us, 0) * 1000;
         on_frame(b, t, t.timestamp_ns);
       });
       if (const std::error_code ec = loop.add(*bus))
@@ -999,6 +1067,10 @@ struct Daemon::Impl {
       publish_joint_states(clock.realtime_ns(now));
     }
     systemd_notify("STOPPING=1");
+    collect_bus_stats();
+  }
+
+  void collect_bus_stats() {
     for (std::size_t b = 0; b < buses.size(); ++b) {
       const can::BusStats& st = buses[b]->stats();
       log.info("bus_stats",
@@ -1014,6 +1086,43 @@ struct Daemon::Impl {
       summary.frames_lost +=
           st.rx_kernel_drops + st.tx_dropped_queue_full + st.tx_dropped_link_down + st.tx_invalid;
     }
+  }
+
+  // Lock-step (DESIGN.md §9.2, PX4 SITL's lockstep): each SimClock frame closes a simulated
+  // period, so every frame of it has been handled; the tick runs at that time, its commands go
+  // out, then SimTickDone on every bus lets the simulator advance. The wall clock is not read
+  // for the robot's time; a simulator silent for 10 s of wall time ends the run.
+  void run_lockstep(const volatile std::sig_atomic_t& stop, double duration_s) {
+    open_buses();
+    pending_tx.resize(buses.size());
+    systemd_notify("READY=1");
+    std::int64_t ticked_us = -1, start_us = -1;
+    auto last_clock = std::chrono::steady_clock::now();
+    while (!stop) {
+      loop.run_once_us(std::chrono::microseconds(100000));
+      ++summary.loop_wakes;
+      if (sim_clock_us == ticked_us) {
+        if (std::chrono::steady_clock::now() - last_clock > std::chrono::seconds(10)) {
+          log.error("lockstep_silent", {{"sim_time_us", std::to_string(sim_clock_us)}});
+          break;
+        }
+        continue;
+      }
+      last_clock = std::chrono::steady_clock::now();
+      if (start_us < 0) start_us = sim_clock_us;
+      ticked_us = sim_clock_us;
+      tick_realtime_ns = sim_clock_us * 1000;
+      tick(tick_realtime_ns);
+      ++summary.ticks;
+      can::SimTickDone done{};
+      done.sim_time_us = static_cast<std::uint64_t>(sim_clock_us);
+      for (std::size_t b = 0; b < buses.size(); ++b) send(b, done, 0);
+      flush_tx();
+      publish_joint_states(tick_realtime_ns);
+      if (duration_s > 0 && static_cast<double>(sim_clock_us - start_us) * 1e-6 >= duration_s) break;
+    }
+    systemd_notify("STOPPING=1");
+    collect_bus_stats();
   }
 
   void note_tick_gap(std::chrono::steady_clock::duration gap) {
@@ -1095,6 +1204,9 @@ struct Daemon::Impl {
   std::string body_frame;  // the last BodyState's frame_id and stamp (the plan's)
   std::int64_t body_stamp_ns = 0;
   std::vector<Impact> impacts;  // left, right
+  std::unique_ptr<LocomotionBridge> locomotion;
+  bool locomotion_active = false;  // this tick's group commands are the stack's (impedance)
+  std::int64_t sim_clock_us = -1;  // lock-step: the latest SimClock, -1 before the first
   std::vector<std::string> joint_names;
   std::vector<std::set<std::uint8_t>> cycle_seen;
   std::vector<std::unique_ptr<can::SocketCanBus>> buses;
@@ -1141,6 +1253,8 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
   getrusage(RUSAGE_SELF, &before);
   if (d.opt.replay_log) {
     d.run_replay(stop);
+  } else if (d.opt.lockstep) {
+    d.run_lockstep(stop, d.opt.duration_s);
   } else {
     d.run_live(stop, d.opt.duration_s);
   }
@@ -1168,6 +1282,17 @@ DaemonSummary Daemon::run(const volatile std::sig_atomic_t& stop) {
     s.e2e_wrong_sequence += n.e2e_wrong_sequence;
   }
   s.heap_kb_end = Impl::heap_in_use_kb();
+  if (d.locomotion) {
+    const LocomotionCounters& c = d.locomotion->counters();
+    s.locomotion_steps = c.steps;
+    s.locomotion_deadline_misses = c.deadline_misses;
+    s.locomotion_step_us_max = c.step_us_max;
+    s.locomotion_targets_clamped = c.targets_clamped;
+    s.trunk_imu_frames = c.imu_frames;
+    s.trunk_imu_refused = c.imu_frames_refused;
+    s.locomotion_phase = c.phase;
+    s.locomotion_safe_reason = c.safe_reason;
+  }
   s.commands_accepted = d.gate.accepted();
   s.commands_rejected = d.gate.rejected();
   if (d.recorder) {
@@ -1208,6 +1333,15 @@ void write_summary(const DaemonSummary& s, const std::filesystem::path& path) {
       << "  \"e2e_crc_errors\": " << s.e2e_crc_errors << ",\n"
       << "  \"e2e_repeated\": " << s.e2e_repeated << ",\n"
       << "  \"e2e_wrong_sequence\": " << s.e2e_wrong_sequence << ",\n"
+      << "  \"locomotion_steps\": " << s.locomotion_steps << ",\n"
+      << "  \"locomotion_deadline_misses\": " << s.locomotion_deadline_misses << ",\n"
+      << "  \"locomotion_step_us_max\": " << s.locomotion_step_us_max << ",\n"
+      << "  \"locomotion_targets_clamped\": " << s.locomotion_targets_clamped << ",\n"
+      << "  \"locomotion_fields_clamped\": " << s.locomotion_fields_clamped << ",\n"
+      << "  \"trunk_imu_frames\": " << s.trunk_imu_frames << ",\n"
+      << "  \"trunk_imu_refused\": " << s.trunk_imu_refused << ",\n"
+      << "  \"locomotion_phase\": \"" << s.locomotion_phase << "\",\n"
+      << "  \"locomotion_safe_reason\": \"" << s.locomotion_safe_reason << "\",\n"
       << "  \"ticks\": " << s.ticks << ",\n"
       << "  \"ticks_skipped\": " << s.ticks_skipped << ",\n"
       << "  \"loop_wakes\": " << s.loop_wakes << ",\n"

@@ -3,7 +3,10 @@
 //   plantard --config config/plantard.toml [--sim] [--duration S] [--summary out/x.json]
 //   [--no-record]
 //            [--replay LOG [--replay-speed X]] [--log-level debug|info|warning|error]
-//            [--realtime PRIO] [--nice N] [--check-config]
+//            [--realtime PRIO] [--nice N] [--lockstep] [--check-config]
+//
+// --lockstep (with --sim only): the simulator owns time (plantar-sim-twin --lockstep): plantard
+// ticks on each SimClock frame at the simulated time and answers SimTickDone (daemon.hpp).
 //
 // Exit codes: 0 clean stop (SIGTERM/SIGINT, --duration, end of replay); 1 a runtime failure
 // (a bus that cannot be opened, DDS); 2 bad usage or configuration (nothing opened).
@@ -30,7 +33,7 @@ void on_signal(int) {
 const char* kUsage =
     "usage: plantard --config FILE [--sim] [--duration S] [--summary FILE] [--no-record]\n"
     "                [--replay LOG [--replay-speed X]] [--log-level debug|info|warning|error]\n"
-    "                [--realtime PRIO] [--nice N] [--check-config]\n";
+    "                [--realtime PRIO] [--nice N] [--lockstep] [--check-config]\n";
 
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "plantard: " << error << "\n" << kUsage;
@@ -85,6 +88,8 @@ int main(int argc, char** argv) {
       check_only = true;
     else if (a == "--sim")
       sim = true;
+    else if (a == "--lockstep")
+      options.lockstep = true;
     else if (a == "--log-level") {
       try {
         log.set_level(plantar::plantard::parse_level(value()));
@@ -95,6 +100,8 @@ int main(int argc, char** argv) {
       usage("unknown option " + a);
   }
   if (config_path.empty()) usage("--config is required");
+  if (options.lockstep && !sim) usage("--lockstep needs --sim: a real robot does not wait for its host");
+  if (options.lockstep && options.replay_log) usage("--lockstep and --replay exclude each other");
   plantar::plantard::PlantardConfig config;
   try {
     config = plantar::plantard::load_config(config_path, sim);

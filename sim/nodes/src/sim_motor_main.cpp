@@ -38,6 +38,7 @@
 #include "plantar/motor_driver/can_node.hpp"
 #include "plantar/simnode/can_faults.hpp"
 #include "plantar/simnode/motor_node_runtime.hpp"
+#include "plantar/simnode/node_filters.hpp"
 #include "plantar/simnode/robot_harness.hpp"
 #include "plantar/simnode/sensor_faults.hpp"
 
@@ -109,22 +110,6 @@ std::vector<int> parse_node_list(const std::string& text) {
   return ids;
 }
 
-// The board's acceptance filter, as a bxCAN's would be, passing what MotorDriverNode::on_frame
-// and the bootloader take: frames addressed to this node, its joint-command group's frame, and
-// TimeSync (addressed to 0). Other boards' traffic then never reaches this socket, which in
-// User-Mode Linux saves the kernel a delivery per frame and board, and the board a decode.
-void accept_addressed_frames_only(plantar::can::SocketCanController& can, int node_id) {
-  namespace pc = plantar::can;
-  const auto node_mask = static_cast<std::uint32_t>(pc::kNodeIdMask);
-  const std::uint32_t exact = pc::kStandardIdMask;
-  const auto group = static_cast<std::uint32_t>((node_id - 1) / 6 + 1);
-  const std::error_code ec =
-      can.bus().set_filters({{static_cast<std::uint32_t>(node_id), node_mask},
-                             {pc::JointCommandGroup::kInfo.base_id | group, exact},
-                             {pc::TimeSync::kInfo.base_id, exact}});
-  if (ec) throw std::system_error(ec, "CAN acceptance filter");
-}
-
 // The boards' time for the fault layer: simulated milliseconds since start (a clock read per
 // frame would cost ~70 us each in User-Mode Linux).
 struct StepClock final : plantar::hw::Clock {
@@ -149,7 +134,7 @@ struct SimBoard {
         runtime(*faulty, slot, params, with_node(options, node_id)) {
     if (!image.empty() || factory) provision(slot, image);
     can.open();
-    accept_addressed_frames_only(can, node_id);
+    plantar::simnode::accept_addressed_frames_only(can, node_id);
     runtime.reset();
     std::fprintf(stderr, "plantar-sim-motor: node %d on %s: %s (%s)\n", node, bus.c_str(),
                  runtime.mode() == plantar::simnode::MotorNodeRuntime::Mode::kApplication

@@ -14,6 +14,8 @@ struct GaitFile {
   RobotParams robot;
   GaitParams gait;
   MpcParams mpc;
+  SwingPdParams swing;  // [swing]
+  VmcParams vmc;        // [vmc]
   double control_period_s = 0.001;  // [mpc] control_period_s
 };
 

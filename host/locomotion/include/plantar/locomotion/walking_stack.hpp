@@ -47,8 +47,10 @@ inline double impedance_torque_Nm(const JointImpedance& c, double q_rad, double 
 }
 
 struct LocomotionParams {
-  double stand_kp_Nm_per_rad = 3000;  // stiff: the robot stands still while the gyro calibrates
-  double stand_kd_Nms_per_rad = 200;  // damps the robot rocking on its ankles (~2 Hz)
+  // Stiff and damped (the drive's impedance limits, can_defs/README.md: kp <= 2000, kd <= 100):
+  // the robot stands still while the gyro calibrates; the ankles would rock at ~2 Hz otherwise.
+  double stand_kp_Nm_per_rad = 2000;
+  double stand_kd_Nms_per_rad = 100;
   double stance_kd_Nms_per_rad = 2;
   double swing_kp_Nm_per_rad = 300;
   double swing_kd_Nms_per_rad = 10;
@@ -102,8 +104,10 @@ class WalkingStack {
   const estimation::FloatingBaseKf& estimator() const { return kf_; }
   const gait::WalkingController& controller() const { return controller_; }
 
- private:
+  // Into the safe mode (every joint damped) with this reason; it stays there.
   void go_safe(const std::string& reason);
+
+ private:
   void hold_posture();
   void walk(const LocomotionInput& in);
   JointImpedance swing_joint(int leg, int j, const Eigen::Vector4d& q_ref, const Eigen::Vector4d& qd_ref,

@@ -4,6 +4,7 @@
 // table and the key, before anything is opened.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -100,8 +101,27 @@ struct ImpactMpcSchedule {
   double max_force_N = 400.0;           // 0 <= f <= this (eq. 12, box)
 };
 
+// [locomotion]: the walking stack (host/locomotion: floating-base KF + seed 003's SRB MPC or
+// VMC) on the drives' joint states and the trunk IMU, commanding the drives in impedance mode
+// (host/plantard locomotion_bridge.hpp).
+struct LocomotionSchedule {
+  std::filesystem::path gait;  // config/gait.toml ([robot], [gait], [mpc], [swing], [vmc])
+  std::string mode = "mpc";    // "mpc" or "vmc" (the baseline, through the same path)
+  int steps = 0;               // > 0: instead of the gait file's [gait] steps
+  // The 8 joints in the walking stack's order (L hip roll, hip pitch, knee, ankle pitch, R same)
+  // and each drive's zero in the stack's angles (leg4.hpp: q_stack = q_drive + offset).
+  std::array<std::string, 8> joints{};
+  std::array<double, 8> joint_offsets_rad{};
+  std::string trunk_imu_bus;   // the bus and node id of the TrunkImu frames
+  int trunk_imu_node = 40;
+  double trunk_imu_timeout_s = 0.01;  // no sample for this long: the stack goes safe
+  std::optional<std::array<double, 12>> mpc_state_weights;  // instead of [mpc] state_weights
+  std::optional<gait::GaitFile> loaded;                      // read by load_config
+};
+
 struct PlantardConfig {
   DaemonConfig daemon;
+  std::optional<LocomotionSchedule> locomotion;  // absent or enabled = false: no walking
   std::optional<SoftFootSchedule> softfoot;       // absent: IMU orientations only, no forces
   std::optional<SoleSchedule> sole;               // absent: no sole estimation
   std::optional<WalkingMpcSchedule> walking_mpc;  // absent or enabled = false: no walking plans

@@ -45,6 +45,10 @@ struct DaemonOptions {
   // loop the CPU first on most frames without starving the boards, as SCHED_FIFO and -20 do
   // (tests/vcan/README.md, "The floor").
   int nice = 0;
+  // Lock-step co-simulation (DESIGN.md §9.2): the daemon's clock is the simulator's SimClock
+  // frames, never the wall; each tick answers SimTickDone on every bus. CAN log stamps are the
+  // simulated time too, so two runs with the same seed log the same bytes.
+  bool lockstep = false;
 };
 
 struct DaemonSummary {
@@ -69,6 +73,13 @@ struct DaemonSummary {
   int node_reboots = 0;  // restarts seen while alive (supervisor.hpp)
   // Received E2E-protected frames refused (never used): CRC wrong, duplicate, out of sequence.
   std::uint64_t e2e_crc_errors = 0, e2e_repeated = 0, e2e_wrong_sequence = 0;
+  // [locomotion]: stack steps, steps longer than a tick, phase at the end and why it went safe,
+  // impedance fields the DBC's ranges saturated.
+  std::uint64_t locomotion_steps = 0, locomotion_deadline_misses = 0;
+  std::uint64_t locomotion_targets_clamped = 0, locomotion_fields_clamped = 0;
+  std::uint64_t trunk_imu_frames = 0, trunk_imu_refused = 0;
+  double locomotion_step_us_max = 0;
+  std::string locomotion_phase, locomotion_safe_reason;
   std::uint64_t ticks = 0;
   std::uint64_t ticks_skipped = 0;  // ticks that came too late and were dropped (overruns)
   std::uint64_t loop_wakes = 0;     // returns from the loop's wait: ticks due and frame bursts
