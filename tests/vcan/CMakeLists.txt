@@ -111,3 +111,10 @@ plantar_add_vcan_test(NAME sensor_faults
 # Alone on the machine: its bounds are in board and daemon ticks, but a second core busy with
 # other tests' builds and runs stalls User-Mode Linux past the boot and command timeouts.
 set_tests_properties(vcan.sensor_faults PROPERTIES RUN_SERIAL TRUE)
+
+# The whole robot on the MuJoCo twin in lock-step through plantard, twice: identical CAN logs
+# (issue 24 item 4). 3 s of simulated time each (the stand, then the first steps).
+plantar_add_vcan_test(NAME twin_lockstep_determinism
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/twin_lockstep_determinism.sh ${CMAKE_BINARY_DIR}
+          ${PLANTAR_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/twin_lockstep 3
+  TIMEOUT 300)

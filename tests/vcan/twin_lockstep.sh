@@ -10,7 +10,7 @@ set -u
 build=$1 src=$2 out=$3 duration=$4
 shift 4
 mkdir -p "$out" && cd "$out" || exit 125
-rm -rf plantard truth.csv plantard.json
+rm -rf out truth.csv plantard.json
 "$build/sim/nodes/plantar-sim-twin" --config "$src/config/plantard_twin.toml" --lockstep \
   --duration "$duration" --truth truth.csv "$@" 2> sim.log &
 sim=$!

@@ -218,14 +218,13 @@ struct Daemon::Impl {
   // ---- inputs -----------------------------------------------------------------------------
   void on_frame(std::size_t bus, const can::TimedFrame& tf, std::int64_t now_ns) {
     ++summary.frames_rx;
-    if (recorder) recorder->record(tf, cfg.buses[bus].interface);
-    if (tf.is_error_frame() || tf.is_extended() || tf.is_remote()) return;
-    const can::Frame& f = tf.frame;
-    if (f.id == can::SimClock::kInfo.base_id) {  // lock-step: the period's frames are all in
-      can::SimClock c{};
-      if (can::decode(f, c).ok()) sim_clock_us = static_cast<std::int64_t>(c.sim_time_us);
+    if (opt.lockstep && tf.frame.id == can::SimClock::kInfo.base_id) {
+      on_sim_clock(bus, tf);
       return;
     }
+    record_received(bus, tf);
+    if (tf.is_error_frame() || tf.is_extended() || tf.is_remote()) return;
+    const can::Frame& f = tf.frame;
     if (locomotion && locomotion->is_trunk_imu(cfg.buses[bus].name, f)) {
       locomotion->on_trunk_imu(f, now_ns);
       return;
@@ -240,6 +239,36 @@ struct Daemon::Impl {
       on_param_response(*node, f, now_ns);
     } else if (node->config->kind == NodeKind::kImuBoard) {
       on_imu_frame(*node, f, tf.timestamp_ns);
+    }
+  }
+
+  // Lock-step: a bus's SimClock follows every frame of its period on that bus; the period is
+  // complete once every bus has said so (lockstep_due). A repeated SimClock (the simulator's
+  // start handshake retries) is not the bus's traffic and is not recorded.
+  void on_sim_clock(std::size_t bus, const can::TimedFrame& tf) {
+    can::SimClock c{};
+    if (!can::decode(tf.frame, c).ok()) return;
+    const auto t_us = static_cast<std::int64_t>(c.sim_time_us);
+    if (t_us <= bus_clock_us[bus] && bus_clock_us[bus] >= 0) return;
+    bus_clock_us[bus] = t_us;
+    record_received(bus, tf);
+  }
+
+  // In lock-step the period's received frames are logged at its tick, bus by bus (the order in
+  // which the kernel hands over the sockets is not the simulation's): the same run, the same log.
+  void record_received(std::size_t bus, const can::TimedFrame& tf) {
+    if (!recorder) return;
+    if (opt.lockstep) {
+      pending_rx[bus].push_back(tf);
+    } else {
+      recorder->record(tf, cfg.buses[bus].interface);
+    }
+  }
+
+  void record_pending_rx() {
+    for (std::size_t b = 0; b < pending_rx.size(); ++b) {
+      for (const can::TimedFrame& tf : pending_rx[b]) recorder->record(tf, cfg.buses[b].interface);
+      pending_rx[b].clear();
     }
   }
 
@@ -1093,6 +1122,8 @@ struct Daemon::Impl {
   // out, then SimTickDone on every bus lets the simulator advance. The wall clock is not read
   // for the robot's time; a simulator silent for 10 s of wall time ends the run.
   void run_lockstep(const volatile std::sig_atomic_t& stop, double duration_s) {
+    bus_clock_us.assign(cfg.buses.size(), -1);
+    pending_rx.resize(cfg.buses.size());
     open_buses();
     pending_tx.resize(buses.size());
     systemd_notify("READY=1");
@@ -1101,25 +1132,27 @@ struct Daemon::Impl {
     while (!stop) {
       loop.run_once_us(std::chrono::microseconds(100000));
       ++summary.loop_wakes;
-      if (sim_clock_us == ticked_us) {
+      const std::int64_t period_us = *std::min_element(bus_clock_us.begin(), bus_clock_us.end());
+      if (period_us == ticked_us || period_us < 0) {
         if (std::chrono::steady_clock::now() - last_clock > std::chrono::seconds(10)) {
-          log.error("lockstep_silent", {{"sim_time_us", std::to_string(sim_clock_us)}});
+          log.error("lockstep_silent", {{"sim_time_us", std::to_string(period_us)}});
           break;
         }
         continue;
       }
       last_clock = std::chrono::steady_clock::now();
-      if (start_us < 0) start_us = sim_clock_us;
-      ticked_us = sim_clock_us;
-      tick_realtime_ns = sim_clock_us * 1000;
+      if (start_us < 0) start_us = period_us;
+      ticked_us = sim_clock_us = period_us;
+      if (recorder) record_pending_rx();
+      tick_realtime_ns = period_us * 1000;
       tick(tick_realtime_ns);
       ++summary.ticks;
       can::SimTickDone done{};
-      done.sim_time_us = static_cast<std::uint64_t>(sim_clock_us);
+      done.sim_time_us = static_cast<std::uint64_t>(period_us);
       for (std::size_t b = 0; b < buses.size(); ++b) send(b, done, 0);
       flush_tx();
       publish_joint_states(tick_realtime_ns);
-      if (duration_s > 0 && static_cast<double>(sim_clock_us - start_us) * 1e-6 >= duration_s) break;
+      if (duration_s > 0 && static_cast<double>(period_us - start_us) * 1e-6 >= duration_s) break;
     }
     systemd_notify("STOPPING=1");
     collect_bus_stats();
@@ -1206,7 +1239,9 @@ struct Daemon::Impl {
   std::vector<Impact> impacts;  // left, right
   std::unique_ptr<LocomotionBridge> locomotion;
   bool locomotion_active = false;  // this tick's group commands are the stack's (impedance)
-  std::int64_t sim_clock_us = -1;  // lock-step: the latest SimClock, -1 before the first
+  std::int64_t sim_clock_us = -1;  // lock-step: the period being ticked, -1 before the first
+  std::vector<std::int64_t> bus_clock_us;                // each bus's latest SimClock
+  std::vector<std::vector<can::TimedFrame>> pending_rx;  // lock-step: the period's frames
   std::vector<std::string> joint_names;
   std::vector<std::set<std::uint8_t>> cycle_seen;
   std::vector<std::unique_ptr<can::SocketCanBus>> buses;

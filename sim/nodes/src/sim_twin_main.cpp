@@ -82,12 +82,18 @@ pc::Frame frame_of(const Message& m, std::uint8_t node) {
 // The latest SimTickDone time each clock socket has seen.
 struct TickDones {
   std::vector<std::uint64_t> latest_us;
+  std::vector<bool> any;
+  bool seen = false;  // every socket has seen one
   void attach(std::vector<std::unique_ptr<pc::SocketCanBus>>& clocks) {
     latest_us.assign(clocks.size(), 0);
+    any.assign(clocks.size(), false);
     for (std::size_t i = 0; i < clocks.size(); ++i) {
       clocks[i]->on_frame([this, i](const pc::TimedFrame& tf) {
         pc::SimTickDone d{};
-        if (pc::decode(tf.frame, d).ok()) latest_us[i] = std::max<std::uint64_t>(latest_us[i], d.sim_time_us);
+        if (!pc::decode(tf.frame, d).ok()) return;
+        latest_us[i] = std::max<std::uint64_t>(latest_us[i], d.sim_time_us);
+        any[i] = true;
+        seen = std::all_of(any.begin(), any.end(), [](bool b) { return b; });
       });
     }
   }
@@ -106,6 +112,27 @@ bool wait_tick_done(std::vector<std::unique_ptr<pc::SocketCanBus>>& clocks, Tick
     for (auto& c : clocks) c->receive_all();
   }
   return all();
+}
+
+// Lock-step starts with SimClock(0), repeated until the host answers it on every bus: the host
+// may start after the simulator, and nothing of the robot's (its drives' frames wait in their
+// sockets' queues) may go out before the host listens, or two runs would differ.
+void handshake(std::vector<std::unique_ptr<pc::SocketCanBus>>& clocks, TickDones& dones) {
+  pc::SimClock c{};
+  c.sim_time_us = 0;
+  const pc::Frame f = frame_of(c, 0);
+  std::vector<pollfd> fds;
+  for (auto& b : clocks) fds.push_back({b->fd(), POLLIN, 0});
+  for (int attempt = 0; attempt < 600 && !g_stop; ++attempt) {  // 60 s
+    for (auto& b : clocks) b->send_batch(&f, 1);
+    poll(fds.data(), fds.size(), 100);
+    for (auto& b : clocks) b->receive_all();
+    if (std::all_of(dones.latest_us.begin(), dones.latest_us.end(), [](std::uint64_t v) { return v == 0; }) &&
+        dones.seen) {
+      return;
+    }
+  }
+  throw std::runtime_error("no host answered SimClock(0) within 60 s");
 }
 
 void write_truth_header(std::ofstream& out) {
@@ -201,8 +228,9 @@ int main(int argc, char** argv) {
     double release_s = -1, impedance_since_s = -1;
     bool pushed = false;
     std::uint64_t t_us = 0;
+    if (lockstep) handshake(clocks, dones);
     for (long k = 0; !g_stop && (duration_s <= 0 || robot.time_s() < duration_s); ++k) {
-      if (lockstep && k > 0 && !wait_tick_done(clocks, dones, t_us)) {
+      if (lockstep && !wait_tick_done(clocks, dones, t_us)) {
         if (g_stop) break;
         throw std::runtime_error("no SimTickDone for t = " + std::to_string(t_us) + " us within 10 s");
       }
