@@ -16,3 +16,4 @@ plantar_add_benchmark(NAME gait SOURCES bench_gait.cpp LIBS plantar::gait planta
 target_compile_definitions(bench_gait PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
 plantar_add_benchmark(NAME plantard_mpc SOURCES bench_plantard_mpc.cpp LIBS plantar::plantard)
 target_compile_definitions(bench_plantard_mpc PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
+plantar_add_benchmark(NAME twin SOURCES bench_twin.cpp LIBS plantar::twin)

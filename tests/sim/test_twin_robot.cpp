@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+
+#include "plantar/can/messages.hpp"
+#include "plantar/node/can_port.hpp"
 
 #include "plantar/sim/twin/twin_robot.hpp"
 
@@ -93,6 +97,68 @@ TEST(TwinRobot, DrivesSendTheirFeedbackOnTheInternalBus) {
   }
   // MotorFeedback at 1 kHz from 8 drives over 20 ms, plus status and heartbeats.
   EXPECT_GE(frames, 8 * 19);
+}
+
+// The CAN path: a host on the robot's internal bus enables every drive with NodeControl and
+// commands them with E2E-protected MotorCommands; the left knee steps +0.05 rad; its
+// MotorFeedback and the twin's truth follow (drive angle = URDF angle = host angle for a knee).
+class Host {
+ public:
+  explicit Host(plantar::hw::sim::SimCanEndpoint& ep) : ep_(ep) {}
+  template <typename Message>
+  void send(Message m, std::uint8_t to) {
+    if constexpr (Message::kInfo.e2e) {
+      m.alive_counter = counters_[{to, static_cast<int>(Message::kKind)}].next();
+    }
+    plantar::can::Frame f{};
+    ASSERT_TRUE(plantar::can::encode(m, f, to).ok());
+    ASSERT_TRUE(ep_.send(plantar::node::to_link(f)));
+  }
+  plantar::hw::sim::SimCanEndpoint& ep_;
+  std::map<std::pair<int, int>, plantar::can::E2eCounter> counters_;
+};
+
+TEST(TwinRobot, HostEnablesAndCommandsTheDrivesOverCan) {
+  tw::TwinRobot robot(config_for(tw::DriveFidelity::kIdealCurrent));
+  Host host(robot.internal_bus().attach(1 << 16));
+  robot.reset_standing(kKneeBend_rad);
+  robot.step_period_1ms();
+  const auto ref = hold(robot.truth());
+  const std::array<std::uint8_t, tw::kJoints> ids{1, 2, 3, 4, 7, 8, 9, 10};
+  for (std::uint8_t id : ids) {
+    plantar::can::NodeControl c{};
+    c.command = plantar::can::Command::kEnable;
+    host.send(c, id);
+  }
+  plantar::can::MotorFeedback knee_feedback{};
+  int knee_frames = 0;
+  for (int ms = 0; ms < 800; ++ms) {
+    for (std::size_t i = 0; i < tw::kJoints; ++i) {
+      plantar::can::MotorCommand m{};
+      m.mode = plantar::can::Mode::kPosition;
+      m.position_rad = ref[i].position_rad + (i == 2 && ms >= 100 ? 0.05f : 0.0f);
+      host.send(m, ids[i]);
+    }
+    robot.step_period_1ms();
+    plantar::hw::CanFrame raw{};
+    while (host.ep_.receive(raw)) {
+      const plantar::can::Frame f = plantar::node::to_protocol(raw);
+      if (f.id == (plantar::can::MotorFeedback::kInfo.base_id | 3u) &&
+          plantar::can::decode(f, knee_feedback).ok()) {
+        ++knee_frames;
+      }
+    }
+  }
+  for (int i = 0; i < tw::kJoints; ++i) {
+    EXPECT_EQ(robot.driver(i).status().state, md::DriveState::kOperationEnabled) << i;
+  }
+  EXPECT_GE(knee_frames, 790);  // 1 kHz
+  // The feedback is the twin's knee (16-bit encoding at 1e-4 rad, one ms old at most) ...
+  EXPECT_NEAR(knee_feedback.position_rad, robot.truth().q_rad[2], 1e-3);
+  // ... which went to the target; the PID's integral (T_i = kp / ki = 0.6 s) is still
+  // removing the load's share after 0.7 s (12 mrad here).
+  EXPECT_NEAR(robot.truth().q_rad[2], ref[2].position_rad + 0.05, 0.02);
+  EXPECT_GT(robot.truth().q_rad[2] - ref[2].position_rad, 0.04);
 }
 
 }  // namespace
