@@ -47,12 +47,15 @@ void BM_TwinPlantTorque(benchmark::State& state) {
   }
   state.counters["real_time_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TwinPlantTorque)->Unit(benchmark::kMillisecond)->Repetitions(5)
+BENCHMARK(BM_TwinPlantTorque)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
     ->ComputeStatistics("p99", p99);
 
 void BM_TwinRobot(benchmark::State& state) {
   tw::TwinRobotConfig c = tw::default_twin_robot_config();
-  c.fidelity = state.range(0) == 0 ? tw::DriveFidelity::kFirmwarePmsm : tw::DriveFidelity::kIdealCurrent;
+  c.fidelity =
+      state.range(0) == 0 ? tw::DriveFidelity::kFirmwarePmsm : tw::DriveFidelity::kIdealCurrent;
   c.plant.timestep_s = static_cast<double>(state.range(1)) * 1e-6;
   c.drive.controller = md::JointController::kPid;
   tw::TwinRobot robot(c);
@@ -62,8 +65,9 @@ void BM_TwinRobot(benchmark::State& state) {
   robot.enable_all();
   std::array<md::JointReference, tw::kJoints> hold{};
   for (int i = 0; i < tw::kJoints; ++i) {
-    hold[static_cast<std::size_t>(i)] = {
-        static_cast<float>(tw::drive_from_host(i, robot.truth().q_rad[static_cast<std::size_t>(i)])), 0, 0};
+    hold[static_cast<std::size_t>(i)] = {static_cast<float>(tw::drive_from_host(
+                                             i, robot.truth().q_rad[static_cast<std::size_t>(i)])),
+                                         0, 0};
   }
   double simulated = 0;
   plantar::hw::CanFrame frame{};

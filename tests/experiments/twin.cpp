@@ -46,7 +46,8 @@ void throw_in_the_air(tw::TwinPlant& plant, Eigen::Matrix<double, 6, 1>& base_ve
   for (int k = 0; k < 6; ++k) {
     base_vel(k) = u(rng);
   }
-  plant.set_joint_state(q, qd, {Eigen::Vector3d(0, 0, 3), Eigen::Quaterniond::Identity()}, base_vel);
+  plant.set_joint_state(q, qd, {Eigen::Vector3d(0, 0, 3), Eigen::Quaterniond::Identity()},
+                        base_vel);
 }
 
 }  // namespace
@@ -158,15 +159,17 @@ nlohmann::json check_pendulum(const fs::path& out) {
   // joints then move by < 1e-7 over the run.
   const int pitch_dof = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "l_hip_pitch")];
   for (int dof = 0; dof < m->nv; ++dof) {
-    if (dof != pitch_dof) m->dof_armature[dof] = 1e10;
+    if (dof != pitch_dof) {
+      m->dof_armature[dof] = 1e10;
+    }
   }
   const PendulumModel p = leg_pendulum(c);
   const double theta_eq = std::atan(p.com_x_m / -p.com_z_m);  // COM below the axis
   const double d = std::hypot(p.com_x_m, p.com_z_m);
   const double amplitude = 0.5;
   const double k = std::sin(amplitude / 2);
-  const double period = 4.0 * std::sqrt(p.inertia_kgm2 / (p.mass_kg * c.gravity_mps2 * d)) *
-                        std::comp_ellint_1(k);
+  const double period =
+      4.0 * std::sqrt(p.inertia_kgm2 / (p.mass_kg * c.gravity_mps2 * d)) * std::comp_ellint_1(k);
   tw::JointArray q = tw::kHostOffset_rad;
   q[1] = theta_eq + amplitude;
   plant->set_joint_state(q, {}, {Eigen::Vector3d(0, 0, 3), Eigen::Quaterniond::Identity()});
@@ -186,10 +189,10 @@ nlohmann::json check_pendulum(const fs::path& out) {
     csv << t << ',' << plant->truth().q_rad[1] << '\n';
   }
   const double measured = (maxima.back() - maxima.front()) / static_cast<double>(maxima.size() - 1);
-  nlohmann::json j = bar_entry(std::abs(measured - period) / period, 1e-4, "1 (relative)",
-                               "pendulum.png",
-                               "period of the straight leg swinging 0.5 rad about its hip pitch "
-                               "axis vs 4 sqrt(I / (m g d)) K(sin(a / 2)) from the URDF's numbers");
+  nlohmann::json j =
+      bar_entry(std::abs(measured - period) / period, 1e-4, "1 (relative)", "pendulum.png",
+                "period of the straight leg swinging 0.5 rad about its hip pitch "
+                "axis vs 4 sqrt(I / (m g d)) K(sin(a / 2)) from the URDF's numbers");
   j["period_measured_s"] = measured;
   j["period_closed_form_s"] = period;
   j["inertia_kgm2"] = p.inertia_kgm2;

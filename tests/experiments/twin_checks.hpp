@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 inline nlohmann::json bar_entry(double value, double bar, const std::string& unit,
                                 const std::string& figure, const std::string& what) {
-  return {{"value", value}, {"bar", bar},          {"unit", unit},
+  return {{"value", value},       {"bar", bar},       {"unit", unit},
           {"pass", value <= bar}, {"figure", figure}, {"what", what}};
 }
 

@@ -33,16 +33,18 @@ std::array<md::JointReference, tw::kJoints> squat(double t) {
   const double w = 3.14159265358979323846;
   const double knee = 0.6 + 0.15 * (1 - std::cos(w * t));
   const double knee_d = 0.15 * w * std::sin(w * t);
-  const auto hip_of = [](double k) { return std::atan2(-kShank_m * std::sin(k), kThigh_m + kShank_m * std::cos(k)); };
+  const auto hip_of = [](double k) {
+    return std::atan2(-kShank_m * std::sin(k), kThigh_m + kShank_m * std::cos(k));
+  };
   const double hip = hip_of(knee);
   const double hip_d = (hip_of(knee + 1e-6) - hip_of(knee - 1e-6)) / 2e-6 * knee_d;
   std::array<md::JointReference, tw::kJoints> r{};
   for (int s = 0; s < 2; ++s) {
-    r[static_cast<std::size_t>(4 * s + 0)] = {0.0f, 0.0f, 0.0f};
-    r[static_cast<std::size_t>(4 * s + 1)] = {static_cast<float>(hip), static_cast<float>(hip_d), 0.0f};
-    r[static_cast<std::size_t>(4 * s + 2)] = {static_cast<float>(knee), static_cast<float>(knee_d), 0.0f};
-    r[static_cast<std::size_t>(4 * s + 3)] = {static_cast<float>(-hip - knee),
-                                              static_cast<float>(-hip_d - knee_d), 0.0f};
+    r[tw::joint_index(s, 0)] = {0.0f, 0.0f, 0.0f};
+    r[tw::joint_index(s, 1)] = {static_cast<float>(hip), static_cast<float>(hip_d), 0.0f};
+    r[tw::joint_index(s, 2)] = {static_cast<float>(knee), static_cast<float>(knee_d), 0.0f};
+    r[tw::joint_index(s, 3)] = {static_cast<float>(-hip - knee),
+                                static_cast<float>(-hip_d - knee_d), 0.0f};
   }
   return r;
 }
@@ -105,8 +107,8 @@ nlohmann::json check_coupling(const fs::path& out) {
   csv << "t_s,knee_fine_rad,knee_0p5ms_rad,knee_1ms_rad,knee_ideal_rad,"
          "knee_tau_fine_Nm,knee_tau_0p5ms_Nm,knee_tau_ideal_Nm\n";
   for (std::size_t k = 0; k < fine.q_rad.size(); ++k) {
-    csv << (k + 1) * 1e-3 << ',' << fine.q_rad[k][2] << ',' << coarse.q_rad[k][2] << ','
-        << coarser.q_rad[k][2] << ',' << ideal.q_rad[k][2] << ',' << fine.tau_Nm[k][2] << ','
+    csv << static_cast<double>(k + 1) * 1e-3 << ',' << fine.q_rad[k][2] << ',' << coarse.q_rad[k][2]
+        << ',' << coarser.q_rad[k][2] << ',' << ideal.q_rad[k][2] << ',' << fine.tau_Nm[k][2] << ','
         << coarse.tau_Nm[k][2] << ',' << ideal.tau_Nm[k][2] << '\n';
   }
   const Difference d05 = compare(coarse, fine);

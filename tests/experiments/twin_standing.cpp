@@ -27,8 +27,8 @@ nlohmann::json check_standing(const fs::path& out, nlohmann::json& contact_sum) 
   // gait.toml's stance: B at com_height_m, feet under the hips: the knee bend that makes the
   // hip-to-ankle distance body height - h (law of cosines).
   const double reach = body_height_m - g.hip_height_m;
-  const double knee = std::acos((reach * reach - g.l2_m * g.l2_m - g.l3_m * g.l3_m) /
-                                (2 * g.l2_m * g.l3_m));
+  const double knee =
+      std::acos((reach * reach - g.l2_m * g.l2_m - g.l3_m * g.l3_m) / (2 * g.l2_m * g.l3_m));
   plant.reset_standing(knee);
   const tw::JointArray q_ref = plant.truth().q_rad;
   const double kp = 2000.0, kd = 100.0;  // N m/rad, N m s/rad: chosen, settles in < 1 s
@@ -45,12 +45,14 @@ nlohmann::json check_standing(const fs::path& out, nlohmann::json& contact_sum) 
     plant.set_joint_torques_Nm(tau);
     plant.step();
     trace << plant.time_s() << ','
-          << plant.truth().feet[0].force_world_N.z() + plant.truth().feet[1].force_world_N.z() << ','
-          << weight << '\n';
+          << plant.truth().feet[0].force_world_N.z() + plant.truth().feet[1].force_world_N.z()
+          << ',' << weight << '\n';
   }
   const tw::TwinTruth& t = plant.truth();
   double max_qd = 0;
-  for (double v : t.qd_radps) max_qd = std::max(max_qd, std::abs(v));
+  for (double v : t.qd_radps) {
+    max_qd = std::max(max_qd, std::abs(v));
+  }
 
   const Eigen::Matrix3d r = t.base_quat_world.toRotationMatrix();
   std::ofstream csv(out / "standing_torques.csv");
@@ -61,8 +63,11 @@ nlohmann::json check_standing(const fs::path& out, nlohmann::json& contact_sum) 
     const auto side = s == 0 ? plantar::LegSide::kLeft : plantar::LegSide::kRight;
     const tw::FootTruth& f = t.feet[static_cast<std::size_t>(s)];
     Eigen::Vector4d q;
-    for (int k = 0; k < 4; ++k) q(k) = t.q_rad[static_cast<std::size_t>(4 * s + k)];
-    const Eigen::Vector3d m_body = r.transpose() * (f.cop_world_m - f.ankle_world_m).cross(f.force_world_N);
+    for (int k = 0; k < 4; ++k) {
+      q(k) = t.q_rad[tw::joint_index(s, k)];
+    }
+    const Eigen::Vector3d m_body =
+        r.transpose() * (f.cop_world_m - f.ankle_world_m).cross(f.force_world_N);
     const Eigen::Vector3d axis = legs.ankle_axis(side, q);
     plantar::AnkleWrench<double> w;
     w.force_N = r.transpose() * f.force_world_N;
@@ -70,24 +75,30 @@ nlohmann::json check_standing(const fs::path& out, nlohmann::json& contact_sum) 
     lateral_moment = std::max(lateral_moment, (m_body - w.ankle_moment_Nm * axis).norm());
     const Eigen::Vector4d host = legs.stance_torques(side, q, w);
     for (int k = 0; k < 4; ++k) {
-      const std::size_t i = static_cast<std::size_t>(4 * s + k);
+      const std::size_t i = tw::joint_index(s, k);
       const double diff = t.tau_applied_Nm[i] - host(k);
       worst = std::max(worst, std::abs(diff));
-      csv << tw::kJointNames[i] << ',' << t.tau_applied_Nm[i] << ',' << host(k) << ',' << diff << '\n';
-      joints.push_back({{"joint", tw::kJointNames[i]}, {"twin_Nm", t.tau_applied_Nm[i]},
-                        {"host_Nm", host(k)}, {"difference_Nm", diff}});
+      csv << tw::kJointNames[i] << ',' << t.tau_applied_Nm[i] << ',' << host(k) << ',' << diff
+          << '\n';
+      joints.push_back({{"joint", tw::kJointNames[i]},
+                        {"twin_Nm", t.tau_applied_Nm[i]},
+                        {"host_Nm", host(k)},
+                        {"difference_Nm", diff}});
     }
   }
   // Bar: the difference cannot exceed the moment of one leg's own weight over its length.
   const mjModel* m = plant.model();
   double leg_kg = 0;
-  for (int b = 2; b < m->nbody; ++b) leg_kg += m->body_mass[b];
+  for (int b = 2; b < m->nbody; ++b) {
+    leg_kg += m->body_mass[b];
+  }
   leg_kg /= 2;
   const double bound = leg_kg * c.gravity_mps2 * (g.l2_m + g.l3_m);
-  nlohmann::json j = bar_entry(worst, bound, "N m", "standing_torques.png",
-                               "max |tau_twin - tau_host| at rest in gait.toml's stance, tau_host = "
-                               "-J^T w with the twin's foot wrenches; bar: one leg's weight times "
-                               "its length (the host's legs are massless)");
+  nlohmann::json j =
+      bar_entry(worst, bound, "N m", "standing_torques.png",
+                "max |tau_twin - tau_host| at rest in gait.toml's stance, tau_host = "
+                "-J^T w with the twin's foot wrenches; bar: one leg's weight times "
+                "its length (the host's legs are massless)");
   j["joints"] = joints;
   j["knee_bend_rad"] = knee;
   j["max_joint_speed_at_rest_radps"] = max_qd;

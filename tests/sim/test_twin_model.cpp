@@ -41,7 +41,8 @@ TEST_F(TwinModel, AnklePositionsAndJacobiansEqualTheHostsAtRandomAngles) {
   for (int trial = 0; trial < 200; ++trial) {
     tw::JointArray q{};
     for (int i = 0; i < tw::kJoints; ++i) {
-      q[static_cast<std::size_t>(i)] = tw::kHostOffset_rad[static_cast<std::size_t>(i)] + angle(rng);
+      q[static_cast<std::size_t>(i)] =
+          tw::kHostOffset_rad[static_cast<std::size_t>(i)] + angle(rng);
     }
     const Eigen::Quaterniond base_q = Eigen::Quaterniond::UnitRandom();
     const Eigen::Vector3d base_p(angle(rng), angle(rng), 1 + angle(rng));
@@ -51,22 +52,25 @@ TEST_F(TwinModel, AnklePositionsAndJacobiansEqualTheHostsAtRandomAngles) {
       const LegSide side = s == 0 ? LegSide::kLeft : LegSide::kRight;
       Eigen::Vector4d qs;
       for (int k = 0; k < 4; ++k) {
-        qs(k) = q[static_cast<std::size_t>(4 * s + k)];
+        qs(k) = q[tw::joint_index(s, k)];
       }
-      const int body = mj_name2id(m, mjOBJ_BODY, std::string(tw::kFootLinks[static_cast<std::size_t>(s)]).c_str());
-      const Eigen::Vector3d host_ankle = plantar::body_to_world(base_p, r, legs.foot_position(side, qs));
-      const Eigen::Vector3d twin_ankle = Eigen::Vector3d::Map(plant.data()->xpos + 3 * body);
+      const int body = mj_name2id(m, mjOBJ_BODY,
+                                  std::string(tw::kFootLinks[static_cast<std::size_t>(s)]).c_str());
+      const Eigen::Vector3d host_ankle =
+          plantar::body_to_world(base_p, r, legs.foot_position(side, qs));
+      const Eigen::Vector3d twin_ankle =
+          Eigen::Vector3d::Map(plant.data()->xpos + tw::mj_index(body, 3));
       worst_pos = std::max(worst_pos, (host_ankle - twin_ankle).norm());
       ASSERT_LT((host_ankle - twin_ankle).norm(), 1e-9) << "trial " << trial << " leg " << s;
       mj_jacBody(m, plant.data(), jacp.data(), jacr.data(), body);
       const Eigen::Matrix<double, 6, 4> host_j = legs.jacobian(side, qs);
       for (int k = 0; k < 4; ++k) {
         const int dof = m->jnt_dofadr[mj_name2id(
-            m, mjOBJ_JOINT, std::string(tw::kJointNames[static_cast<std::size_t>(4 * s + k)]).c_str())];
+            m, mjOBJ_JOINT, std::string(tw::kJointNames[tw::joint_index(s, k)]).c_str())];
         Eigen::Vector3d lin, ang;
         for (int row = 0; row < 3; ++row) {
-          lin(row) = jacp[static_cast<std::size_t>(row * m->nv + dof)];
-          ang(row) = jacr[static_cast<std::size_t>(row * m->nv + dof)];
+          lin(row) = jacp[tw::mj_index(row, m->nv, dof)];
+          ang(row) = jacr[tw::mj_index(row, m->nv, dof)];
         }
         // Host Jacobian is in the body frame B; MuJoCo's in the world.
         const Eigen::Vector3d host_lin = r * host_j.col(k).head<3>();
@@ -94,14 +98,16 @@ TEST_F(TwinModel, SoleFootprintEqualsGaitAndSoleConfig) {
     double min_x = 1, max_x = -1, min_y = 1, max_y = -1, min_z = 1;
     int spheres = 0;
     for (int gi = 0; gi < m->ngeom; ++gi) {
-      if (m->geom_bodyid[gi] != body) continue;
+      if (m->geom_bodyid[gi] != body) {
+        continue;
+      }
       ++spheres;
-      const double* p = m->geom_pos + 3 * gi;
+      const double* p = m->geom_pos + tw::mj_index(gi, 3);
       min_x = std::min(min_x, p[0]);
       max_x = std::max(max_x, p[0]);
       min_y = std::min(min_y, p[1]);
       max_y = std::max(max_y, p[1]);
-      min_z = std::min(min_z, p[2] - m->geom_size[3 * gi]);
+      min_z = std::min(min_z, p[2] - m->geom_size[tw::mj_index(gi, 3)]);
     }
     EXPECT_EQ(spheres, 4);
     EXPECT_NEAR(-min_x, g.positive("robot.foot_heel_m"), 1e-12);
@@ -119,14 +125,17 @@ TEST_F(TwinModel, MassAndArmatureEqualTheirConfigFiles) {
   EXPECT_NEAR(plant.total_mass_kg(), g.positive("robot.mass_kg"), 1e-9);
   const mjModel* m = plant.model();
   for (int i = 0; i < tw::kJoints; ++i) {
-    const int dof = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, std::string(tw::kJointNames[static_cast<std::size_t>(i)]).c_str())];
+    const int dof = m->jnt_dofadr[mj_name2id(
+        m, mjOBJ_JOINT, std::string(tw::kJointNames[static_cast<std::size_t>(i)]).c_str())];
     EXPECT_NEAR(m->dof_armature[dof], 1.5e-4 * 36 * 36, 1e-12);  // DESIGN.md §6: J_m N^2
     EXPECT_NEAR(m->dof_armature[dof], g.positive("robot.joint_armature_kgm2"), 1e-3);
     EXPECT_NEAR(m->dof_damping[dof], g.positive("robot.joint_damping_Nms_per_rad"), 1e-12);
   }
   // Legs are real: 3-4 kg each, not massless.
   double leg_kg = 0;
-  for (int b = 2; b < m->nbody; ++b) leg_kg += m->body_mass[b];
+  for (int b = 2; b < m->nbody; ++b) {
+    leg_kg += m->body_mass[b];
+  }
   EXPECT_GT(leg_kg / 2, 3.0);
   EXPECT_LT(leg_kg / 2, 4.0);
 }
@@ -154,7 +163,7 @@ std::string write_variant(const std::string& name, const std::string& from, cons
   const auto pos = text.find(from);
   EXPECT_NE(pos, std::string::npos) << from;
   text.replace(pos, from.size(), to);
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::string path = (std::filesystem::temp_directory_path() / name).string();
   std::ofstream(path) << text;
   return path;
 }
@@ -174,14 +183,16 @@ void expect_refused(const std::string& path, const std::string& element, const s
 }
 
 TEST(TwinModelBadInput, RefusesMalformedAndInconsistentUrdfs) {
-  expect_refused(write_variant("twin_bad_xml.urdf", "</robot>", "</robo>"), "MuJoCo URDF compiler", "");
+  expect_refused(write_variant("twin_bad_xml.urdf", "</robot>", "</robo>"), "MuJoCo URDF compiler",
+                 "");
   expect_refused(write_variant("twin_bad_name.urdf", "name=\"l_knee\"", "name=\"l_knee_x\""),
                  "joint 'l_knee_x'", "expected joint 'l_knee'");
   expect_refused(write_variant("twin_bad_limit.urdf", "lower=\"-0.05\" upper=\"2.4\"",
                                "lower=\"2.5\" upper=\"2.4\""),
                  "<limit>", "lower < upper");
-  expect_refused(write_variant("twin_bad_mass.urdf", "<mass value=\"32.8\"/>", "<mass value=\"30\"/>"),
-                 "total link mass", "gait.toml");
+  expect_refused(
+      write_variant("twin_bad_mass.urdf", "<mass value=\"32.8\"/>", "<mass value=\"30\"/>"),
+      "total link mass", "gait.toml");
   expect_refused(write_variant("twin_bad_type.urdf", "name=\"r_knee\" type=\"revolute\"",
                                "name=\"r_knee\" type=\"continuous\""),
                  "joint 'r_knee'", "revolute");

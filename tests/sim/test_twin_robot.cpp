@@ -21,7 +21,8 @@ constexpr double kKneeBend_rad = 0.6;
 tw::TwinRobotConfig config_for(tw::DriveFidelity fidelity) {
   tw::TwinRobotConfig c = tw::default_twin_robot_config();
   c.fidelity = fidelity;
-  c.drive.controller = md::JointController::kPid;  // model-free: the U-K nominal model is the test joint's
+  c.drive.controller =
+      md::JointController::kPid;  // model-free: the U-K nominal model is the test joint's
   return c;
 }
 
@@ -29,7 +30,8 @@ std::array<md::JointReference, tw::kJoints> hold(const tw::TwinTruth& t) {
   std::array<md::JointReference, tw::kJoints> r{};
   for (int i = 0; i < tw::kJoints; ++i) {
     r[static_cast<std::size_t>(i)] = {
-        static_cast<float>(tw::drive_from_host(i, t.q_rad[static_cast<std::size_t>(i)])), 0.0f, 0.0f};
+        static_cast<float>(tw::drive_from_host(i, t.q_rad[static_cast<std::size_t>(i)])), 0.0f,
+        0.0f};
   }
   return r;
 }
@@ -58,7 +60,8 @@ StandResult stand(tw::DriveFidelity fidelity, double seconds) {
   r.base_drop_m = start.base_pos_world_m.z() - r.truth.base_pos_world_m.z();
   r.force_sum_N = r.truth.feet[0].force_world_N.z() + r.truth.feet[1].force_world_N.z();
   for (std::size_t i = 0; i < tw::kJoints; ++i) {
-    r.max_joint_error_rad = std::max(r.max_joint_error_rad, std::abs(r.truth.q_rad[i] - start.q_rad[i]));
+    r.max_joint_error_rad =
+        std::max(r.max_joint_error_rad, std::abs(r.truth.q_rad[i] - start.q_rad[i]));
   }
   return r;
 }
@@ -75,8 +78,8 @@ TEST(TwinRobot, FirmwareHoldsTheStanceOnPmsmPlants) {
 TEST(TwinRobot, IdealCurrentFidelityAgreesWithPmsm) {
   const StandResult pmsm = stand(tw::DriveFidelity::kFirmwarePmsm, 0.5);
   const StandResult ideal = stand(tw::DriveFidelity::kIdealCurrent, 0.5);
-  RecordProperty("ideal_minus_pmsm_base_m",
-                 std::to_string(ideal.truth.base_pos_world_m.z() - pmsm.truth.base_pos_world_m.z()));
+  RecordProperty("ideal_minus_pmsm_base_m", std::to_string(ideal.truth.base_pos_world_m.z() -
+                                                           pmsm.truth.base_pos_world_m.z()));
   EXPECT_NEAR(ideal.truth.base_pos_world_m.z(), pmsm.truth.base_pos_world_m.z(), 2e-3);
   for (std::size_t i = 0; i < tw::kJoints; ++i) {
     EXPECT_NEAR(ideal.truth.q_rad[i], pmsm.truth.q_rad[i], 5e-3) << tw::kJointNames[i];

@@ -20,7 +20,8 @@ std::uint16_t adc_counts(double value, int bits, double min_value, double max_va
 std::uint32_t turn_counts(double angle_rad, int bits) {
   const double turns = angle_rad / kTwoPi;
   const auto resolution = static_cast<std::uint32_t>(1u) << bits;
-  return static_cast<std::uint32_t>(std::floor((turns - std::floor(turns)) * resolution)) % resolution;
+  return static_cast<std::uint32_t>(std::floor((turns - std::floor(turns)) * resolution)) %
+         resolution;
 }
 
 }  // namespace
@@ -38,7 +39,9 @@ void PmsmDriveBoard::prescribe_output_motion(double q_rad, double qd_radps, doub
   board_.plant().prescribe_motion(n * q_rad, n * qd_radps, n * qdd_radps2);
 }
 
-void PmsmDriveBoard::run_period(const motor_driver::MotorDriver& /*driver*/) { board_.run_periods(1); }
+void PmsmDriveBoard::run_period(const motor_driver::MotorDriver& /*driver*/) {
+  board_.run_periods(1);
+}
 
 double PmsmDriveBoard::output_torque_Nm() const {
   auto& plant = const_cast<hw::sim::SimMotorBoard&>(board_).plant();
@@ -59,7 +62,7 @@ void IdealCurrentBoard::set_update_handler(UpdateHandler handler, void* context)
 }
 
 std::uint32_t IdealCurrentBoard::frequency_Hz() const {
-  return static_cast<std::uint32_t>(1.0 / period_s_ + 0.5);
+  return static_cast<std::uint32_t>(std::lround(1.0 / period_s_));
 }
 
 std::uint64_t IdealCurrentBoard::now_us() const {

@@ -67,8 +67,9 @@ void check_inertial(const TwinConfig& c, const urdf::Link& link) {
 void check_joint(const TwinConfig& c, const urdf::Joint& j, std::string_view expected_name) {
   const std::string where = "joint '" + j.name + "'";
   if (j.name != expected_name) {
-    fail(c, where, "expected joint '" + std::string(expected_name) +
-                       "' here (order: L hip roll, hip pitch, knee, ankle pitch, R the same)");
+    fail(c, where,
+         "expected joint '" + std::string(expected_name) +
+             "' here (order: L hip roll, hip pitch, knee, ankle pitch, R the same)");
   }
   if (j.type != urdf::Joint::REVOLUTE) {
     fail(c, where, "must be type=\"revolute\" (with limits)");
@@ -172,16 +173,17 @@ void emit_leg(const TwinConfig& c, const urdf::ModelInterface& model, const urdf
               int leg, Emitter& e) {
   const urdf::Joint* j = &first;
   for (int k = 0; k < 4; ++k) {
-    check_joint(c, *j, kJointNames[static_cast<std::size_t>(leg * 4 + k)]);
+    check_joint(c, *j, kJointNames[joint_index(leg, k)]);
     const auto child = model.getLink(j->child_link_name);
     check_inertial(c, *child);
     const bool foot = k == 3;
     if (foot && child->name != kFootLinks[static_cast<std::size_t>(leg)]) {
-      fail(c, "link '" + child->name + "'", "expected the foot '" +
-                                                std::string(kFootLinks[static_cast<std::size_t>(leg)]) + "' here");
+      fail(c, "link '" + child->name + "'",
+           "expected the foot '" + std::string(kFootLinks[static_cast<std::size_t>(leg)]) +
+               "' here");
     }
-    e.out << "<body name=\"" << child->name << "\" " << pose_attrs(j->parent_to_joint_origin_transform)
-          << ">\n";
+    e.out << "<body name=\"" << child->name << "\" "
+          << pose_attrs(j->parent_to_joint_origin_transform) << ">\n";
     e.inertial(*child);
     e.joint(*j);
     e.collisions(*child, foot);
@@ -215,8 +217,9 @@ std::string make_mjcf_scene(const TwinConfig& c) {
   }
   check_inertial(c, *root);
   if (model->joints_.size() != static_cast<std::size_t>(kJoints)) {
-    fail(c, "<robot>", "must have exactly " + std::to_string(kJoints) + " joints, has " +
-                           std::to_string(model->joints_.size()));
+    fail(c, "<robot>",
+         "must have exactly " + std::to_string(kJoints) + " joints, has " +
+             std::to_string(model->joints_.size()));
   }
   if (root->child_joints.size() != 2) {
     fail(c, "link 'trunk'", "must have exactly two child joints (the hip rolls)");
@@ -236,7 +239,7 @@ std::string make_mjcf_scene(const TwinConfig& c) {
   e.inertial(*root);
   e.collisions(*root, false);
   for (int leg = 0; leg < 2; ++leg) {
-    const std::string_view want = kJointNames[static_cast<std::size_t>(leg * 4)];
+    const std::string_view want = kJointNames[joint_index(leg, 0)];
     const urdf::Joint* first = nullptr;
     for (const auto& j : root->child_joints) {
       if (j->name == want) {

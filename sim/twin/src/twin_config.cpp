@@ -60,7 +60,8 @@ TwinConfig load_twin_config(const std::string& toml_path) {
     c.joint_damping = r.boolean("joints.damping");
     c.joint_coulomb = r.boolean("joints.coulomb");
     load_gait_values(sibling(toml_path, r.text("model.gait_config")), c);
-    const PmsmJointParams joint = load_pmsm_joint_params(sibling(toml_path, r.text("model.joint_config")));
+    const PmsmJointParams joint =
+        load_pmsm_joint_params(sibling(toml_path, r.text("model.joint_config")));
     c.gear_ratio = joint.gear_ratio;
     c.rotor_inertia_kgm2 = joint.motor.rotor_inertia_kgm2;
     c.viscous_Nms_per_rad = joint.load.viscous_Nms_per_rad;
@@ -91,8 +92,12 @@ Leg4Geometry<double> load_gait_leg_geometry(const std::string& gait_toml, double
   }
 }
 
-std::string default_gait_config_path() { return std::string(PLANTAR_CONFIG_DIR) + "/gait.toml"; }
+std::string default_gait_config_path() {
+  return std::string(PLANTAR_CONFIG_DIR) + "/gait.toml";
+}
 
-std::string default_twin_config_path() { return std::string(PLANTAR_CONFIG_DIR) + "/twin.toml"; }
+std::string default_twin_config_path() {
+  return std::string(PLANTAR_CONFIG_DIR) + "/twin.toml";
+}
 
 }  // namespace plantar::sim::twin

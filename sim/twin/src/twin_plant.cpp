@@ -16,7 +16,9 @@ namespace {
 
 // MuJoCo's default error handler exits the process; the twin's throws instead (MuJoCo is built
 // with unwind tables on Debian amd64), so a caller sees a TwinError.
-void throw_mujoco_error(const char* msg) { throw TwinError(std::string("MuJoCo: ") + msg); }
+void throw_mujoco_error(const char* msg) {
+  throw TwinError(std::string("MuJoCo: ") + msg);
+}
 
 std::string at_time(double t_s) {
   std::ostringstream s;
@@ -63,8 +65,8 @@ TwinPlant::TwinPlant(const TwinConfig& config) : config_(config), rng_(config.se
     throw TwinError(config_.model_path + ": MuJoCo could not allocate mjData");
   }
   for (int i = 0; i < kJoints; ++i) {
-    const int j = id_of(model_, mjOBJ_JOINT, kJointNames[static_cast<std::size_t>(i)],
-                        config_.model_path);
+    const int j =
+        id_of(model_, mjOBJ_JOINT, kJointNames[static_cast<std::size_t>(i)], config_.model_path);
     qpos_adr_[static_cast<std::size_t>(i)] = model_->jnt_qposadr[j];
     dof_adr_[static_cast<std::size_t>(i)] = model_->jnt_dofadr[j];
   }
@@ -93,8 +95,12 @@ TwinPlant::~TwinPlant() {
   mj_deleteModel(model_);
 }
 
-double TwinPlant::time_s() const { return data_->time; }
-double TwinPlant::timestep_s() const { return model_->opt.timestep; }
+double TwinPlant::time_s() const {
+  return data_->time;
+}
+double TwinPlant::timestep_s() const {
+  return model_->opt.timestep;
+}
 double TwinPlant::total_mass_kg() const {
   double m = 0;
   for (int b = 1; b < model_->nbody; ++b) {
@@ -107,21 +113,24 @@ void TwinPlant::reset_standing(double knee_bend_rad) {
   // Feet under the hips: l2 sin(t2) + l3 sin(t2 + t3) = 0, with l2 (hip pitch to knee) and l3
   // (knee to ankle) the model's offsets of the shank and foot bodies in their parents.
   const int shank = model_->body_parentid[foot_body_[0]];
-  const double thigh_m = Eigen::Vector3d::Map(model_->body_pos + 3 * shank).norm();
-  const double shank_m = Eigen::Vector3d::Map(model_->body_pos + 3 * foot_body_[0]).norm();
+  const double thigh_m = Eigen::Vector3d::Map(model_->body_pos + mj_index(shank, 3)).norm();
+  const double shank_m = Eigen::Vector3d::Map(model_->body_pos + mj_index(foot_body_[0], 3)).norm();
   const double t3 = knee_bend_rad;
   const double t2 = std::atan2(-shank_m * std::sin(t3), thigh_m + shank_m * std::cos(t3));
   const JointArray q{-kHalfPi, t2, t3, -t2 - t3, -kHalfPi, t2, t3, -t2 - t3};
-  set_joint_state(q, JointArray{}, BasePose{Eigen::Vector3d(0, 0, 0), Eigen::Quaterniond::Identity()});
+  set_joint_state(q, JointArray{},
+                  BasePose{Eigen::Vector3d(0, 0, 0), Eigen::Quaterniond::Identity()});
   // Lowest contact point of the feet with the base at z = 0, then lift the base by it.
   double lowest_m = 1e9;
   for (int g = 0; g < model_->ngeom; ++g) {
     const int b = model_->geom_bodyid[g];
     if (b == foot_body_[0] || b == foot_body_[1]) {
-      lowest_m = std::min(lowest_m, data_->geom_xpos[3 * g + 2] - model_->geom_size[3 * g]);
+      lowest_m = std::min(lowest_m,
+                          data_->geom_xpos[mj_index(g, 3, 2)] - model_->geom_size[mj_index(g, 3)]);
     }
   }
-  set_joint_state(q, JointArray{}, BasePose{Eigen::Vector3d(0, 0, -lowest_m), Eigen::Quaterniond::Identity()});
+  set_joint_state(q, JointArray{},
+                  BasePose{Eigen::Vector3d(0, 0, -lowest_m), Eigen::Quaterniond::Identity()});
 }
 
 void TwinPlant::set_joint_state(const JointArray& q_rad, const JointArray& qd_radps,
@@ -188,7 +197,8 @@ void TwinPlant::step() {
     data_->xfrc_applied[6 * trunk_body_ + k] = pushing ? push_N_(k) : 0.0;
   }
   const Eigen::Vector3d v_before(data_->qvel[0], data_->qvel[1], data_->qvel[2]);
-  for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL}) {
+  for (int w :
+       {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL}) {
     data_->warning[w].number = 0;
   }
   const double t0 = data_->time;
@@ -197,7 +207,8 @@ void TwinPlant::step() {
   // the twin stops instead.
   const char* names[] = {"qpos", "qvel", "qacc", "contact buffer full", "constraint buffer full"};
   int k = 0;
-  for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL}) {
+  for (int w :
+       {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL}) {
     if (data_->warning[w].number > 0) {
       throw TwinError(at_time(t0) + "MuJoCo warning: " + names[k] + " (index " +
                       std::to_string(data_->warning[w].lastinfo) + ")");
@@ -206,7 +217,8 @@ void TwinPlant::step() {
   }
   check_finite_state("after step");
   last_accel_world_mps2_ =
-      (Eigen::Vector3d(data_->qvel[0], data_->qvel[1], data_->qvel[2]) - v_before) / model_->opt.timestep;
+      (Eigen::Vector3d(data_->qvel[0], data_->qvel[1], data_->qvel[2]) - v_before) /
+      model_->opt.timestep;
   mj_kinematics(model_, data_);
   mj_comPos(model_, data_);
   refresh_truth();
@@ -231,7 +243,8 @@ void TwinPlant::check_finite_state(const char* where) const {
   }
   for (int i = 0; i < model_->nv; ++i) {
     if (!std::isfinite(data_->qvel[i]) || !std::isfinite(data_->qacc[i])) {
-      throw TwinError(at_time(data_->time) + "non-finite qvel/qacc[" + std::to_string(i) + "] " + where);
+      throw TwinError(at_time(data_->time) + "non-finite qvel/qacc[" + std::to_string(i) + "] " +
+                      where);
     }
   }
 }
@@ -240,13 +253,13 @@ void TwinPlant::refresh_truth() {
   TwinTruth& t = truth_;
   t.t_s = data_->time;
   t.base_pos_world_m = Eigen::Vector3d(data_->qpos[0], data_->qpos[1], data_->qpos[2]);
-  t.base_quat_world = Eigen::Quaterniond(data_->qpos[3], data_->qpos[4], data_->qpos[5], data_->qpos[6]);
+  t.base_quat_world =
+      Eigen::Quaterniond(data_->qpos[3], data_->qpos[4], data_->qpos[5], data_->qpos[6]);
   t.base_vel_world_mps = Eigen::Vector3d(data_->qvel[0], data_->qvel[1], data_->qvel[2]);
   t.base_omega_body_radps = Eigen::Vector3d(data_->qvel[3], data_->qvel[4], data_->qvel[5]);
   const int root = trunk_body_;
-  t.com_world_m = Eigen::Vector3d(data_->subtree_com[3 * root], data_->subtree_com[3 * root + 1],
-                                  data_->subtree_com[3 * root + 2]);
-  std::array<double, 3 * 32> jacp{};  // nv = 14 <= 32
+  t.com_world_m = Eigen::Vector3d::Map(data_->subtree_com + mj_index(root, 3));
+  std::array<double, std::size_t{3} * 32> jacp{};  // nv = 14 <= 32
   if (model_->nv > 32) {
     throw TwinError(config_.model_path + ": more than 32 dofs");
   }
@@ -254,7 +267,7 @@ void TwinPlant::refresh_truth() {
   for (int r = 0; r < 3; ++r) {
     double v = 0;
     for (int c = 0; c < model_->nv; ++c) {
-      v += jacp[static_cast<std::size_t>(r * model_->nv + c)] * data_->qvel[c];
+      v += jacp[mj_index(r, model_->nv, c)] * data_->qvel[c];
     }
     t.com_vel_world_mps(r) = v;
   }
@@ -273,7 +286,7 @@ void TwinPlant::compute_foot_truth() {
     FootTruth& ft = truth_.feet[f];
     ft.force_world_N.setZero();
     const int b = foot_body_[f];
-    ft.ankle_world_m = Eigen::Vector3d(data_->xpos[3 * b], data_->xpos[3 * b + 1], data_->xpos[3 * b + 2]);
+    ft.ankle_world_m = Eigen::Vector3d::Map(data_->xpos + mj_index(b, 3));
   }
   for (int i = 0; i < data_->ncon; ++i) {
     const mjContact& c = data_->contact[i];
@@ -305,8 +318,9 @@ void TwinPlant::compute_foot_truth() {
   for (std::size_t f = 0; f < 2; ++f) {
     FootTruth& ft = truth_.feet[f];
     ft.in_contact = fz_sum[f] > 0;
-    ft.cop_world_m = ft.in_contact ? Eigen::Vector3d(cop_moment[f] / fz_sum[f])
-                                   : Eigen::Vector3d(ft.ankle_world_m.x(), ft.ankle_world_m.y(), 0.0);
+    ft.cop_world_m = ft.in_contact
+                         ? Eigen::Vector3d(cop_moment[f] / fz_sum[f])
+                         : Eigen::Vector3d(ft.ankle_world_m.x(), ft.ankle_world_m.y(), 0.0);
     if (!ft.force_world_N.allFinite() || !ft.cop_world_m.allFinite()) {
       throw TwinError(at_time(data_->time) + "non-finite contact force on " +
                       std::string(kFootLinks[f]));
@@ -319,7 +333,8 @@ ImuSample TwinPlant::trunk_imu() {
                                       : std::max(model_->opt.timestep, data_->time - last_imu_t_s_);
   last_imu_t_s_ = data_->time;
   const double bandwidth_Hz = 0.5 / dt;  // white noise sampled at 1/dt (Nyquist band)
-  const double gyro_sigma = config_.imu.gyro_noise_density_dps_per_rtHz * M_PI / 180.0 * std::sqrt(bandwidth_Hz);
+  const double gyro_sigma =
+      config_.imu.gyro_noise_density_dps_per_rtHz * M_PI / 180.0 * std::sqrt(bandwidth_Hz);
   const double accel_sigma = config_.imu.accel_noise_density_ug_per_rtHz * 1e-6 *
                              config_.imu.gravity_mps2 * std::sqrt(bandwidth_Hz);
   ImuSample s;
@@ -328,7 +343,8 @@ ImuSample TwinPlant::trunk_imu() {
   const Eigen::Vector3d specific =
       r_wb.transpose() * (last_accel_world_mps2_ + Eigen::Vector3d(0, 0, config_.gravity_mps2));
   for (int k = 0; k < 3; ++k) {
-    s.gyro_body_radps(k) = truth_.base_omega_body_radps(k) + gyro_bias_radps_(k) + gyro_sigma * normal_(rng_);
+    s.gyro_body_radps(k) =
+        truth_.base_omega_body_radps(k) + gyro_bias_radps_(k) + gyro_sigma * normal_(rng_);
     s.accel_body_mps2(k) = specific(k) + accel_sigma * normal_(rng_);
   }
   if (!s.gyro_body_radps.allFinite() || !s.accel_body_mps2.allFinite()) {

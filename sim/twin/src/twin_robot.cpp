@@ -16,7 +16,7 @@ namespace {
 
 namespace md = motor_driver;
 
-constexpr std::size_t kParamBytes = 16 * 1024;  // as sim/nodes' motor board
+constexpr std::size_t kParamBytes = std::size_t{16} * 1024;  // as sim/nodes' motor board
 
 std::string at(double t_s, int joint) {
   std::ostringstream s;
@@ -54,7 +54,8 @@ struct TwinRobot::Drive {
     c.position_max_rad = static_cast<float>(hi);
     return c;
   }
-  static std::unique_ptr<DriveBoard> make_board(const TwinRobotConfig& rc, const PmsmJointParams& joint,
+  static std::unique_ptr<DriveBoard> make_board(const TwinRobotConfig& rc,
+                                                const PmsmJointParams& joint,
                                                 const motor_driver::MotorDriverConfig& config,
                                                 int index, double q_drive_rad) {
     if (rc.fidelity == DriveFidelity::kIdealCurrent) {
@@ -80,12 +81,14 @@ TwinRobot::TwinRobot(const TwinRobotConfig& config,
   periods_per_step_ = static_cast<int>(std::lround(periods));
   if (periods_per_step_ < 1 || std::abs(periods - periods_per_step_) > 1e-9 ||
       std::abs(std::round(1e-3 / plant_->timestep_s()) * plant_->timestep_s() - 1e-3) > 1e-12) {
-    throw TwinError(config_.plant.model_path + ": sim.timestep_s must be a whole number of PWM "
+    throw TwinError(config_.plant.model_path +
+                    ": sim.timestep_s must be a whole number of PWM "
                     "periods and divide 1 ms");
   }
   if (std::abs(joint.gear_ratio - config_.drive.gear_ratio) > 1e-6 ||
       joint.motor.pole_pairs != config_.drive.pole_pairs) {
-    throw TwinError(config_.joint_config_path + ": gear ratio / pole pairs differ from the drive's");
+    throw TwinError(config_.joint_config_path +
+                    ": gear ratio / pole pairs differ from the drive's");
   }
   for (std::size_t i = 0; i < kJoints; ++i) {
     can_[i] = drive_can[i] != nullptr ? drive_can[i] : &bus_.attach();
@@ -102,8 +105,9 @@ void TwinRobot::build_drives() {
     const int j = mj_name2id(m, mjOBJ_JOINT, std::string(kJointNames[i]).c_str());
     const double q = drive_from_host(static_cast<int>(i), plant_->truth().q_rad[i]);
     drives_[i].reset();
-    drives_[i] = std::make_unique<Drive>(config_, joint, static_cast<int>(i), q, m->jnt_range[2 * j],
-                                         m->jnt_range[2 * j + 1], *can_[i]);
+    drives_[i] = std::make_unique<Drive>(config_, joint, static_cast<int>(i), q,
+                                         m->jnt_range[mj_index(j, 2)],
+                                         m->jnt_range[mj_index(j, 2, 1)], *can_[i]);
   }
   period_count_ = 0;
   torque_Nm_ = {};
@@ -171,7 +175,8 @@ void TwinRobot::enable_all() {
       throw TwinError(at(plant_->time_s(), static_cast<int>(i)) +
                       "enable before the drive's first PWM period (step() first)");
     }
-    const motor_driver::ControlResult r = driver(static_cast<int>(i)).control(motor_driver::NodeControl::kEnable);
+    const motor_driver::ControlResult r =
+        driver(static_cast<int>(i)).control(motor_driver::NodeControl::kEnable);
     if (r != motor_driver::ControlResult::kAccepted) {
       throw TwinError(at(plant_->time_s(), static_cast<int>(i)) + "enable refused (code " +
                       std::to_string(static_cast<int>(r)) + ")");

@@ -81,7 +81,8 @@ class IdealCurrentBoard final : public DriveBoard, hw::PwmTimer, hw::MotorAdc, h
  private:
   class Encoder final : public hw::AbsoluteEncoder {
    public:
-    Encoder(const IdealCurrentBoard& board, bool motor_side) : board_(board), motor_side_(motor_side) {}
+    Encoder(const IdealCurrentBoard& board, bool motor_side)
+        : board_(board), motor_side_(motor_side) {}
     bool read(std::uint32_t& counts) override;
     std::uint32_t bits() const override;
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string_view>
 
 namespace plantar::sim::twin {
@@ -25,6 +26,16 @@ inline constexpr std::array<std::string_view, kJoints> kJointNames{
     "r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch"};
 inline constexpr std::string_view kTrunkLink = "trunk";
 inline constexpr std::array<std::string_view, 2> kFootLinks{"l_foot", "r_foot"};
+
+// Element k of row i in one of MuJoCo's row-major arrays of row width `width` (size_t
+// arithmetic), and joint k (0..3) of leg 0 (left) / 1 (right) in the twin's order.
+inline constexpr std::size_t mj_index(int i, int width, int k = 0) {
+  return static_cast<std::size_t>(i) * static_cast<std::size_t>(width) +
+         static_cast<std::size_t>(k);
+}
+inline constexpr std::size_t joint_index(int leg, int k) {
+  return mj_index(leg, 4, k);
+}
 
 inline constexpr double host_from_urdf(int joint, double q_urdf_rad) {
   return q_urdf_rad + kHostOffset_rad[static_cast<std::size_t>(joint)];

@@ -56,7 +56,8 @@ std::string default_twin_config_path();  // the repository's config/twin.toml
 
 // The host's leg geometry from gait.toml [robot] (hip height/width, l1..l3) and its COM height
 // (the height of B in the host's stance): what the host's leg4/biped are built from.
-Leg4Geometry<double> load_gait_leg_geometry(const std::string& gait_toml, double* com_height_m = nullptr);
+Leg4Geometry<double> load_gait_leg_geometry(const std::string& gait_toml,
+                                            double* com_height_m = nullptr);
 std::string default_gait_config_path();
 
 }  // namespace plantar::sim::twin

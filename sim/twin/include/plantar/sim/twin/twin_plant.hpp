@@ -34,20 +34,20 @@ namespace plantar::sim::twin {
 struct FootTruth {
   bool in_contact = false;
   Eigen::Vector3d force_world_N = Eigen::Vector3d::Zero();  // ground on foot, summed
-  Eigen::Vector3d cop_world_m = Eigen::Vector3d::Zero();    // on the ground; ankle x-y when airborne
+  Eigen::Vector3d cop_world_m = Eigen::Vector3d::Zero();  // on the ground; ankle x-y when airborne
   Eigen::Vector3d ankle_world_m = Eigen::Vector3d::Zero();
 };
 
 struct TwinTruth {
   double t_s = 0;
-  Eigen::Vector3d base_pos_world_m = Eigen::Vector3d::Zero();  // origin of B
+  Eigen::Vector3d base_pos_world_m = Eigen::Vector3d::Zero();           // origin of B
   Eigen::Quaterniond base_quat_world = Eigen::Quaterniond::Identity();  // B -> world
   Eigen::Vector3d base_vel_world_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d base_omega_body_radps = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_world_m = Eigen::Vector3d::Zero();  // whole robot
   Eigen::Vector3d com_vel_world_mps = Eigen::Vector3d::Zero();
   JointArray q_rad{}, qd_radps{}, tau_applied_Nm{};  // host convention
-  std::array<FootTruth, 2> feet{};                  // 0 left, 1 right
+  std::array<FootTruth, 2> feet{};                   // 0 left, 1 right
 };
 
 struct ImuSample {

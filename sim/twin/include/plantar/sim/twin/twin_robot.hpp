@@ -61,8 +61,8 @@ class TwinRobot {
   // firmware boots in switch-on disabled, its encoders on the new angles), time 0.
   void reset_standing(double knee_bend_rad);
 
-  void step();                // one MuJoCo step with the firmware in the loop (n PWM periods)
-  void step_period_1ms();     // lock-step: 1 ms of robot time (whole MuJoCo steps)
+  void step();             // one MuJoCo step with the firmware in the loop (n PWM periods)
+  void step_period_1ms();  // lock-step: 1 ms of robot time (whole MuJoCo steps)
 
   TwinPlant& plant() { return *plant_; }
   const TwinTruth& truth() const { return plant_->truth(); }
