@@ -228,4 +228,57 @@ TEST_F(TwinModel, NonFiniteTorqueStopsTheRunNamingTwinAndTime) {
   }
 }
 
+// The trunk IMU against closed forms. Dropped with every joint at rest and no contact, the
+// robot falls as one rigid body: the accelerometer's specific force is zero, the gyro reads its
+// bias; the sample spread is the white-noise density times sqrt(1 / (2 dt)).
+TEST_F(TwinModel, TrunkImuInFreeFallReadsZeroForceBiasAndTheConfiguredNoise) {
+  plant.mutable_model()->opt.disableflags |= mjDSBL_CONTACT;
+  plant.set_joint_state(tw::kHostOffset_rad, {},
+                        {Eigen::Vector3d(0, 0, 5), Eigen::Quaterniond::Identity()});
+  const tw::TwinConfig& c = plant.config();
+  const int n = 2000;
+  Eigen::Vector3d gyro_sum = Eigen::Vector3d::Zero(), accel_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_sq = Eigen::Vector3d::Zero(), accel_sq = Eigen::Vector3d::Zero();
+  for (int k = 0; k < n; ++k) {
+    plant.step();
+    const tw::ImuSample s = plant.trunk_imu();
+    gyro_sum += s.gyro_body_radps;
+    accel_sum += s.accel_body_mps2;
+    gyro_sq += s.gyro_body_radps.cwiseProduct(s.gyro_body_radps);
+    accel_sq += s.accel_body_mps2.cwiseProduct(s.accel_body_mps2);
+  }
+  const double dt = plant.timestep_s();
+  const double gyro_sigma =
+      c.imu.gyro_noise_density_dps_per_rtHz * M_PI / 180 * std::sqrt(0.5 / dt);
+  const double accel_sigma =
+      c.imu.accel_noise_density_ug_per_rtHz * 1e-6 * c.imu.gravity_mps2 * std::sqrt(0.5 / dt);
+  const double bias_max = c.imu.gyro_bias_max_dps * M_PI / 180;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d gyro_mean = gyro_sum / n, accel_mean = accel_sum / n;
+    EXPECT_NEAR(accel_mean(k), 0.0, 5 * accel_sigma / std::sqrt(n));  // free fall: no force
+    EXPECT_LE(std::abs(plant.trunk_gyro_bias_radps()(k)), bias_max);
+    EXPECT_NEAR(gyro_mean(k), plant.trunk_gyro_bias_radps()(k), 5 * gyro_sigma / std::sqrt(n));
+    const double gyro_sd = std::sqrt(gyro_sq(k) / n - gyro_mean(k) * gyro_mean(k));
+    const double accel_sd = std::sqrt(accel_sq(k) / n - accel_mean(k) * accel_mean(k));
+    EXPECT_NEAR(gyro_sd, gyro_sigma, 0.1 * gyro_sigma);  // 2000 samples: sd within ~3 %
+    EXPECT_NEAR(accel_sd, accel_sigma, 0.1 * accel_sigma);
+  }
+}
+
+// MuJoCo answers a bad acceleration by resetting the state (a warning only); the twin stops.
+TEST_F(TwinModel, DivergingStateStopsTheRunInsteadOfMujocosSilentReset) {
+  tw::JointArray tau{};
+  tau[2] = 1e300;  // finite, but the acceleration overflows
+  plant.set_joint_torques_Nm(tau);
+  try {
+    for (int k = 0; k < 10; ++k) {
+      plant.step();
+    }
+    FAIL() << "no error";
+  } catch (const tw::TwinError& e) {
+    EXPECT_NE(std::string(e.what()).find("twin at t = "), std::string::npos) << e.what();
+    RecordProperty("message", e.what());
+  }
+}
+
 }  // namespace

@@ -205,7 +205,9 @@ void TwinPlant::step() {
   mj_step(model_, data_);
   // MuJoCo resets the state silently on a bad qpos/qvel/qacc (and drops contacts when full):
   // the twin stops instead.
-  const char* names[] = {"qpos", "qvel", "qacc", "contact buffer full", "constraint buffer full"};
+  const char* names[] = {"bad qpos (non-finite or > 1e10)", "bad qvel (non-finite or > 1e10)",
+                         "bad qacc (non-finite or > 1e10)", "contact buffer full",
+                         "constraint buffer full"};
   int k = 0;
   for (int w :
        {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL}) {

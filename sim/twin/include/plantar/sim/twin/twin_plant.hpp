@@ -90,6 +90,7 @@ class TwinPlant {
   // The trunk IMU (MPU-9250 noise model of imu_mpu9250.toml, seeded): the body's motion at
   // the trunk origin B over the last step, plus bias and white noise (sim/twin/README.md).
   ImuSample trunk_imu();
+  const Eigen::Vector3d& trunk_gyro_bias_radps() const { return gyro_bias_radps_; }  // this seed's
 
   double time_s() const;
   double timestep_s() const;
