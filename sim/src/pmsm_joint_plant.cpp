@@ -226,6 +226,10 @@ void PmsmJointPlant::set_bridge_enabled(bool enabled) {
 
 void PmsmJointPlant::prescribe_motion(double theta_motor_rad, double omega_motor_rad_s,
                                       double alpha_motor_rad_s2) {
+  if (!std::isfinite(theta_motor_rad) || !std::isfinite(omega_motor_rad_s) ||
+      !std::isfinite(alpha_motor_rad_s2)) {
+    throw std::invalid_argument("PmsmJointPlant::prescribe_motion: non-finite motion");
+  }
   double* y = N_VGetArrayPointer(solver_->y);
   y[kThetaM] = theta_motor_rad;
   y[kOmegaM] = omega_motor_rad_s;

@@ -100,7 +100,8 @@ class PmsmJointPlant {
   bool rotor_locked_ = false;
   bool bridge_enabled_ = true;
   bool inputs_changed_ = true;
-  bool state_changed_ = false;      // y modified outside the integrator (lock, open bridge)
+  bool state_changed_ = false;  // y modified outside the integrator (lock, open bridge)
+
   bool motion_prescribed_ = false;  // prescribe_motion() was called
   double prescribed_alpha_rad_s2_ = 0;
   double time_s_ = 0;
