@@ -265,6 +265,11 @@ TEST_F(TwinModel, TrunkImuInFreeFallReadsZeroForceBiasAndTheConfiguredNoise) {
   }
 }
 
+// MuJoCo's fatal errors (mju_error, whose default handler exits the process) become TwinErrors.
+TEST_F(TwinModel, MujocoErrorsBecomeTwinErrorsNotExits) {
+  EXPECT_THROW(mj_stackAlloc(plant.mutable_data(), 1 << 30), tw::TwinError);  // stack overflow
+}
+
 // MuJoCo answers a bad acceleration by resetting the state (a warning only); the twin stops.
 TEST_F(TwinModel, DivergingStateStopsTheRunInsteadOfMujocosSilentReset) {
   tw::JointArray tau{};
