@@ -64,7 +64,9 @@ struct BasePose {
 
 class TwinPlant {
  public:
-  explicit TwinPlant(const TwinConfig& config);  // TwinError on a bad model
+  // TwinError on a bad model. Starts standing (reset_standing(0.3)). Installs a MuJoCo error
+  // handler that throws TwinError (MuJoCo's default exits the process).
+  explicit TwinPlant(const TwinConfig& config);
   ~TwinPlant();
   TwinPlant(const TwinPlant&) = delete;
   TwinPlant& operator=(const TwinPlant&) = delete;
@@ -100,7 +102,7 @@ class TwinPlant {
   const mjData* data() const { return data_; }
   mjModel* mutable_model() { return model_; }  // for checks (damping/contact off); re-reset after
   mjData* mutable_data() { return data_; }
-  void refresh_truth();  // recompute truth() after editing data() directly
+  void refresh_truth();  // recompute truth() after editing data() directly (and mj_forward)
 
  private:
   void check_finite_state(const char* where) const;
