@@ -20,6 +20,14 @@ void throw_mujoco_error(const char* msg) {
   throw TwinError(std::string("MuJoCo: ") + msg);
 }
 
+// MuJoCo's default warning handler prints and appends to MUJOCO_LOG.TXT in the working
+// directory; the twin keeps the text instead and step() turns the warnings it cannot accept
+// into a TwinError carrying it.
+thread_local std::string last_mujoco_warning;
+void keep_mujoco_warning(const char* msg) {
+  last_mujoco_warning = msg;
+}
+
 std::string at_time(double t_s) {
   std::ostringstream s;
   s.precision(9);
@@ -58,6 +66,7 @@ int id_of(const mjModel* m, int type, std::string_view name, const std::string& 
 
 TwinPlant::TwinPlant(const TwinConfig& config) : config_(config), rng_(config.seed) {
   mju_user_error = &throw_mujoco_error;
+  mju_user_warning = &keep_mujoco_warning;
   model_ = load_scene(config_);
   data_ = mj_makeData(model_);
   if (data_ == nullptr) {
@@ -213,7 +222,7 @@ void TwinPlant::step() {
        {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL}) {
     if (data_->warning[w].number > 0) {
       throw TwinError(at_time(t0) + "MuJoCo warning: " + names[k] + " (index " +
-                      std::to_string(data_->warning[w].lastinfo) + ")");
+                      std::to_string(data_->warning[w].lastinfo) + "): " + last_mujoco_warning);
     }
     ++k;
   }
