@@ -34,20 +34,20 @@ namespace plantar::sim::twin {
 struct FootTruth {
   bool in_contact = false;
   Eigen::Vector3d force_world_N = Eigen::Vector3d::Zero();  // ground on foot, summed
-  Eigen::Vector3d cop_world_m = Eigen::Vector3d::Zero();    // on the ground; ankle x-y when airborne
+  Eigen::Vector3d cop_world_m = Eigen::Vector3d::Zero();  // on the ground; ankle x-y when airborne
   Eigen::Vector3d ankle_world_m = Eigen::Vector3d::Zero();
 };
 
 struct TwinTruth {
   double t_s = 0;
-  Eigen::Vector3d base_pos_world_m = Eigen::Vector3d::Zero();  // origin of B
+  Eigen::Vector3d base_pos_world_m = Eigen::Vector3d::Zero();           // origin of B
   Eigen::Quaterniond base_quat_world = Eigen::Quaterniond::Identity();  // B -> world
   Eigen::Vector3d base_vel_world_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d base_omega_body_radps = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_world_m = Eigen::Vector3d::Zero();  // whole robot
   Eigen::Vector3d com_vel_world_mps = Eigen::Vector3d::Zero();
   JointArray q_rad{}, qd_radps{}, tau_applied_Nm{};  // host convention
-  std::array<FootTruth, 2> feet{};                  // 0 left, 1 right
+  std::array<FootTruth, 2> feet{};                   // 0 left, 1 right
 };
 
 struct ImuSample {
@@ -64,7 +64,9 @@ struct BasePose {
 
 class TwinPlant {
  public:
-  explicit TwinPlant(const TwinConfig& config);  // TwinError on a bad model
+  // TwinError on a bad model. Starts standing (reset_standing(0.3)). Installs a MuJoCo error
+  // handler that throws TwinError (MuJoCo's default exits the process).
+  explicit TwinPlant(const TwinConfig& config);
   ~TwinPlant();
   TwinPlant(const TwinPlant&) = delete;
   TwinPlant& operator=(const TwinPlant&) = delete;
@@ -90,6 +92,7 @@ class TwinPlant {
   // The trunk IMU (MPU-9250 noise model of imu_mpu9250.toml, seeded): the body's motion at
   // the trunk origin B over the last step, plus bias and white noise (sim/twin/README.md).
   ImuSample trunk_imu();
+  const Eigen::Vector3d& trunk_gyro_bias_radps() const { return gyro_bias_radps_; }  // this seed's
 
   double time_s() const;
   double timestep_s() const;
@@ -99,7 +102,7 @@ class TwinPlant {
   const mjData* data() const { return data_; }
   mjModel* mutable_model() { return model_; }  // for checks (damping/contact off); re-reset after
   mjData* mutable_data() { return data_; }
-  void refresh_truth();  // recompute truth() after editing data() directly
+  void refresh_truth();  // recompute truth() after editing data() directly (and mj_forward)
 
  private:
   void check_finite_state(const char* where) const;
