@@ -45,15 +45,18 @@ bool idle_bus(const BurstData& d) {
 
 }  // namespace
 
-MadgwickRobustSettings<float> robust_settings(const ImuBoardConfig& config) {
-  MadgwickRobustSettings<float> robust;
-  robust.beta = config.beta;
+// The saturation ranges stay 0 (unchecked) here: the board flags saturation on the raw counts
+// before the filter (sample(), filter_input()).
+QuasiInertialSettings<float> robust_settings(const ImuBoardConfig& config) {
+  QuasiInertialSettings<float> robust;
   robust.sample_rate_Hz = static_cast<float>(config.sample_rate_Hz);
-  robust.bias_gain_rad_s2 = config.bias_gain_rad_s2;
+  robust.accel_time_constant_s = config.accel_tau_s;
   robust.bias_limit_rad_s = config.bias_limit_dps * kDegToRad;
-  robust.rejection_angle_rad = config.rejection_deg * kDegToRad;
-  robust.recovery_period_s = config.recovery_s;
-  robust.reference_time_constant_s = config.rejection_reference_s;
+  robust.rest_gyro_rad_s = config.rest_gyro_dps * kDegToRad;
+  robust.rest_accel_mps2 = config.rest_accel_mps2;
+  robust.rest_min_s = config.rest_min_s;
+  robust.motion_bias_time_constant_s = config.motion_bias_tau_s;
+  robust.motion_gate_rad_s = config.motion_gate_dps * kDegToRad;
   return robust;
 }
 

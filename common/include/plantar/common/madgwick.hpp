@@ -27,7 +27,7 @@
 
 namespace plantar {
 
-// The update's building blocks, shared with madgwick_robust.hpp. Always inlined, as they were
+// The update's building blocks (quasi_inertial_filter.hpp uses one). Always inlined, as they were
 // when they were member functions: the compiled update stays what it was (144 instructions on the
 // M4F), and both of Madgwick's update paths keep rounding alike under FMA contraction.
 namespace madgwick_detail {

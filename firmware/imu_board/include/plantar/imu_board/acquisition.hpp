@@ -22,9 +22,12 @@
 // moves the bias by at most runtime_bias_step_max_dps per axis: a slow steady rotation must not
 // become a bias). Bias and corrected gyro are kept in counts x 256.
 //
-// Filters (config filter_mode): Madgwick (float, DESIGN.md §5), robust (float, with bias estimation
-// and acceleration rejection: common/madgwick_robust.hpp), madgwick_fixed (Q30 integers:
-// common/madgwick_fixed.hpp, for the FPU-less Cortex-M3). Firmware subset: no heap, no exceptions.
+// Filters (config filter_mode): Madgwick (float, DESIGN.md §5), robust (float: strapdown gyro,
+// accelerometer low-passed in an almost-inertial frame, bias at rest and weakly in motion, after
+// VQF: common/quasi_inertial_filter.hpp), madgwick_fixed (Q30 integers: common/madgwick_fixed.hpp,
+// for the FPU-less Cortex-M3). Saturated samples never reach a filter as truth: a saturated gyro
+// stops it (restart from the accelerometer afterwards), a saturated accelerometer is passed as
+// zero (gyro only). Firmware subset: no heap, no exceptions.
 #pragma once
 
 #include <array>
@@ -34,7 +37,7 @@
 #include "plantar/can/messages.hpp"
 #include "plantar/common/madgwick.hpp"
 #include "plantar/common/madgwick_fixed.hpp"
-#include "plantar/common/madgwick_robust.hpp"
+#include "plantar/common/quasi_inertial_filter.hpp"
 #include "plantar/hw/spi.hpp"
 #include "plantar/imu_board/config.hpp"
 #include "plantar/imu_board/mpu9250_driver.hpp"
@@ -91,7 +94,7 @@ struct StillCriteria {
 };
 
 // The robust filter's settings for a board configuration.
-MadgwickRobustSettings<float> robust_settings(const ImuBoardConfig& config);
+QuasiInertialSettings<float> robust_settings(const ImuBoardConfig& config);
 
 // What a float filter receives for one sample: bias-corrected gyro (rad/s) and accelerometer
 // (m/s², zero while it is saturated).
@@ -135,7 +138,7 @@ class Acquisition {
     ChannelState state = ChannelState::kDisabled;
     ImuReading reading{};
     Madgwickf madgwick{};
-    MadgwickRobustf robust{};
+    QuasiInertialFilterf robust{};
     MadgwickFixed fixed{};
     StillWindow window{};
     std::int32_t bias_q8[3] = {};

@@ -29,12 +29,14 @@ struct ImuBoardConfig {
   std::int32_t accel_dlpf_cfg;
   // Filter.
   FilterMode filter_mode;
-  float beta;
-  float bias_gain_rad_s2;
-  float bias_limit_dps;
-  float rejection_deg;
-  float recovery_s;
-  float rejection_reference_s;
+  float beta;               // madgwick, madgwick_fixed
+  float accel_tau_s;        // robust (common/quasi_inertial_filter.hpp): accelerometer low-pass
+  float bias_limit_dps;     // robust: clip of the bias estimate and of its in-motion update
+  float rest_gyro_dps;      // robust: rest when the gyro stays this close to its low-pass ...
+  float rest_min_s;         // ... (and the accelerometer within rest_accel_mps2) this long
+  float motion_bias_tau_s;  // robust: weak in-motion bias update (0 = off)
+  float rest_accel_mps2;
+  float motion_gate_dps;    // robust: in-motion bias update only below this rate
   // Calibration.
   std::int32_t window_log2;
   float still_gyro_std_dps;
@@ -64,9 +66,10 @@ constexpr bool valid(const ImuBoardConfig& c) {
          c.slot_time_us * kImuCount < 1000000 / c.sample_rate_Hz && in(c.gyro_range, 0, 3) &&
          in(c.accel_range, 0, 3) && in(c.gyro_dlpf_cfg, 1, 6) && in(c.accel_dlpf_cfg, 0, 7) &&
          static_cast<std::uint32_t>(c.filter_mode) < kFilterModeCount && in(c.beta, 0.0f, 1.0f) &&
-         in(c.bias_gain_rad_s2, 0.0f, 1.0f) && in(c.bias_limit_dps, 0.0f, 100.0f) &&
-         in(c.rejection_deg, 0.0f, 90.0f) && in(c.recovery_s, 0.01f, 60.0f) &&
-         in(c.rejection_reference_s, 0.0f, 60.0f) && in(c.window_log2, 4, 12) &&
+         in(c.accel_tau_s, 0.05f, 60.0f) && in(c.bias_limit_dps, 0.0f, 100.0f) &&
+         in(c.rest_gyro_dps, 0.0f, 90.0f) && in(c.rest_min_s, 0.01f, 60.0f) &&
+         in(c.motion_bias_tau_s, 0.0f, 1000.0f) && in(c.rest_accel_mps2, 0.0f, 20.0f) &&
+         in(c.motion_gate_dps, 0.0f, 2000.0f) && in(c.window_log2, 4, 12) &&
          in(c.still_gyro_std_dps, 0.0f, 100.0f) && in(c.still_accel_std_mg, 0.0f, 1000.0f) &&
          in(c.still_accel_norm_tol, 0.0f, 0.5f) && in(c.runtime_bias_step_max_dps, 0.0f, 100.0f) &&
          in(c.startup_timeout_s, 0.0f, 60.0f) && in(c.stuck_samples, 2, 100) &&

@@ -2,8 +2,11 @@
 // bound by firmware/node's typed table, checked entry by entry and then as a whole by valid()
 // (config.hpp). Index map (stable; only appended):
 //   0x2000 acquisition: 0 sample_rate_Hz, 1 enabled_mask, 2 slot_time_us
-//   0x2001 filter:      0 mode, 1 beta, 2 bias_gain_rad_s2, 3 bias_limit_dps, 4 rejection_deg,
-//                       5 recovery_s, 6 rejection_reference_s
+//   0x2001 filter:      0 mode, 1 beta, 2 accel_tau_s, 3 bias_limit_dps, 4 rest_gyro_dps,
+//                       5 rest_min_s, 6 motion_bias_tau_s, 7 rest_accel_mps2, 8 motion_gate_dps
+//                       (issue 27: subindices 2, 4, 5, 6 were the old robust mode's
+//                       bias_gain_rad_s2, rejection_deg, recovery_s, rejection_reference_s; the
+//                       mode was replaced, its parameters with it; 7 and 8 appended)
 //   0x2002 chip:        0 gyro_range, 1 accel_range, 2 gyro_dlpf_cfg, 3 accel_dlpf_cfg
 //   0x2003 calibration: 0 window_log2, 1 still_gyro_std_dps, 2 still_accel_std_mg,
 //                       3 still_accel_norm_tol, 4 runtime_bias_step_max_dps, 5 startup_timeout_s
@@ -31,17 +34,19 @@ using node::f32_param;
 using node::i32_param;
 using C = ImuBoardConfig;
 
-inline constexpr std::array<node::ParamEntry<ImuBoardConfig>, 25> kEntries{{
+inline constexpr std::array<node::ParamEntry<ImuBoardConfig>, 27> kEntries{{
     i32_param<&C::sample_rate_Hz>(0x2000, 0, "sample_rate_Hz", 50, 1000),
     i32_param<&C::enabled_mask>(0x2000, 1, "enabled_mask", 0, kAllImusMask),
     i32_param<&C::slot_time_us>(0x2000, 2, "slot_time_us", 0, 1000),
     enum_param<&C::filter_mode>(0x2001, 0, "filter_mode", kFilterModeCount),
     f32_param<&C::beta>(0x2001, 1, "beta", 0.0f, 1.0f),
-    f32_param<&C::bias_gain_rad_s2>(0x2001, 2, "bias_gain_rad_s2", 0.0f, 1.0f),
+    f32_param<&C::accel_tau_s>(0x2001, 2, "accel_tau_s", 0.05f, 60.0f),
     f32_param<&C::bias_limit_dps>(0x2001, 3, "bias_limit_dps", 0.0f, 100.0f),
-    f32_param<&C::rejection_deg>(0x2001, 4, "rejection_deg", 0.0f, 90.0f),
-    f32_param<&C::recovery_s>(0x2001, 5, "recovery_s", 0.01f, 60.0f),
-    f32_param<&C::rejection_reference_s>(0x2001, 6, "rejection_reference_s", 0.0f, 60.0f),
+    f32_param<&C::rest_gyro_dps>(0x2001, 4, "rest_gyro_dps", 0.0f, 90.0f),
+    f32_param<&C::rest_min_s>(0x2001, 5, "rest_min_s", 0.01f, 60.0f),
+    f32_param<&C::motion_bias_tau_s>(0x2001, 6, "motion_bias_tau_s", 0.0f, 1000.0f),
+    f32_param<&C::rest_accel_mps2>(0x2001, 7, "rest_accel_mps2", 0.0f, 20.0f),
+    f32_param<&C::motion_gate_dps>(0x2001, 8, "motion_gate_dps", 0.0f, 2000.0f),
     i32_param<&C::gyro_range>(0x2002, 0, "gyro_range", 0, 3),
     i32_param<&C::accel_range>(0x2002, 1, "accel_range", 0, 3),
     i32_param<&C::gyro_dlpf_cfg>(0x2002, 2, "gyro_dlpf_cfg", 1, 6),
@@ -65,7 +70,7 @@ inline bool valid_config(const ImuBoardConfig& c) {
 
 }  // namespace params
 
-inline constexpr node::ParamTable<ImuBoardConfig, 25> kParamTable{params::kEntries,
+inline constexpr node::ParamTable<ImuBoardConfig, 27> kParamTable{params::kEntries,
                                                                   &params::valid_config};
 
 }  // namespace plantar::imu_board
