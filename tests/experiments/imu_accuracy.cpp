@@ -13,8 +13,15 @@
 //     the line-by-line double transcription (tests/support/madgwick_reference.hpp) from the
 //     filter's previous state and the exact inputs it received; max |q - q_ref| <= 1e-6 is the bar.
 //  3. The cost of Q30 fixed point: madgwick_fixed against madgwick on the same data.
+//  4. Real recordings (issue 27; imu_real_data.hpp): every mode at its defaults on each trial of
+//     ../shared/data/imu_real (or --real-data DIR, or $PLANTAR_IMU_REAL_DATA), per trial and
+//     mean, with the bars: robust never worse than Madgwick (beta 0.1) by more than 0.2° on any
+//     trial, and its mean at most half of Madgwick's. The data lives outside the repository:
+//     when it is absent the section says so (summary real_data.present = false) and its bars are
+//     not evaluated, unless --require-real-data is given, which makes absence a failure.
 // Writes out/imu-accuracy/{summary.json, table.txt, rmse.csv, trace.csv, *.png}; exits non-zero
-// when a figure cannot be computed or the §5 equivalence misses its bar.
+// when a figure cannot be computed, the §5 equivalence misses its bar, the real data cannot be
+// read, or a real-data bar fails.
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -27,6 +34,7 @@
 
 #include "experiment_args.hpp"
 #include "imu_board_rig.hpp"
+#include "imu_real_data.hpp"
 #include "madgwick_reference.hpp"
 
 namespace {
@@ -49,10 +57,11 @@ constexpr std::size_t kTraceImu = 4;
 struct Mode {
   ib::FilterMode mode;
   const char* name;
+  bool uses_beta;  // robust has no beta: run once, at its defaults (config/imu_board.toml)
 };
-const Mode kModes[] = {{ib::FilterMode::kMadgwick, "madgwick"},
-                       {ib::FilterMode::kRobust, "robust"},
-                       {ib::FilterMode::kMadgwickFixed, "madgwick_fixed"}};
+const Mode kModes[] = {{ib::FilterMode::kMadgwick, "madgwick", true},
+                       {ib::FilterMode::kRobust, "robust", false},
+                       {ib::FilterMode::kMadgwickFixed, "madgwick_fixed", true}};
 
 struct Scenario {
   std::string name;
@@ -213,6 +222,9 @@ std::string beta_key(double beta) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace real = plantar::test::imu_real;
+  const real::Options real_options =
+      real::take_options(argc, argv, std::filesystem::path(PLANTAR_EXPERIMENTS_DIR) / ".." / "..");
   const plantar::test::ExperimentArgs args = plantar::test::parse_experiment_args(argc, argv);
   std::filesystem::create_directories(args.out_dir);
   const std::vector<Scenario> all = scenarios();
@@ -240,11 +252,11 @@ int main(int argc, char** argv) {
   std::vector<std::vector<double>> traces;
   for (const Mode& m : kModes) {
     nlohmann::json mode_json;
-    for (double beta : kBetas) {
+    for (double beta : m.uses_beta ? kBetas : std::vector<double>{kDefaultBeta}) {
       Errors pooled;
       nlohmann::json beta_json;
       char row[64];
-      std::snprintf(row, sizeof row, "%-15s %4.2f ", m.name, beta);
+      std::snprintf(row, sizeof row, m.uses_beta ? "%-15s %4.2f " : "%-15s    - ", m.name, beta);
       table << row;
       for (const Scenario& s : all) {
         const bool trace_it = beta == kDefaultBeta && s.name == "shake";
@@ -296,6 +308,10 @@ int main(int argc, char** argv) {
         << eq.max_trajectory_difference << "\n";
   table << "madgwick_fixed (Q30) vs madgwick (float), sway: max |q difference| " << fixed_diff
         << "\n";
+  const real::Outcome real_data =
+      real::evaluate(real_options, static_cast<float>(kDefaultBeta),
+                     ib::robust_settings(ib::kDefaultConfig), table);
+  summary["real_data"] = real_data.json;
   std::ofstream trace_csv(args.out_dir / "trace.csv");
   trace_csv << "t_s";
   for (const Mode& m : kModes) {
@@ -317,6 +333,11 @@ int main(int argc, char** argv) {
   plantar::test::plot(args, "plot_imu_accuracy.py");
   if (!all_finite) {
     std::cerr << "imu-accuracy: a scenario produced no valid sample\n";
+    return 1;
+  }
+  if (!real_data.bars_pass) {
+    std::cerr << "imu-accuracy: real recordings: "
+              << (real_data.error ? "unreadable" : "a bar failed or the data is required") << "\n";
     return 1;
   }
   return equivalent ? 0 : 1;
