@@ -55,8 +55,9 @@ void bench_filter(std::uint32_t m) {
   const float beta = ib::kDefaultConfig.beta;
   plantar::Madgwickf madgwick;
   madgwick.configure({beta, rate});
-  plantar::MadgwickRobustf robust;
-  robust.configure(ib::robust_settings(ib::kDefaultConfig));  // the board's (imu_board.toml)
+  plantar::QuasiInertialFilterf robust;
+  // The recording's settings (imu_replay.hpp): past the start-up mean after 50 samples.
+  robust.configure(ib::robust_settings(replay::config(ib::FilterMode::kRobust)));
   plantar::MadgwickFixed fixed;
   fixed.configure({beta, rate, g_unit});
   volatile float sink = 0.0f;

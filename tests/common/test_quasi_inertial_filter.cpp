@@ -70,7 +70,7 @@ PT_TEST(QuasiInertialFilter, TheFirstSampleLevelsTheEstimate) {
   f.reset_to(Quaternion<double>::from_axis_angle(Vec3<double>(0.6, 0.8, 0), 40 * kDeg));
   const Vec3<double> up = Vec3<double>(0.2, -0.3, 1.0).normalized();
   f.update_imu(Vec3<double>::Zero(), up * kG);
-  PT_EXPECT_LT(inclination_error(f.quaternion(), up), 1e-9);
+  PT_EXPECT_LT(inclination_error(f.quaternion(), up), 1e-7);  // acos resolves 1.5e-8 near 0
 }
 
 // After the start-up mean (tau = 3 s), a 0.3 g lateral acceleration for 0.5 s: a second-order

@@ -27,6 +27,11 @@ inline imu_board::ImuBoardConfig config(imu_board::FilterMode mode) {
   imu_board::ImuBoardConfig c = imu_board::kDefaultConfig;
   c.window_log2 = 6;
   c.startup_timeout_s = 0.2f;
+  // robust: a 50-sample start-up mean and 20 ms to rest, so that the short recording runs
+  // through the filter's low-pass, rest and in-motion bias paths too (their cost does not depend
+  // on these values).
+  c.accel_tau_s = 0.05f;
+  c.rest_min_s = 0.02f;
   c.filter_mode = mode;
   return c;
 }
