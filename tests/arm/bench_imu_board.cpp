@@ -4,8 +4,10 @@
 //     through the replay SPI master), decoding, fault checks, still-window sums and 13 filter
 //     updates - averaged over the cycles in which all 13 IMUs run (kMotionStart..kFaultStart);
 //   imu_board_filter_update_<mode>: one filter update alone, on the same samples (13 IMUs).
-// Bar (issue 6): 13 IMUs at 1 kHz in <= 50 % of an 80 MHz Cortex-M3 = 40 000 instructions per
-// cycle; the Cortex-M3 meets it with madgwick_fixed (Q30 integers), not with soft-float modes.
+// Mode robust_q30 is the robust mode as an FPU-less board runs it (Q30 integers, issue 27).
+// Bars: 13 IMUs at 1 kHz in <= 50 % of an 80 MHz Cortex-M3 = 40 000 instructions per cycle
+// (issue 6; the Cortex-M3 meets it with the Q30 modes, not with soft float); Cortex-M4F float
+// <= 15 000 (issue 27).
 #include <cstdint>
 
 #include "imu_replay_mcu.hpp"
@@ -27,14 +29,15 @@ constexpr std::uint32_t kFilterCycles = 100;
 ib::RawImuSample g_samples[kFilterCycles][ib::kImuCount];
 
 const char* const kCycleNames[replay::kModes] = {
-    "imu_board_cycle_madgwick", "imu_board_cycle_robust", "imu_board_cycle_madgwick_fixed"};
-const char* const kFilterNames[replay::kModes] = {"imu_board_filter_update_madgwick",
-                                                  "imu_board_filter_update_robust",
-                                                  "imu_board_filter_update_madgwick_fixed"};
+    "imu_board_cycle_madgwick", "imu_board_cycle_robust", "imu_board_cycle_madgwick_fixed",
+    "imu_board_cycle_robust_q30"};
+const char* const kFilterNames[replay::kModes] = {
+    "imu_board_filter_update_madgwick", "imu_board_filter_update_robust",
+    "imu_board_filter_update_madgwick_fixed", "imu_board_filter_update_robust_q30"};
 
 void start_mode(std::uint32_t m) {
   g_spi = fresh_recording();
-  g_acq.start(replay::config(replay::mode_of(m)));
+  replay::start_variant(g_acq, m);
   for (std::uint32_t k = 0; k < replay::kMotionStart; ++k) {
     g_acq.run_cycle(replay::cycle_us(k));
   }
@@ -57,7 +60,11 @@ void bench_filter(std::uint32_t m) {
   madgwick.configure({beta, rate});
   plantar::QuasiInertialFilterf robust;
   // The recording's settings (imu_replay.hpp): past the start-up mean after 50 samples.
-  robust.configure(ib::robust_settings(replay::config(ib::FilterMode::kRobust)));
+  const plantar::QuasiInertialSettings<float> robust_settings =
+      ib::robust_settings(replay::config(ib::FilterMode::kRobust));
+  robust.configure(robust_settings);
+  plantar::QuasiInertialFixed robust_q30;
+  robust_q30.configure({robust_settings, g_unit, scale.accel_mps2_per_lsb});
   plantar::MadgwickFixed fixed;
   fixed.configure({beta, rate, g_unit});
   volatile float sink = 0.0f;
@@ -68,6 +75,13 @@ void bench_filter(std::uint32_t m) {
     if (m == 2) {
       fixed.update(g, a);
       sink = static_cast<float>(fixed.q30()[0]);
+      return;
+    }
+    if (m == 3) {
+      robust_q30.update(g, a);
+      std::int32_t q[4] = {};
+      robust_q30.q30(q);
+      sink = static_cast<float>(q[0]);
       return;
     }
     const Eigen::Vector3f gf(static_cast<float>(g[0]) * g_unit, static_cast<float>(g[1]) * g_unit,

@@ -24,7 +24,7 @@ using plantar::test::write_sci;
 using plantar::test::write_uint;
 
 constexpr float kTolerance = 1e-6f;
-const char* const kModeNames[replay::kModes] = {"madgwick", "robust", "madgwick_fixed"};
+using replay::kModeNames;
 
 using replay::fresh_recording;
 using replay::g_acq;
@@ -40,7 +40,7 @@ struct Outcome {
 Outcome replay_mode(std::uint32_t m) {
   Outcome o;
   g_spi = fresh_recording();
-  if (!g_acq.start(replay::config(replay::mode_of(m)))) {
+  if (!replay::start_variant(g_acq, m)) {
     o.status_mismatches = 1;
     return o;
   }

@@ -1,6 +1,6 @@
 // Records the IMU board's SPI traffic on the simulated foot for the QEMU replay test and benchmark
 // (issue 6, item 6): every transfer (slot, first bytes, MISO bytes, success) of the scenario of
-// tests/support/imu_replay.hpp, and, for each filter mode, the statuses and quaternions the host
+// tests/support/imu_replay.hpp, and, for each filter variant, the statuses and quaternions the host
 // build computes from it at every checkpoint. Written as a header of constexpr arrays (floats in
 // hexadecimal, exact).
 //
@@ -42,9 +42,10 @@ std::vector<ps::MotionProfile> scenario_profiles() {
   return p;
 }
 
-// A live run in `mode`; records the SPI traffic when asked.
-Checkpoints live_run(ib::FilterMode mode, Recording* recording) {
-  plantar::test::ImuRig rig(scenario_profiles(), replay::config(mode), 21, recording != nullptr);
+// A live run in variant m (imu_replay.hpp); records the SPI traffic when asked.
+Checkpoints live_run(std::uint32_t m, Recording* recording) {
+  plantar::test::ImuRig rig(scenario_profiles(), replay::config(replay::mode_of(m)), 21,
+                            recording != nullptr, replay::arithmetic_of(m));
   Checkpoints out;
   for (std::uint32_t k = 0; k < replay::kCycles; ++k) {
     if (k == 310) rig.board->imu(7).set_fault(ps::ImuFault::kStuck);
@@ -67,10 +68,10 @@ Checkpoints live_run(ib::FilterMode mode, Recording* recording) {
   return out;
 }
 
-bool replay_on_host(const Recording& r, ib::FilterMode mode, Checkpoints& out) {
+bool replay_on_host(const Recording& r, std::uint32_t m, Checkpoints& out) {
   plantar::hw::ReplaySpiMaster spi(r.records.data(), r.records.size(), r.rx.data(), 16);
   ib::Acquisition acq(spi);
-  if (!acq.start(replay::config(mode))) {
+  if (!replay::start_variant(acq, m)) {
     return false;
   }
   replay::run(acq, [&](std::uint32_t, const replay::Checkpoint& c) { out.push_back(c); });
@@ -138,15 +139,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   Recording r;
-  live_run(ib::FilterMode::kMadgwick, &r);
+  live_run(0, &r);
   std::vector<Checkpoints> expected;
   for (std::uint32_t m = 0; m < replay::kModes; ++m) {
     Checkpoints replayed;
-    if (!replay_on_host(r, replay::mode_of(m), replayed)) {
+    if (!replay_on_host(r, m, replayed)) {
       std::cerr << "record_imu_replay: the recording does not replay cleanly (mode " << m << ")\n";
       return 1;
     }
-    if (!identical(replayed, live_run(replay::mode_of(m), nullptr))) {
+    if (!identical(replayed, live_run(m, nullptr))) {
       std::cerr << "record_imu_replay: replay differs from the live run in mode " << m << "\n";
       return 1;
     }

@@ -61,7 +61,8 @@ struct ImuRig {
   std::uint64_t cycle = 0;
 
   ImuRig(const std::vector<ps::MotionProfile>& profiles, const ib::ImuBoardConfig& c,
-         std::uint64_t seed = 1, bool record = false)
+         std::uint64_t seed = 1, bool record = false,
+         ib::RobustArithmetic arithmetic = ib::kBoardRobustArithmetic)
       : config(c) {
     std::vector<const ps::MotionSource*> sources;
     for (const auto& p : profiles) {
@@ -75,6 +76,7 @@ struct ImuRig {
       spi = recorder.get();
     }
     acq = std::make_unique<ib::Acquisition>(*spi);
+    acq->use_robust_arithmetic(arithmetic);
     if (!acq->start(config)) {
       throw std::invalid_argument("ImuRig: invalid IMU board configuration");
     }

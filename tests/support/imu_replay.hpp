@@ -21,7 +21,11 @@ inline constexpr std::uint32_t kMotionStart = 70;
 inline constexpr std::uint32_t kFaultStart = 300;
 inline constexpr std::uint32_t kCheckpointEvery = 25;
 inline constexpr std::uint32_t kCheckpoints = kCycles / kCheckpointEvery;
-inline constexpr std::uint32_t kModes = 3;
+// Filter variants recorded and replayed: the three modes, then the robust mode in Q30 integers
+// (what an FPU-less board runs for it, imu_board::RobustArithmetic).
+inline constexpr std::uint32_t kModes = 4;
+inline constexpr const char* kModeNames[kModes] = {"madgwick", "robust", "madgwick_fixed",
+                                                   "robust_q30"};
 
 inline imu_board::ImuBoardConfig config(imu_board::FilterMode mode) {
   imu_board::ImuBoardConfig c = imu_board::kDefaultConfig;
@@ -37,7 +41,15 @@ inline imu_board::ImuBoardConfig config(imu_board::FilterMode mode) {
 }
 
 inline imu_board::FilterMode mode_of(std::uint32_t m) {
-  return static_cast<imu_board::FilterMode>(m);
+  return m == 3 ? imu_board::FilterMode::kRobust : static_cast<imu_board::FilterMode>(m);
+}
+inline imu_board::RobustArithmetic arithmetic_of(std::uint32_t m) {
+  return m == 3 ? imu_board::RobustArithmetic::kFixed : imu_board::RobustArithmetic::kFloat;
+}
+// Starts `acq` in variant m.
+inline bool start_variant(imu_board::Acquisition& acq, std::uint32_t m) {
+  acq.use_robust_arithmetic(arithmetic_of(m));
+  return acq.start(config(mode_of(m)));
 }
 
 inline std::uint64_t cycle_us(std::uint32_t k) {

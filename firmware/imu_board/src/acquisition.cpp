@@ -101,6 +101,7 @@ bool Acquisition::apply(const ImuBoardConfig& config) {
     if (config_.filter_mode != old_mode) {
       c.madgwick.reset_to(orientation[k]);
       c.robust.reset_to(orientation[k]);
+      c.robust_fixed.reset_to(orientation[k]);
       c.fixed.reset_to(orientation[k]);
     }
     const bool enabled = (config_.enabled_mask >> k) & 1;
@@ -151,6 +152,8 @@ void Acquisition::configure_filters(Channel& c) const {
   const auto rate = static_cast<float>(config_.sample_rate_Hz);
   c.madgwick.configure({config_.beta, rate});
   c.robust.configure(robust_settings(config_));
+  c.robust_fixed.configure(
+      {robust_settings(config_), scale_.gyro_rad_s_per_lsb / 256.0f, scale_.accel_mps2_per_lsb});
   c.fixed.configure({config_.beta, rate, scale_.gyro_rad_s_per_lsb / 256.0f});
 }
 
@@ -351,6 +354,7 @@ void Acquisition::close_window(Channel& c) {
   c.calibrated = true;
   ++c.bias_updates;
   c.robust.clear_bias_estimate();
+  c.robust_fixed.clear_bias_estimate();
 }
 
 void Acquisition::restart_from_accel(Channel& c, float ax, float ay, float az) {
@@ -360,6 +364,7 @@ void Acquisition::restart_from_accel(Channel& c, float ax, float ay, float az) {
   }
   c.madgwick.reset_to(q);
   c.robust.reset_to(q);
+  c.robust_fixed.reset_to(q);
   c.fixed.reset_to(q);
 }
 
@@ -376,13 +381,19 @@ FilterInput Acquisition::filter_input(const RawImuSample& s, const std::int32_t 
 }
 
 void Acquisition::update_filter(Channel& c, const RawImuSample& s, bool accel_saturated) {
-  if (config_.filter_mode == FilterMode::kMadgwickFixed) {
+  const bool robust_fixed = config_.filter_mode == FilterMode::kRobust &&
+                            robust_arithmetic_ == RobustArithmetic::kFixed;
+  if (config_.filter_mode == FilterMode::kMadgwickFixed || robust_fixed) {
     const std::int32_t gyro_q8[3] = {s.gyro[0] * 256 - c.bias_q8[0], s.gyro[1] * 256 - c.bias_q8[1],
                                      s.gyro[2] * 256 - c.bias_q8[2]};
     const std::int32_t accel[3] = {accel_saturated ? 0 : s.accel[0],
                                    accel_saturated ? 0 : s.accel[1],
                                    accel_saturated ? 0 : s.accel[2]};
-    c.fixed.update(gyro_q8, accel);
+    if (robust_fixed) {
+      c.robust_fixed.update(gyro_q8, accel);
+    } else {
+      c.fixed.update(gyro_q8, accel);
+    }
     return;
   }
   const FilterInput in = filter_input(s, c.bias_q8, accel_saturated);
@@ -397,7 +408,8 @@ Quaternionf Acquisition::quaternion(std::size_t slot) const {
   const Channel& c = channels_[slot];
   switch (config_.filter_mode) {
     case FilterMode::kRobust:
-      return c.robust.quaternion();
+      return robust_arithmetic_ == RobustArithmetic::kFixed ? c.robust_fixed.quaternion()
+                                                            : c.robust.quaternion();
     case FilterMode::kMadgwickFixed:
       return c.fixed.quaternion();
     case FilterMode::kMadgwick:

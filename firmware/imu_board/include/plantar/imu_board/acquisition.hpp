@@ -25,7 +25,8 @@
 // Filters (config filter_mode): Madgwick (float, DESIGN.md §5), robust (float: strapdown gyro,
 // accelerometer low-passed in an almost-inertial frame, bias at rest and weakly in motion, after
 // VQF: common/quasi_inertial_filter.hpp), madgwick_fixed (Q30 integers: common/madgwick_fixed.hpp,
-// for the FPU-less Cortex-M3). Saturated samples never reach a filter as truth: a saturated gyro
+// for the FPU-less Cortex-M3). On an FPU-less MCU the robust mode runs the same filter in integers
+// (common/quasi_inertial_fixed.hpp): same mode, same defaults on every board. Saturated samples never reach a filter as truth: a saturated gyro
 // stops it (restart from the accelerometer afterwards), a saturated accelerometer is passed as
 // zero (gyro only). Firmware subset: no heap, no exceptions.
 #pragma once
@@ -38,6 +39,7 @@
 #include "plantar/common/madgwick.hpp"
 #include "plantar/common/madgwick_fixed.hpp"
 #include "plantar/common/quasi_inertial_filter.hpp"
+#include "plantar/common/quasi_inertial_fixed.hpp"
 #include "plantar/hw/spi.hpp"
 #include "plantar/imu_board/config.hpp"
 #include "plantar/imu_board/mpu9250_driver.hpp"
@@ -96,6 +98,15 @@ struct StillCriteria {
 // The robust filter's settings for a board configuration.
 QuasiInertialSettings<float> robust_settings(const ImuBoardConfig& config);
 
+// How the robust mode computes: in float (the host, FPU boards) or in Q30 integers (FPU-less
+// MCUs, where soft float would not fit the cycle). The build picks it; tests may choose.
+enum class RobustArithmetic : std::uint8_t { kFloat, kFixed };
+#if defined(__arm__) && !defined(__ARM_FP)
+inline constexpr RobustArithmetic kBoardRobustArithmetic = RobustArithmetic::kFixed;
+#else
+inline constexpr RobustArithmetic kBoardRobustArithmetic = RobustArithmetic::kFloat;
+#endif
+
 // What a float filter receives for one sample: bias-corrected gyro (rad/s) and accelerometer
 // (m/s², zero while it is saturated).
 struct FilterInput {
@@ -106,6 +117,10 @@ struct FilterInput {
 class Acquisition {
  public:
   explicit Acquisition(hw::SpiMaster& spi) : spi_(&spi) {}
+
+  // The robust mode's arithmetic (default: the build's); call before start().
+  void use_robust_arithmetic(RobustArithmetic a) { robust_arithmetic_ = a; }
+  RobustArithmetic robust_arithmetic() const { return robust_arithmetic_; }
 
   // Validates the configuration, then probes and configures every enabled slot (calibration
   // starts). false, with nothing changed, for an invalid configuration.
@@ -139,6 +154,7 @@ class Acquisition {
     ImuReading reading{};
     Madgwickf madgwick{};
     QuasiInertialFilterf robust{};
+    QuasiInertialFixed robust_fixed{};
     MadgwickFixed fixed{};
     StillWindow window{};
     std::int32_t bias_q8[3] = {};
@@ -167,6 +183,7 @@ class Acquisition {
   void update_filter(Channel& c, const RawImuSample& s, bool accel_saturated);
 
   hw::SpiMaster* spi_;
+  RobustArithmetic robust_arithmetic_ = kBoardRobustArithmetic;
   ImuBoardConfig config_{};
   Mpu9250Settings chip_{};
   ImuScale scale_{};
