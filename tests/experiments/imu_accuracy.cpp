@@ -58,10 +58,14 @@ struct Mode {
   ib::FilterMode mode;
   const char* name;
   bool uses_beta;  // robust has no beta: run once, at its defaults (config/imu_board.toml)
+  ib::RobustArithmetic arithmetic;
 };
-const Mode kModes[] = {{ib::FilterMode::kMadgwick, "madgwick", true},
-                       {ib::FilterMode::kRobust, "robust", false},
-                       {ib::FilterMode::kMadgwickFixed, "madgwick_fixed", true}};
+// robust_q30: the robust mode as an FPU-less board (the M3) computes it.
+const Mode kModes[] = {
+    {ib::FilterMode::kMadgwick, "madgwick", true, ib::RobustArithmetic::kFloat},
+    {ib::FilterMode::kRobust, "robust", false, ib::RobustArithmetic::kFloat},
+    {ib::FilterMode::kMadgwickFixed, "madgwick_fixed", true, ib::RobustArithmetic::kFloat},
+    {ib::FilterMode::kRobust, "robust_q30", false, ib::RobustArithmetic::kFixed}};
 
 struct Scenario {
   std::string name;
@@ -111,8 +115,8 @@ ib::ImuBoardConfig config_for(ib::FilterMode mode, double beta, const Scenario& 
 }
 
 // One run: errors pooled over the 13 IMUs; optionally the trace of one IMU's error.
-Errors run(const Scenario& s, ib::FilterMode mode, double beta, std::vector<double>* trace) {
-  ImuRig rig(s.profiles, config_for(mode, beta, s), kSeed);
+Errors run(const Scenario& s, const Mode& m, double beta, std::vector<double>* trace) {
+  ImuRig rig(s.profiles, config_for(m.mode, beta, s), kSeed, false, m.arithmetic);
   Errors e;
   const auto cycles = static_cast<std::uint64_t>(kDuration_s * 1000.0);
   rig.run(cycles, [&](double t) {
@@ -261,7 +265,7 @@ int main(int argc, char** argv) {
       for (const Scenario& s : all) {
         const bool trace_it = beta == kDefaultBeta && s.name == "shake";
         std::vector<double> trace;
-        const Errors e = run(s, m.mode, beta, trace_it ? &trace : nullptr);
+        const Errors e = run(s, m, beta, trace_it ? &trace : nullptr);
         if (trace_it) {
           traces.push_back(trace);
         }

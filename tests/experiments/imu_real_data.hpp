@@ -22,6 +22,7 @@
 #include "plantar/common/madgwick.hpp"
 #include "plantar/common/madgwick_fixed.hpp"
 #include "plantar/common/quasi_inertial_filter.hpp"
+#include "plantar/common/quasi_inertial_fixed.hpp"
 
 namespace plantar::test::imu_real {
 
@@ -170,23 +171,50 @@ inline Score score_quasi_inertial(const Trial& trial, QuasiInertialSettings<floa
       [&] { return f.quaternion().cast<double>(); });
 }
 
-// Integers as the board's would be: gyro in units of 1e-5 rad/s, accelerometer of 1e-4 m/s².
-inline Score score_madgwick_fixed(const Trial& trial, float beta) {
-  constexpr double kGyroUnit = 1e-5, kAccelUnit = 1e-4;
-  MadgwickFixed f;
-  f.configure({beta, static_cast<float>(trial.rate_Hz), static_cast<float>(kGyroUnit)});
+// The integer filters' inputs: gyro in units of 1e-5 rad/s, accelerometer of 1e-4 m/s² (finer
+// than the recordings' own resolution: what is scored is the arithmetic, not a re-quantisation).
+inline constexpr double kGyroUnit = 1e-5, kAccelUnit = 1e-4;
+
+template <typename Update>
+void update_integers(const Sample& s, Update update) {
+  std::int32_t g[3], a[3];
+  for (int i = 0; i < 3; ++i) {
+    g[i] = static_cast<std::int32_t>(std::lround(s.gyro_rad_s[i] / kGyroUnit));
+    a[i] = static_cast<std::int32_t>(std::lround(s.accel_mps2[i] / kAccelUnit));
+  }
+  update(g, a);
+}
+
+inline Quaternionf start_from_accel(const Trial& trial) {
   Quaternionf start;
   madgwick_detail::orientation_from_accel(to_float(trial.samples[0].accel_mps2), start);
-  f.reset_to(start);
+  return start;
+}
+
+inline Score score_madgwick_fixed(const Trial& trial, float beta) {
+  MadgwickFixed f;
+  f.configure({beta, static_cast<float>(trial.rate_Hz), static_cast<float>(kGyroUnit)});
+  f.reset_to(start_from_accel(trial));
   return score(
       trial,
       [&](const Sample& s) {
-        std::int32_t g[3], a[3];
-        for (int i = 0; i < 3; ++i) {
-          g[i] = static_cast<std::int32_t>(std::lround(s.gyro_rad_s[i] / kGyroUnit));
-          a[i] = static_cast<std::int32_t>(std::lround(s.accel_mps2[i] / kAccelUnit));
-        }
-        f.update(g, a);
+        update_integers(s, [&](const auto& g, const auto& a) { f.update(g, a); });
+      },
+      [&] { return f.quaternion().cast<double>(); });
+}
+
+// The robust mode as an FPU-less board runs it (Q30, quasi_inertial_fixed.hpp).
+inline Score score_quasi_inertial_q30(const Trial& trial, QuasiInertialSettings<float> settings) {
+  settings.sample_rate_Hz = static_cast<float>(trial.rate_Hz);
+  QuasiInertialFixed f;
+  if (!f.configure({settings, static_cast<float>(kGyroUnit), static_cast<float>(kAccelUnit)})) {
+    return {};
+  }
+  f.reset_to(start_from_accel(trial));
+  return score(
+      trial,
+      [&](const Sample& s) {
+        update_integers(s, [&](const auto& g, const auto& a) { f.update(g, a); });
       },
       [&] { return f.quaternion().cast<double>(); });
 }
@@ -266,6 +294,25 @@ inline nlohmann::json mode_json(const std::vector<Trial>& trials, const ModeScor
   return j;
 }
 
+// Issue 27's two bars for `candidate` against Madgwick; clears `pass` when one fails.
+inline nlohmann::json bars(const ModeScores& madgwick, const ModeScores& candidate, bool& pass) {
+  double worst_margin = -INFINITY;
+  for (std::size_t i = 0; i < candidate.trials.size(); ++i) {
+    worst_margin =
+        std::fmax(worst_margin, candidate.trials[i].rmse_deg - madgwick.trials[i].rmse_deg);
+  }
+  const double ratio = candidate.mean_rmse_deg() / madgwick.mean_rmse_deg();
+  const bool margin_ok = worst_margin <= kTrialMarginBar_deg;  // false for NaN
+  const bool ratio_ok = ratio <= kMeanRatioBar;
+  pass = pass && margin_ok && ratio_ok;
+  return {{"worst_trial_margin_deg", worst_margin},
+          {"worst_trial_margin_bar_deg", kTrialMarginBar_deg},
+          {"worst_trial_margin_pass", margin_ok},
+          {"mean_ratio_to_madgwick", ratio},
+          {"mean_ratio_bar", kMeanRatioBar},
+          {"mean_ratio_pass", ratio_ok}};
+}
+
 // Runs every mode at its defaults on every trial, the bars, and (for orientation only, never
 // used to choose a default) Madgwick's beta and the robust mode's tau swept.
 inline Outcome evaluate(const Options& o, float beta, const QuasiInertialSettings<float>& robust,
@@ -304,40 +351,38 @@ inline Outcome evaluate(const Options& o, float beta, const QuasiInertialSetting
   const ModeScores fixed = score_all(trials, [&](const Trial& t) {
     return score_madgwick_fixed(t, beta);
   });
+  const ModeScores quasi_q30 = score_all(trials, [&](const Trial& t) {
+    return score_quasi_inertial_q30(t, robust);
+  });
   out.json["modes"]["madgwick"] = mode_json(trials, madgwick);
   out.json["modes"]["robust"] = mode_json(trials, quasi);
   out.json["modes"]["madgwick_fixed"] = mode_json(trials, fixed);
+  out.json["modes"]["robust_q30"] = mode_json(trials, quasi_q30);
   table << "\nReal recordings (" << o.dir.string() << "), inclination RMSE (deg), defaults\n";
-  table << "trial                 madgwick   robust  madgwick_fixed  robust-madgwick (bar <= "
-        << kTrialMarginBar_deg << ")\n";
-  double worst_margin = -INFINITY;
+  table << "trial                madgwick    robust  madgwick_fixed  robust_q30\n";
   for (std::size_t i = 0; i < trials.size(); ++i) {
-    const double margin = quasi.trials[i].rmse_deg - madgwick.trials[i].rmse_deg;
-    worst_margin = std::fmax(worst_margin, margin);
     char row[160];
-    std::snprintf(row, sizeof row, "%-20s %9.3f %8.3f %15.3f %+10.3f\n", trials[i].name.c_str(),
+    std::snprintf(row, sizeof row, "%-20s %9.3f %9.3f %15.3f %11.3f\n", trials[i].name.c_str(),
                   madgwick.trials[i].rmse_deg, quasi.trials[i].rmse_deg, fixed.trials[i].rmse_deg,
-                  margin);
+                  quasi_q30.trials[i].rmse_deg);
     table << row;
   }
-  const double ratio = quasi.mean_rmse_deg() / madgwick.mean_rmse_deg();
-  char row[200];
-  std::snprintf(row, sizeof row, "%-20s %9.3f %8.3f %15.3f   mean ratio %.3f (bar <= %.1f)\n",
-                "mean", madgwick.mean_rmse_deg(), quasi.mean_rmse_deg(), fixed.mean_rmse_deg(),
-                ratio, kMeanRatioBar);
+  char row[160];
+  std::snprintf(row, sizeof row, "%-20s %9.3f %9.3f %15.3f %11.3f\n", "mean",
+                madgwick.mean_rmse_deg(), quasi.mean_rmse_deg(), fixed.mean_rmse_deg(),
+                quasi_q30.mean_rmse_deg());
   table << row;
-  const bool margin_ok = worst_margin <= kTrialMarginBar_deg;
-  const bool ratio_ok = ratio <= kMeanRatioBar;
-  out.bars_pass = margin_ok && ratio_ok;
-  out.json["bars"] = {
-      {"worst_trial_margin_deg", worst_margin},
-      {"worst_trial_margin_bar_deg", kTrialMarginBar_deg},
-      {"worst_trial_margin_pass", margin_ok},
-      {"mean_ratio_robust_to_madgwick", ratio},
-      {"mean_ratio_bar", kMeanRatioBar},
-      {"mean_ratio_pass", ratio_ok},
-      {"pass", out.bars_pass}};
-  table << "real-data bars: " << (out.bars_pass ? "pass" : "FAIL") << "\n";
+  // The bars hold for the robust mode in both arithmetics (float boards, FPU-less boards).
+  out.json["bars"]["robust"] = bars(madgwick, quasi, out.bars_pass);
+  out.json["bars"]["robust_q30"] = bars(madgwick, quasi_q30, out.bars_pass);
+  out.json["bars"]["pass"] = out.bars_pass;
+  table << "bars vs madgwick (beta " << beta << "): every trial robust - madgwick <= "
+        << kTrialMarginBar_deg << " deg: worst " << out.json["bars"]["robust"]["worst_trial_margin_deg"]
+        << " (q30 " << out.json["bars"]["robust_q30"]["worst_trial_margin_deg"]
+        << "); mean ratio <= " << kMeanRatioBar << ": "
+        << out.json["bars"]["robust"]["mean_ratio_to_madgwick"] << " (q30 "
+        << out.json["bars"]["robust_q30"]["mean_ratio_to_madgwick"] << "): "
+        << (out.bars_pass ? "pass" : "FAIL") << "\n";
   // Orientation only: how the baseline and the method depend on their one main parameter.
   table << "sweeps (orientation only, not used for any default): mean RMSE\n";
   for (float b : {0.005f, 0.01f, 0.02f, 0.033f, 0.05f, 0.1f, 0.2f, 0.4f}) {
