@@ -13,7 +13,7 @@
 //     the line-by-line double transcription (tests/support/madgwick_reference.hpp) from the
 //     filter's previous state and the exact inputs it received; max |q - q_ref| <= 1e-6 is the bar.
 //  3. The cost of Q30 fixed point: madgwick_fixed against madgwick on the same data.
-//  4. Real recordings (issue 27; imu_real_data.hpp): every mode at its defaults on each trial of
+//  4. Real recordings (issue 27; imu_real_report.hpp): every mode at its defaults on each trial of
 //     ../shared/data/imu_real (or --real-data DIR, or $PLANTAR_IMU_REAL_DATA), per trial and
 //     mean, with the bars: robust never worse than Madgwick (beta 0.1) by more than 0.2° on any
 //     trial, and its mean at most half of Madgwick's. The data lives outside the repository:
@@ -34,7 +34,7 @@
 
 #include "experiment_args.hpp"
 #include "imu_board_rig.hpp"
-#include "imu_real_data.hpp"
+#include "imu_real_report.hpp"
 #include "madgwick_reference.hpp"
 
 namespace {

@@ -17,8 +17,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "plantar/common/madgwick.hpp"
 #include "plantar/common/madgwick_fixed.hpp"
 #include "plantar/common/quasi_inertial_filter.hpp"
@@ -149,13 +147,19 @@ inline Eigen::Vector3f to_float(const Eigen::Vector3d& v) {
   return v.cast<float>();
 }
 
-inline Score score_madgwick(const Trial& trial, float beta) {
-  Madgwickf f;
-  f.configure({beta, static_cast<float>(trial.rate_Hz)});
+// A float filter (update_imu / initialise_from_accel / quaternion) on the trial.
+template <typename Filter>
+Score score_float_filter(const Trial& trial, Filter& f) {
   f.initialise_from_accel(to_float(trial.samples[0].accel_mps2));
   return score(
       trial, [&](const Sample& s) { f.update_imu(to_float(s.gyro_rad_s), to_float(s.accel_mps2)); },
-      [&] { return f.quaternion().cast<double>(); });
+      [&] { return f.quaternion().template cast<double>(); });
+}
+
+inline Score score_madgwick(const Trial& trial, float beta) {
+  Madgwickf f;
+  f.configure({beta, static_cast<float>(trial.rate_Hz)});
+  return score_float_filter(trial, f);
 }
 
 // `settings`' sample rate is replaced by the trial's.
@@ -165,10 +169,7 @@ inline Score score_quasi_inertial(const Trial& trial, QuasiInertialSettings<floa
   if (!f.configure(settings)) {
     return {};
   }
-  f.initialise_from_accel(to_float(trial.samples[0].accel_mps2));
-  return score(
-      trial, [&](const Sample& s) { f.update_imu(to_float(s.gyro_rad_s), to_float(s.accel_mps2)); },
-      [&] { return f.quaternion().cast<double>(); });
+  return score_float_filter(trial, f);
 }
 
 // The integer filters' inputs: gyro in units of 1e-5 rad/s, accelerometer of 1e-4 m/s² (finer
@@ -185,22 +186,24 @@ void update_integers(const Sample& s, Update update) {
   update(g, a);
 }
 
-inline Quaternionf start_from_accel(const Trial& trial) {
+// An integer filter (update(int[3], int[3]) / reset_to / quaternion) on the trial.
+template <typename Filter>
+Score score_integer_filter(const Trial& trial, Filter& f) {
   Quaternionf start;
   madgwick_detail::orientation_from_accel(to_float(trial.samples[0].accel_mps2), start);
-  return start;
-}
-
-inline Score score_madgwick_fixed(const Trial& trial, float beta) {
-  MadgwickFixed f;
-  f.configure({beta, static_cast<float>(trial.rate_Hz), static_cast<float>(kGyroUnit)});
-  f.reset_to(start_from_accel(trial));
+  f.reset_to(start);
   return score(
       trial,
       [&](const Sample& s) {
         update_integers(s, [&](const auto& g, const auto& a) { f.update(g, a); });
       },
-      [&] { return f.quaternion().cast<double>(); });
+      [&] { return f.quaternion().template cast<double>(); });
+}
+
+inline Score score_madgwick_fixed(const Trial& trial, float beta) {
+  MadgwickFixed f;
+  f.configure({beta, static_cast<float>(trial.rate_Hz), static_cast<float>(kGyroUnit)});
+  return score_integer_filter(trial, f);
 }
 
 // The robust mode as an FPU-less board runs it (Q30, quasi_inertial_fixed.hpp).
@@ -210,203 +213,7 @@ inline Score score_quasi_inertial_q30(const Trial& trial, QuasiInertialSettings<
   if (!f.configure({settings, static_cast<float>(kGyroUnit), static_cast<float>(kAccelUnit)})) {
     return {};
   }
-  f.reset_to(start_from_accel(trial));
-  return score(
-      trial,
-      [&](const Sample& s) {
-        update_integers(s, [&](const auto& g, const auto& a) { f.update(g, a); });
-      },
-      [&] { return f.quaternion().cast<double>(); });
-}
-
-}  // namespace plantar::test::imu_real
-
-// ---- The experiment's real-data section ------------------------------------------------------
-namespace plantar::test::imu_real {
-
-// Where the data is: --real-data DIR, else $PLANTAR_IMU_REAL_DATA, else ../shared/data/imu_real
-// beside the repository root. --require-real-data makes its absence a failure (the default
-// reports it absent and skips the real-data bars, so CI without ../shared still passes).
-struct Options {
-  std::filesystem::path dir;
-  bool required = false;
-};
-
-// Takes the real-data options out of argv (the rest goes to parse_experiment_args).
-inline Options take_options(int& argc, char** argv, const std::filesystem::path& repo_root) {
-  Options o;
-  const char* env = std::getenv("PLANTAR_IMU_REAL_DATA");
-  o.dir = env != nullptr && *env != '\0' ? std::filesystem::path(env)
-                                         : repo_root / ".." / "shared" / "data" / "imu_real";
-  int kept = 1;
-  for (int k = 1; k < argc; ++k) {
-    const std::string a = argv[k];
-    if (a == "--real-data" && k + 1 < argc) {
-      o.dir = argv[++k];
-    } else if (a == "--require-real-data") {
-      o.required = true;
-    } else {
-      argv[kept++] = argv[k];
-    }
-  }
-  argc = kept;
-  return o;
-}
-
-// Bars (issue 27, item 4), against plain Madgwick at beta 0.1.
-inline constexpr double kTrialMarginBar_deg = 0.2;  // robust - madgwick, every trial
-inline constexpr double kMeanRatioBar = 0.5;        // robust mean / madgwick mean
-
-struct Outcome {
-  nlohmann::json json;
-  bool bars_pass = true;  // false only when the data is there and a bar fails, or it is required
-  bool error = false;     // the data is there but cannot be read
-};
-
-struct ModeScores {
-  std::vector<Score> trials;
-  double mean_rmse_deg() const {
-    double s = 0;
-    for (const Score& t : trials) {
-      s += t.rmse_deg;
-    }
-    return trials.empty() ? NAN : s / static_cast<double>(trials.size());
-  }
-};
-
-template <typename Run>
-ModeScores score_all(const std::vector<Trial>& trials, Run run) {
-  ModeScores m;
-  for (const Trial& t : trials) {
-    m.trials.push_back(run(t));
-  }
-  return m;
-}
-
-inline nlohmann::json mode_json(const std::vector<Trial>& trials, const ModeScores& m) {
-  nlohmann::json j;
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    j["by_trial"][trials[i].name] = {{"incl_rmse_deg", m.trials[i].rmse_deg},
-                                     {"incl_max_deg", m.trials[i].max_deg},
-                                     {"samples_scored", m.trials[i].scored}};
-  }
-  j["mean_incl_rmse_deg"] = m.mean_rmse_deg();
-  return j;
-}
-
-// Issue 27's two bars for `candidate` against Madgwick; clears `pass` when one fails.
-inline nlohmann::json bars(const ModeScores& madgwick, const ModeScores& candidate, bool& pass) {
-  double worst_margin = -INFINITY;
-  for (std::size_t i = 0; i < candidate.trials.size(); ++i) {
-    worst_margin =
-        std::fmax(worst_margin, candidate.trials[i].rmse_deg - madgwick.trials[i].rmse_deg);
-  }
-  const double ratio = candidate.mean_rmse_deg() / madgwick.mean_rmse_deg();
-  const bool margin_ok = worst_margin <= kTrialMarginBar_deg;  // false for NaN
-  const bool ratio_ok = ratio <= kMeanRatioBar;
-  pass = pass && margin_ok && ratio_ok;
-  return {{"worst_trial_margin_deg", worst_margin},
-          {"worst_trial_margin_bar_deg", kTrialMarginBar_deg},
-          {"worst_trial_margin_pass", margin_ok},
-          {"mean_ratio_to_madgwick", ratio},
-          {"mean_ratio_bar", kMeanRatioBar},
-          {"mean_ratio_pass", ratio_ok}};
-}
-
-// Runs every mode at its defaults on every trial, the bars, and (for orientation only, never
-// used to choose a default) Madgwick's beta and the robust mode's tau swept.
-inline Outcome evaluate(const Options& o, float beta, const QuasiInertialSettings<float>& robust,
-                        std::ostream& table) {
-  Outcome out;
-  out.json["path"] = o.dir.string();
-  std::vector<Trial> trials;
-  for (const auto& file : trial_files(o.dir)) {
-    Trial t;
-    std::string error;
-    if (!load_trial(file, t, error)) {
-      out.json["present"] = true;
-      out.json["error"] = error;
-      table << "\nReal recordings: " << error << "\n";
-      out.error = true;
-      out.bars_pass = false;
-      return out;
-    }
-    trials.push_back(std::move(t));
-  }
-  out.json["present"] = !trials.empty();
-  if (trials.empty()) {
-    table << "\nReal recordings: ABSENT (no *.csv in " << o.dir.string()
-          << "); real-data bars not evaluated" << (o.required ? ", but required: FAIL" : "")
-          << ". Set --real-data DIR or PLANTAR_IMU_REAL_DATA.\n";
-    out.json["bars"] = "not evaluated: data absent";
-    out.bars_pass = !o.required;
-    return out;
-  }
-  const ModeScores madgwick = score_all(trials, [&](const Trial& t) {
-    return score_madgwick(t, beta);
-  });
-  const ModeScores quasi = score_all(trials, [&](const Trial& t) {
-    return score_quasi_inertial(t, robust);
-  });
-  const ModeScores fixed = score_all(trials, [&](const Trial& t) {
-    return score_madgwick_fixed(t, beta);
-  });
-  const ModeScores quasi_q30 = score_all(trials, [&](const Trial& t) {
-    return score_quasi_inertial_q30(t, robust);
-  });
-  out.json["modes"]["madgwick"] = mode_json(trials, madgwick);
-  out.json["modes"]["robust"] = mode_json(trials, quasi);
-  out.json["modes"]["madgwick_fixed"] = mode_json(trials, fixed);
-  out.json["modes"]["robust_q30"] = mode_json(trials, quasi_q30);
-  table << "\nReal recordings (" << o.dir.string() << "), inclination RMSE (deg), defaults\n";
-  table << "trial                madgwick    robust  madgwick_fixed  robust_q30\n";
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    char row[160];
-    std::snprintf(row, sizeof row, "%-20s %9.3f %9.3f %15.3f %11.3f\n", trials[i].name.c_str(),
-                  madgwick.trials[i].rmse_deg, quasi.trials[i].rmse_deg, fixed.trials[i].rmse_deg,
-                  quasi_q30.trials[i].rmse_deg);
-    table << row;
-  }
-  char row[160];
-  std::snprintf(row, sizeof row, "%-20s %9.3f %9.3f %15.3f %11.3f\n", "mean",
-                madgwick.mean_rmse_deg(), quasi.mean_rmse_deg(), fixed.mean_rmse_deg(),
-                quasi_q30.mean_rmse_deg());
-  table << row;
-  // The bars hold for the robust mode in both arithmetics (float boards, FPU-less boards).
-  out.json["bars"]["robust"] = bars(madgwick, quasi, out.bars_pass);
-  out.json["bars"]["robust_q30"] = bars(madgwick, quasi_q30, out.bars_pass);
-  out.json["bars"]["pass"] = out.bars_pass;
-  table << "bars vs madgwick (beta " << beta << "): every trial robust - madgwick <= "
-        << kTrialMarginBar_deg << " deg: worst " << out.json["bars"]["robust"]["worst_trial_margin_deg"]
-        << " (q30 " << out.json["bars"]["robust_q30"]["worst_trial_margin_deg"]
-        << "); mean ratio <= " << kMeanRatioBar << ": "
-        << out.json["bars"]["robust"]["mean_ratio_to_madgwick"] << " (q30 "
-        << out.json["bars"]["robust_q30"]["mean_ratio_to_madgwick"] << "): "
-        << (out.bars_pass ? "pass" : "FAIL") << "\n";
-  // Orientation only: how the baseline and the method depend on their one main parameter.
-  table << "sweeps (orientation only, not used for any default): mean RMSE\n";
-  for (float b : {0.005f, 0.01f, 0.02f, 0.033f, 0.05f, 0.1f, 0.2f, 0.4f}) {
-    const ModeScores m = score_all(trials, [&](const Trial& t) { return score_madgwick(t, b); });
-    out.json["sweeps"]["madgwick_beta"][std::to_string(b)] = mode_json(trials, m);
-    table << "  madgwick beta " << b << ": " << m.mean_rmse_deg() << "\n";
-  }
-  for (float tau : {1.0f, 2.0f, 3.0f, 5.0f, 10.0f}) {
-    QuasiInertialSettings<float> s = robust;
-    s.accel_time_constant_s = tau;
-    const ModeScores m = score_all(trials, [&](const Trial& t) {
-      return score_quasi_inertial(t, s);
-    });
-    out.json["sweeps"]["robust_tau_s"][std::to_string(tau)] = mode_json(trials, m);
-    table << "  robust tau " << tau << " s: " << m.mean_rmse_deg() << "\n";
-  }
-  QuasiInertialSettings<float> no_motion_bias = robust;
-  no_motion_bias.motion_bias_time_constant_s = 0.0f;
-  const ModeScores nb = score_all(trials, [&](const Trial& t) {
-    return score_quasi_inertial(t, no_motion_bias);
-  });
-  out.json["sweeps"]["robust_without_motion_bias"] = mode_json(trials, nb);
-  table << "  robust without the in-motion bias update: " << nb.mean_rmse_deg() << "\n";
-  return out;
+  return score_integer_filter(trial, f);
 }
 
 }  // namespace plantar::test::imu_real
