@@ -5,6 +5,7 @@ plantar_add_benchmark(NAME sim_plant SOURCES bench_sim_plant.cpp
 plantar_add_benchmark(NAME can SOURCES bench_can.cpp LIBS plantar::can_defs)
 plantar_add_benchmark(NAME clock SOURCES bench_clock.cpp LIBS plantar::tsc_clock)
 plantar_add_benchmark(NAME common_control SOURCES bench_common_control.cpp LIBS plantar::common)
+plantar_add_benchmark(NAME imu_filters SOURCES bench_imu_filters.cpp LIBS plantar::common)
 plantar_add_benchmark(NAME motor_driver SOURCES bench_motor_driver.cpp LIBS plantar::motor_driver plantar::hw_sim plantar::test_support)
 plantar_add_benchmark(NAME sole SOURCES bench_sole.cpp LIBS plantar::sole)
 plantar_add_benchmark(NAME qp SOURCES bench_qp.cpp LIBS plantar::mpc plantar::qp)

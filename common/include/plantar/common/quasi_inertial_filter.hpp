@@ -173,8 +173,11 @@ class QuasiInertialFilter {
       ++n;
     }
   }
+  // q / |q| for a q within ~1e-6 of unit norm (a product of unit quaternions: the strapdown step
+  // and the correction are unit by construction) by one Newton step of 1/sqrt, (3 - |q|²) / 2:
+  // its error is of the order of (1 - |q|²)², below float resolution; no sqrt, no division.
   static Quaternion<T> normalized_fast(const Quaternion<T>& q) {
-    const T inv = T(1) / std::sqrt(q.squared_norm());
+    const T inv = (T(3) - q.squared_norm()) * T(0.5);
     return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
   }
 
