@@ -13,9 +13,9 @@
 namespace {
 
 using plantar::Madgwick;
-using plantar::Quaternion;
 using plantar::QuasiInertialFilter;
 using plantar::QuasiInertialSettings;
+using plantar::Quaternion;
 template <typename T>
 using Vec3 = Eigen::Matrix<T, 3, 1>;
 
@@ -51,15 +51,14 @@ double component_difference(const Quaternion<double>& a, const Quaternion<double
 PT_TEST(QuasiInertialFilter, StrapdownMatchesTheClosedFormRotation) {
   QuasiInertialFilter<double> f;
   PT_ASSERT_TRUE(f.configure(settings(200)));
-  const Quaternion<double> q0 =
-      Quaternion<double>::from_axis_angle(Vec3<double>(1, 0, 0), 0.3);
+  const Quaternion<double> q0 = Quaternion<double>::from_axis_angle(Vec3<double>(1, 0, 0), 0.3);
   f.reset_to(q0);
   const Vec3<double> w(2.0, -1.0, 3.0);  // 3.74 rad/s
   for (int k = 0; k < 400; ++k) {
     PT_ASSERT_TRUE(f.update_imu(w, Vec3<double>::Zero()));
   }
-  const Quaternion<double> want = q0 * Quaternion<double>::from_axis_angle(w.normalized(),
-                                                                           w.norm() * 2.0);
+  const Quaternion<double> want =
+      q0 * Quaternion<double>::from_axis_angle(w.normalized(), w.norm() * 2.0);
   PT_EXPECT_LT(component_difference(f.quaternion(), want), 1e-9);
 }
 

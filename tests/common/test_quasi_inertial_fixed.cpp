@@ -11,11 +11,11 @@
 
 namespace {
 
-using plantar::Quaternion;
 using plantar::QuasiInertialFilter;
 using plantar::QuasiInertialFixed;
 using plantar::QuasiInertialFixedSettings;
 using plantar::QuasiInertialSettings;
+using plantar::Quaternion;
 using Vec3 = Eigen::Matrix<double, 3, 1>;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -91,8 +91,8 @@ PT_TEST(QuasiInertialFixed, FollowsTheDoubleFilterThroughMotion) {
   for (int k = 0; k < 40 * 200; ++k) {
     const double t = k * dt;
     const Vec3 w(2.0 * std::sin(0.7 * t), 1.2 * std::cos(0.45 * t), 0.8 * std::sin(0.3 * t + 1));
-    truth = (truth * Quaternion<double>::from_axis_angle(w.normalized(), w.norm() * dt))
-                .normalized();
+    truth =
+        (truth * Quaternion<double>::from_axis_angle(w.normalized(), w.norm() * dt)).normalized();
     const Vec3 lin(2.9 * std::sin(2 * 3.14159 * 1.3 * t), 1.5 * std::cos(2 * 3.14159 * 0.9 * t), 0);
     const Vec3 accel = truth.conjugate().rotate(Vec3(0, 0, 9.81) + lin);
     p.update(w + bias, accel);
@@ -100,8 +100,8 @@ PT_TEST(QuasiInertialFixed, FollowsTheDoubleFilterThroughMotion) {
   }
   PT_EXPECT_LT(worst, 0.01 * kDeg);
   for (int i = 0; i < 3; ++i) {
-    PT_EXPECT_NEAR(static_cast<double>(p.fixed.bias_estimate(i)) * kGyroUnit, p.ref.bias_estimate_rad_s()[i],
-                   0.01 * kDeg);
+    PT_EXPECT_NEAR(static_cast<double>(p.fixed.bias_estimate(i)) * kGyroUnit,
+                   p.ref.bias_estimate_rad_s()[i], 0.01 * kDeg);
   }
   PT_EXPECT_GT(std::fabs(p.ref.bias_estimate_rad_s().x()), 0.01 * kDeg);  // it did move
 }
@@ -119,7 +119,8 @@ PT_TEST(QuasiInertialFixed, LearnsTheBiasAtRestAsTheDoubleFilter) {
   PT_EXPECT_TRUE(p.fixed.status().rest_detected);
   PT_EXPECT_TRUE(p.ref.status().rest_detected);
   for (int i = 0; i < 3; ++i) {
-    PT_EXPECT_NEAR(static_cast<double>(p.fixed.bias_estimate(i)) * kGyroUnit, bias[i], 0.005 * kDeg);
+    PT_EXPECT_NEAR(static_cast<double>(p.fixed.bias_estimate(i)) * kGyroUnit, bias[i],
+                   0.005 * kDeg);
   }
   PT_EXPECT_LT(p.inclination_difference(), 0.001 * kDeg);
 }

@@ -312,9 +312,8 @@ int main(int argc, char** argv) {
         << eq.max_trajectory_difference << "\n";
   table << "madgwick_fixed (Q30) vs madgwick (float), sway: max |q difference| " << fixed_diff
         << "\n";
-  const real::Outcome real_data =
-      real::evaluate(real_options, static_cast<float>(kDefaultBeta),
-                     ib::robust_settings(ib::kDefaultConfig), table);
+  const real::Outcome real_data = real::evaluate(real_options, static_cast<float>(kDefaultBeta),
+                                                 ib::robust_settings(ib::kDefaultConfig), table);
   summary["real_data"] = real_data.json;
   std::ofstream trace_csv(args.out_dir / "trace.csv");
   trace_csv << "t_s";

@@ -38,7 +38,8 @@ struct Trial {
   double rate_Hz = 0;
 };
 
-inline const char* const kHeader = "t_s,gx_rad_s,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2,qw,qx,qy,qz";
+inline const char* const kHeader =
+    "t_s,gx_rad_s,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2,qw,qx,qy,qz";
 
 // The trial in `path`; on bad content `error` names the file, the line and the reason.
 inline bool load_trial(const std::filesystem::path& path, Trial& trial, std::string& error) {

@@ -24,9 +24,9 @@ struct Options {
 inline Options take_options(int& argc, char** argv, const std::filesystem::path& repo_root) {
   Options o;
   const char* env = std::getenv("PLANTAR_IMU_REAL_DATA");
-  o.dir = env != nullptr && *env != '\0' ? std::filesystem::path(env)
-                                         : (repo_root / ".." / "shared" / "data" / "imu_real")
-                                               .lexically_normal();
+  o.dir = env != nullptr && *env != '\0'
+              ? std::filesystem::path(env)
+              : (repo_root / ".." / "shared" / "data" / "imu_real").lexically_normal();
   int kept = 1;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -94,12 +94,10 @@ inline nlohmann::json bars(const ModeScores& madgwick, const ModeScores& candida
   const bool margin_ok = worst_margin <= kTrialMarginBar_deg;  // false for NaN
   const bool ratio_ok = ratio <= kMeanRatioBar;
   pass = pass && margin_ok && ratio_ok;
-  return {{"worst_trial_margin_deg", worst_margin},
-          {"worst_trial_margin_bar_deg", kTrialMarginBar_deg},
-          {"worst_trial_margin_pass", margin_ok},
-          {"mean_ratio_to_madgwick", ratio},
-          {"mean_ratio_bar", kMeanRatioBar},
-          {"mean_ratio_pass", ratio_ok}};
+  return {
+      {"worst_trial_margin_deg", worst_margin}, {"worst_trial_margin_bar_deg", kTrialMarginBar_deg},
+      {"worst_trial_margin_pass", margin_ok},   {"mean_ratio_to_madgwick", ratio},
+      {"mean_ratio_bar", kMeanRatioBar},        {"mean_ratio_pass", ratio_ok}};
 }
 
 // Runs every mode at its defaults on every trial, the bars, and (for orientation only, never
@@ -131,18 +129,14 @@ inline Outcome evaluate(const Options& o, float beta, const QuasiInertialSetting
     out.bars_pass = !o.required;
     return out;
   }
-  const ModeScores madgwick = score_all(trials, [&](const Trial& t) {
-    return score_madgwick(t, beta);
-  });
-  const ModeScores quasi = score_all(trials, [&](const Trial& t) {
-    return score_quasi_inertial(t, robust);
-  });
-  const ModeScores fixed = score_all(trials, [&](const Trial& t) {
-    return score_madgwick_fixed(t, beta);
-  });
-  const ModeScores quasi_q30 = score_all(trials, [&](const Trial& t) {
-    return score_quasi_inertial_q30(t, robust);
-  });
+  const ModeScores madgwick =
+      score_all(trials, [&](const Trial& t) { return score_madgwick(t, beta); });
+  const ModeScores quasi =
+      score_all(trials, [&](const Trial& t) { return score_quasi_inertial(t, robust); });
+  const ModeScores fixed =
+      score_all(trials, [&](const Trial& t) { return score_madgwick_fixed(t, beta); });
+  const ModeScores quasi_q30 =
+      score_all(trials, [&](const Trial& t) { return score_quasi_inertial_q30(t, robust); });
   out.json["modes"]["madgwick"] = mode_json(trials, madgwick);
   out.json["modes"]["robust"] = mode_json(trials, quasi);
   out.json["modes"]["madgwick_fixed"] = mode_json(trials, fixed);
@@ -186,17 +180,15 @@ inline Outcome evaluate(const Options& o, float beta, const QuasiInertialSetting
   for (float tau : {1.0f, 2.0f, 3.0f, 5.0f, 10.0f}) {
     QuasiInertialSettings<float> s = robust;
     s.accel_time_constant_s = tau;
-    const ModeScores m = score_all(trials, [&](const Trial& t) {
-      return score_quasi_inertial(t, s);
-    });
+    const ModeScores m =
+        score_all(trials, [&](const Trial& t) { return score_quasi_inertial(t, s); });
     out.json["sweeps"]["robust_tau_s"][std::to_string(tau)] = mode_json(trials, m);
     table << "  robust tau " << tau << " s: " << m.mean_rmse_deg() << "\n";
   }
   QuasiInertialSettings<float> no_motion_bias = robust;
   no_motion_bias.motion_bias_time_constant_s = 0.0f;
-  const ModeScores nb = score_all(trials, [&](const Trial& t) {
-    return score_quasi_inertial(t, no_motion_bias);
-  });
+  const ModeScores nb =
+      score_all(trials, [&](const Trial& t) { return score_quasi_inertial(t, no_motion_bias); });
   out.json["sweeps"]["robust_without_motion_bias"] = mode_json(trials, nb);
   table << "  robust without the in-motion bias update: " << nb.mean_rmse_deg() << "\n";
   return out;

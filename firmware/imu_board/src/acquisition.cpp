@@ -381,8 +381,8 @@ FilterInput Acquisition::filter_input(const RawImuSample& s, const std::int32_t 
 }
 
 void Acquisition::update_filter(Channel& c, const RawImuSample& s, bool accel_saturated) {
-  const bool robust_fixed = config_.filter_mode == FilterMode::kRobust &&
-                            robust_arithmetic_ == RobustArithmetic::kFixed;
+  const bool robust_fixed =
+      config_.filter_mode == FilterMode::kRobust && robust_arithmetic_ == RobustArithmetic::kFixed;
   if (config_.filter_mode == FilterMode::kMadgwickFixed || robust_fixed) {
     const std::int32_t gyro_q8[3] = {s.gyro[0] * 256 - c.bias_q8[0], s.gyro[1] * 256 - c.bias_q8[1],
                                      s.gyro[2] * 256 - c.bias_q8[2]};

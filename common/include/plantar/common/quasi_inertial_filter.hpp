@@ -43,10 +43,11 @@
 
 namespace plantar {
 
-// Defaults: VQF's published defaults where it has the parameter (tau_acc 3 s, bias clip 2 °/s,
-// rest 2 °/s / 0.5 m/s² for 1.5 s, rest filter 0.5 s); the motion-bias time constant and gate
-// are this filter's own (chosen on the synthetic scenarios, never on the real recordings).
-// config/imu_board.toml carries the same values for the board.
+// Defaults, chosen once: VQF's published defaults where it has the parameter (tau_acc 3 s, bias
+// clip 2 °/s, rest 2 °/s / 0.5 m/s² for 1.5 s, rest filter 0.5 s); the in-motion bias update is
+// this filter's own, set weak a priori (100 s, below 1 rad/s). None was tuned on the real
+// recordings (experiment imu-accuracy shows the tau sweep there for orientation only).
+// config/imu_board.toml carries the same values for the board, on every board.
 template <typename T>
 struct QuasiInertialSettings {
   T sample_rate_Hz{T(1000)};
@@ -65,8 +66,8 @@ struct QuasiInertialSettings {
 template <typename T>
 struct QuasiInertialStatus {
   bool rest_detected{false};
-  bool accel_saturated{false};  // the latest sample's accelerometer was at its range
-  bool gyro_saturated{false};   // the latest sample's gyro was at its range
+  bool accel_saturated{false};               // the latest sample's accelerometer was at its range
+  bool gyro_saturated{false};                // the latest sample's gyro was at its range
   std::uint32_t rejected_samples{0};         // non-finite inputs (saturates)
   std::uint32_t accel_saturated_samples{0};  // (saturates)
   std::uint32_t gyro_saturated_samples{0};   // (saturates)
@@ -84,10 +85,9 @@ class QuasiInertialFilter {
   bool configure(const QuasiInertialSettings<T>& s) {
     const T positive[] = {s.sample_rate_Hz, s.accel_time_constant_s, s.rest_min_s,
                           s.rest_filter_time_constant_s};
-    const T non_negative[] = {s.bias_limit_rad_s,  s.rest_gyro_rad_s,
-                              s.rest_accel_mps2,   s.motion_bias_time_constant_s,
-                              s.motion_gate_rad_s, s.accel_range_mps2,
-                              s.gyro_range_rad_s};
+    const T non_negative[] = {
+        s.bias_limit_rad_s,  s.rest_gyro_rad_s,  s.rest_accel_mps2, s.motion_bias_time_constant_s,
+        s.motion_gate_rad_s, s.accel_range_mps2, s.gyro_range_rad_s};
     for (T v : positive) {
       if (!std::isfinite(v) || !(v > T(0))) {
         return false;
@@ -194,8 +194,8 @@ class QuasiInertialFilter {
   void integrate_gyro(const Vec3& omega) {
     const T theta2 = omega.squaredNorm() * period_s_ * period_s_;
     const T c = T(1) - theta2 * (T(1) / T(8)) + theta2 * theta2 * (T(1) / T(384));
-    const T s = T(0.5) * period_s_ * (T(1) - theta2 * (T(1) / T(24)) +
-                                      theta2 * theta2 * (T(1) / T(1920)));
+    const T s =
+        T(0.5) * period_s_ * (T(1) - theta2 * (T(1) / T(24)) + theta2 * theta2 * (T(1) / T(1920)));
     const Quaternion<T> step{c, s * omega.x(), s * omega.y(), s * omega.z()};
     q_gyr_ = normalized_fast(q_gyr_ * step);
   }
@@ -263,15 +263,16 @@ class QuasiInertialFilter {
     rest_gyro_lp_ += rest_gain_ * (gyro - rest_gyro_lp_);
     rest_accel_lp_ += rest_gain_ * (accel - rest_accel_lp_);
     const T limit = settings_.bias_limit_rad_s;
-    const bool still =
-        accel_present &&
-        (gyro - rest_gyro_lp_).squaredNorm() < settings_.rest_gyro_rad_s * settings_.rest_gyro_rad_s &&
-        (accel - rest_accel_lp_).squaredNorm() <
-            settings_.rest_accel_mps2 * settings_.rest_accel_mps2 &&
-        std::fabs(rest_gyro_lp_.x()) <= limit && std::fabs(rest_gyro_lp_.y()) <= limit &&
-        std::fabs(rest_gyro_lp_.z()) <= limit;
-    rest_samples_ = still ? (rest_samples_ < rest_min_samples_ ? rest_samples_ + 1 : rest_samples_)
-                          : 0;
+    const bool still = accel_present &&
+                       (gyro - rest_gyro_lp_).squaredNorm() <
+                           settings_.rest_gyro_rad_s * settings_.rest_gyro_rad_s &&
+                       (accel - rest_accel_lp_).squaredNorm() <
+                           settings_.rest_accel_mps2 * settings_.rest_accel_mps2 &&
+                       std::fabs(rest_gyro_lp_.x()) <= limit &&
+                       std::fabs(rest_gyro_lp_.y()) <= limit &&
+                       std::fabs(rest_gyro_lp_.z()) <= limit;
+    rest_samples_ =
+        still ? (rest_samples_ < rest_min_samples_ ? rest_samples_ + 1 : rest_samples_) : 0;
     status_.rest_detected = still && rest_samples_ >= rest_min_samples_;
     if (status_.rest_detected) {
       for (int i = 0; i < 3; ++i) {

@@ -66,7 +66,8 @@ inline void multiply_raw(const std::int32_t (&a)[4], const std::int32_t (&b)[4],
 }
 
 // a ⊗ b in Q30, normalised.
-inline void multiply(const std::int32_t (&a)[4], const std::int32_t (&b)[4], std::int32_t (&out)[4]) {
+inline void multiply(const std::int32_t (&a)[4], const std::int32_t (&b)[4],
+                     std::int32_t (&out)[4]) {
   std::int32_t r[4];
   multiply_raw(a, b, r);
   if (!fixed::normalize_q30(r, out)) {  // only a zero product (never for unit inputs)

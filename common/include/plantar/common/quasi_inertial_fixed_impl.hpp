@@ -89,8 +89,8 @@ inline void QuasiInertialFixed::update(const std::int32_t (&gyro)[3],
   }
   integrate_gyro(omega);
   if (accel_present) {
-    const bool motion_update = motion_bias_gain_.mantissa != 0 && !status_.rest_detected &&
-                               omega2 < gate2_;
+    const bool motion_update =
+        motion_bias_gain_.mantissa != 0 && !status_.rest_detected && omega2 < gate2_;
     correct_inclination(a_q22, motion_update);
   }
 }
@@ -103,10 +103,9 @@ inline void QuasiInertialFixed::integrate_gyro(const std::int32_t (&omega)[3]) {
   }
   const std::int64_t h2 = fixed::round_shift(h[0] * h[0] + h[1] * h[1] + h[2] * h[2], 30);
   const std::int64_t sin_factor = fixed::kOneQ30 - h2 / 6;
-  const std::int32_t step[4] = {static_cast<std::int32_t>(fixed::kOneQ30 - h2 / 2),
-                                quasi_fixed::q30_mul(h[0], sin_factor),
-                                quasi_fixed::q30_mul(h[1], sin_factor),
-                                quasi_fixed::q30_mul(h[2], sin_factor)};
+  const std::int32_t step[4] = {
+      static_cast<std::int32_t>(fixed::kOneQ30 - h2 / 2), quasi_fixed::q30_mul(h[0], sin_factor),
+      quasi_fixed::q30_mul(h[1], sin_factor), quasi_fixed::q30_mul(h[2], sin_factor)};
   std::int32_t next[4];
   quasi_fixed::multiply(q_gyr_, step, next);
   for (int i = 0; i < 4; ++i) {
@@ -203,7 +202,8 @@ inline void QuasiInertialFixed::detect_rest(const std::int32_t (&gyro)[3],
   }
   const bool still =
       accel_present && gyro_dev2 < rest_gyro2_ && accel_dev2 < rest_accel2_q44_ && within_limit;
-  rest_samples_ = still ? (rest_samples_ < rest_min_samples_ ? rest_samples_ + 1 : rest_samples_) : 0;
+  rest_samples_ =
+      still ? (rest_samples_ < rest_min_samples_ ? rest_samples_ + 1 : rest_samples_) : 0;
   status_.rest_detected = still && rest_samples_ >= rest_min_samples_;
   if (status_.rest_detected) {
     for (int i = 0; i < 3; ++i) {

@@ -26,9 +26,10 @@
 // accelerometer low-passed in an almost-inertial frame, bias at rest and weakly in motion, after
 // VQF: common/quasi_inertial_filter.hpp), madgwick_fixed (Q30 integers: common/madgwick_fixed.hpp,
 // for the FPU-less Cortex-M3). On an FPU-less MCU the robust mode runs the same filter in integers
-// (common/quasi_inertial_fixed.hpp): same mode, same defaults on every board. Saturated samples never reach a filter as truth: a saturated gyro
-// stops it (restart from the accelerometer afterwards), a saturated accelerometer is passed as
-// zero (gyro only). Firmware subset: no heap, no exceptions.
+// (common/quasi_inertial_fixed.hpp): same mode, same defaults on every board. Saturated samples
+// never reach a filter as truth: a saturated gyro stops it (restart from the accelerometer
+// afterwards), a saturated accelerometer is passed as zero (gyro only). Firmware subset: no heap,
+// no exceptions.
 #pragma once
 
 #include <array>

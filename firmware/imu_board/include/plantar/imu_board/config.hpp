@@ -36,7 +36,7 @@ struct ImuBoardConfig {
   float rest_min_s;         // ... (and the accelerometer within rest_accel_mps2) this long
   float motion_bias_tau_s;  // robust: weak in-motion bias update (0 = off)
   float rest_accel_mps2;
-  float motion_gate_dps;    // robust: in-motion bias update only below this rate
+  float motion_gate_dps;  // robust: in-motion bias update only below this rate
   // Calibration.
   std::int32_t window_log2;
   float still_gyro_std_dps;
