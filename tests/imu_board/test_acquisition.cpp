@@ -99,6 +99,28 @@ TEST(Acquisition, EveryFilterModeTracksSwayingLinks) {
   }
 }
 
+// The robust mode as an FPU-less board computes it (Q30) against the float one, on the same
+// sensor data: the two implementations of the same equations agree within 0.01° in inclination.
+TEST(Acquisition, RobustModeAgreesInFloatAndQ30) {
+  const ib::ImuBoardConfig c = with_mode(ib::FilterMode::kRobust);
+  ImuRig a(plantar::test::foot_link_profiles(0.5), c, 7, false, ib::RobustArithmetic::kFloat);
+  ImuRig b(plantar::test::foot_link_profiles(0.5), c, 7, false, ib::RobustArithmetic::kFixed);
+  EXPECT_EQ(b.acq->robust_arithmetic(), ib::RobustArithmetic::kFixed);
+  double worst = 0;
+  for (int i = 0; i < 4000; ++i) {
+    a.step();
+    b.step();
+    for (std::size_t k = 0; k < ib::kImuCount; ++k) {
+      ASSERT_EQ(a.acq->reading(k).status, b.acq->reading(k).status);
+      if (a.acq->reading(k).status == ImuStatus::kOk) {
+        worst = std::fmax(worst, plantar::test::inclination_error_rad(
+                                     a.acq->quaternion(k), b.acq->quaternion(k).cast<double>()));
+      }
+    }
+  }
+  EXPECT_LT(worst, 0.01 * kDeg);
+}
+
 // A drifted bias (0.5 °/s more on each axis) is found by the next still window.
 TEST(Acquisition, RunTimeStillWindowRecalibratesTheBias) {
   ImuRig rig(plantar::test::rest_profiles(), ib::kDefaultConfig);
