@@ -30,7 +30,9 @@
 // from its running mean, rest detection restarts, and it counts. An all-zero accelerometer means
 // "no accelerometer" (the board's saturated samples). Units: gyro rad/s, accelerometer m/s²
 // (the rest threshold is in m/s²; the correction itself is scale-free).
-// Firmware subset: no heap, no exceptions; one update costs no sin/cos/division (configure does).
+// Firmware subset: no heap, no exceptions. One update: no sin/cos, two square roots and two
+// divisions (normalising the filtered gravity, the correction), one more division per sample
+// while the start-up mean runs; quaternions are renormalised without either (normalized_fast).
 #pragma once
 
 #include <cmath>
@@ -234,7 +236,8 @@ class QuasiInertialFilter {
   // w_c = (a_y, -a_x, 0) / T in E; e = R^T w_c (rows 0 and 1 of R(q)).
   void update_bias_in_motion(const Vec3& a_earth) {
     const Quaternion<T> q = quaternion();
-    const T wx = a_earth.y() / period_s_, wy = -a_earth.x() / period_s_;
+    const T wx = a_earth.y() * settings_.sample_rate_Hz,
+            wy = -a_earth.x() * settings_.sample_rate_Hz;
     const Vec3 row0(T(1) - T(2) * (q.y * q.y + q.z * q.z), T(2) * (q.x * q.y - q.w * q.z),
                     T(2) * (q.x * q.z + q.w * q.y));
     const Vec3 row1(T(2) * (q.x * q.y + q.w * q.z), T(1) - T(2) * (q.x * q.x + q.z * q.z),
