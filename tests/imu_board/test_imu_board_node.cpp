@@ -279,6 +279,33 @@ TEST(ImuBoardNode, MalformedAndForeignFramesChangeNothing) {
   EXPECT_EQ(rig.node->counters().config_accepted, 0u);
 }
 
+// The robust mode's parameters (issue 27): 0x2001/2 accel_tau_s and the appended 0x2001/8
+// motion_gate_dps reach the acquisition and its filter settings; a time constant of 0 is refused.
+TEST(ImuBoardNode, RobustModeParametersAreWrittenAndChecked) {
+  NodeRig rig;
+  rig.run_ms(5);
+  using can::Operation;
+  using can::Result;
+  using can::ValueType;
+  can::ParamResponse r = rig.request(Operation::kRead, 0x2001, 2, ValueType::kF32, 0);
+  EXPECT_EQ(r.result, Result::kOk);
+  EXPECT_FLOAT_EQ(std::bit_cast<float>(r.value_raw), 3.0f);  // config/imu_board.toml
+  r = rig.request(Operation::kWrite, 0x2001, 2, ValueType::kF32,
+                  std::bit_cast<std::uint32_t>(5.0f));
+  EXPECT_EQ(r.result, Result::kOk);
+  r = rig.request(Operation::kWrite, 0x2001, 8, ValueType::kF32,
+                  std::bit_cast<std::uint32_t>(30.0f));
+  EXPECT_EQ(r.result, Result::kOk);
+  const plantar::QuasiInertialSettings<float> s =
+      ib::robust_settings(rig.node->acquisition().config());
+  EXPECT_FLOAT_EQ(s.accel_time_constant_s, 5.0f);
+  EXPECT_NEAR(s.motion_gate_rad_s, 30.0f * 3.14159265f / 180.0f, 1e-6f);
+  r = rig.request(Operation::kWrite, 0x2001, 2, ValueType::kF32,
+                  std::bit_cast<std::uint32_t>(0.0f));
+  EXPECT_EQ(r.result, Result::kOutOfRange);
+  EXPECT_FLOAT_EQ(rig.node->acquisition().config().accel_tau_s, 5.0f);
+}
+
 TEST(ImuBoardNode, ParametersReadWriteWithTheirErrors) {
   NodeRig rig;
   rig.run_ms(5);
