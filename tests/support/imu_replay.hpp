@@ -21,18 +21,35 @@ inline constexpr std::uint32_t kMotionStart = 70;
 inline constexpr std::uint32_t kFaultStart = 300;
 inline constexpr std::uint32_t kCheckpointEvery = 25;
 inline constexpr std::uint32_t kCheckpoints = kCycles / kCheckpointEvery;
-inline constexpr std::uint32_t kModes = 3;
+// Filter variants recorded and replayed: the three modes, then the robust mode in Q30 integers
+// (what an FPU-less board runs for it, imu_board::RobustArithmetic).
+inline constexpr std::uint32_t kModes = 4;
+inline constexpr const char* kModeNames[kModes] = {"madgwick", "robust", "madgwick_fixed",
+                                                   "robust_q30"};
 
 inline imu_board::ImuBoardConfig config(imu_board::FilterMode mode) {
   imu_board::ImuBoardConfig c = imu_board::kDefaultConfig;
   c.window_log2 = 6;
   c.startup_timeout_s = 0.2f;
+  // robust: a 50-sample start-up mean and 20 ms to rest, so that the short recording runs
+  // through the filter's low-pass, rest and in-motion bias paths too (their cost does not depend
+  // on these values).
+  c.accel_tau_s = 0.05f;
+  c.rest_min_s = 0.02f;
   c.filter_mode = mode;
   return c;
 }
 
 inline imu_board::FilterMode mode_of(std::uint32_t m) {
-  return static_cast<imu_board::FilterMode>(m);
+  return m == 3 ? imu_board::FilterMode::kRobust : static_cast<imu_board::FilterMode>(m);
+}
+inline imu_board::RobustArithmetic arithmetic_of(std::uint32_t m) {
+  return m == 3 ? imu_board::RobustArithmetic::kFixed : imu_board::RobustArithmetic::kFloat;
+}
+// Starts `acq` in variant m.
+inline bool start_variant(imu_board::Acquisition& acq, std::uint32_t m) {
+  acq.use_robust_arithmetic(arithmetic_of(m));
+  return acq.start(config(mode_of(m)));
 }
 
 inline std::uint64_t cycle_us(std::uint32_t k) {

@@ -45,15 +45,18 @@ bool idle_bus(const BurstData& d) {
 
 }  // namespace
 
-MadgwickRobustSettings<float> robust_settings(const ImuBoardConfig& config) {
-  MadgwickRobustSettings<float> robust;
-  robust.beta = config.beta;
+// The saturation ranges stay 0 (unchecked) here: the board flags saturation on the raw counts
+// before the filter (sample(), filter_input()).
+QuasiInertialSettings<float> robust_settings(const ImuBoardConfig& config) {
+  QuasiInertialSettings<float> robust;
   robust.sample_rate_Hz = static_cast<float>(config.sample_rate_Hz);
-  robust.bias_gain_rad_s2 = config.bias_gain_rad_s2;
+  robust.accel_time_constant_s = config.accel_tau_s;
   robust.bias_limit_rad_s = config.bias_limit_dps * kDegToRad;
-  robust.rejection_angle_rad = config.rejection_deg * kDegToRad;
-  robust.recovery_period_s = config.recovery_s;
-  robust.reference_time_constant_s = config.rejection_reference_s;
+  robust.rest_gyro_rad_s = config.rest_gyro_dps * kDegToRad;
+  robust.rest_accel_mps2 = config.rest_accel_mps2;
+  robust.rest_min_s = config.rest_min_s;
+  robust.motion_bias_time_constant_s = config.motion_bias_tau_s;
+  robust.motion_gate_rad_s = config.motion_gate_dps * kDegToRad;
   return robust;
 }
 
@@ -98,6 +101,7 @@ bool Acquisition::apply(const ImuBoardConfig& config) {
     if (config_.filter_mode != old_mode) {
       c.madgwick.reset_to(orientation[k]);
       c.robust.reset_to(orientation[k]);
+      c.robust_fixed.reset_to(orientation[k]);
       c.fixed.reset_to(orientation[k]);
     }
     const bool enabled = (config_.enabled_mask >> k) & 1;
@@ -148,6 +152,8 @@ void Acquisition::configure_filters(Channel& c) const {
   const auto rate = static_cast<float>(config_.sample_rate_Hz);
   c.madgwick.configure({config_.beta, rate});
   c.robust.configure(robust_settings(config_));
+  c.robust_fixed.configure(
+      {robust_settings(config_), scale_.gyro_rad_s_per_lsb / 256.0f, scale_.accel_mps2_per_lsb});
   c.fixed.configure({config_.beta, rate, scale_.gyro_rad_s_per_lsb / 256.0f});
 }
 
@@ -348,6 +354,7 @@ void Acquisition::close_window(Channel& c) {
   c.calibrated = true;
   ++c.bias_updates;
   c.robust.clear_bias_estimate();
+  c.robust_fixed.clear_bias_estimate();
 }
 
 void Acquisition::restart_from_accel(Channel& c, float ax, float ay, float az) {
@@ -357,6 +364,7 @@ void Acquisition::restart_from_accel(Channel& c, float ax, float ay, float az) {
   }
   c.madgwick.reset_to(q);
   c.robust.reset_to(q);
+  c.robust_fixed.reset_to(q);
   c.fixed.reset_to(q);
 }
 
@@ -373,13 +381,19 @@ FilterInput Acquisition::filter_input(const RawImuSample& s, const std::int32_t 
 }
 
 void Acquisition::update_filter(Channel& c, const RawImuSample& s, bool accel_saturated) {
-  if (config_.filter_mode == FilterMode::kMadgwickFixed) {
+  const bool robust_fixed =
+      config_.filter_mode == FilterMode::kRobust && robust_arithmetic_ == RobustArithmetic::kFixed;
+  if (config_.filter_mode == FilterMode::kMadgwickFixed || robust_fixed) {
     const std::int32_t gyro_q8[3] = {s.gyro[0] * 256 - c.bias_q8[0], s.gyro[1] * 256 - c.bias_q8[1],
                                      s.gyro[2] * 256 - c.bias_q8[2]};
     const std::int32_t accel[3] = {accel_saturated ? 0 : s.accel[0],
                                    accel_saturated ? 0 : s.accel[1],
                                    accel_saturated ? 0 : s.accel[2]};
-    c.fixed.update(gyro_q8, accel);
+    if (robust_fixed) {
+      c.robust_fixed.update(gyro_q8, accel);
+    } else {
+      c.fixed.update(gyro_q8, accel);
+    }
     return;
   }
   const FilterInput in = filter_input(s, c.bias_q8, accel_saturated);
@@ -394,7 +408,8 @@ Quaternionf Acquisition::quaternion(std::size_t slot) const {
   const Channel& c = channels_[slot];
   switch (config_.filter_mode) {
     case FilterMode::kRobust:
-      return c.robust.quaternion();
+      return robust_arithmetic_ == RobustArithmetic::kFixed ? c.robust_fixed.quaternion()
+                                                            : c.robust.quaternion();
     case FilterMode::kMadgwickFixed:
       return c.fixed.quaternion();
     case FilterMode::kMadgwick:
