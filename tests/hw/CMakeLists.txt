@@ -1,7 +1,8 @@
 # Register-level MCU drivers against host models of their peripherals (issue 28): the STM32G474
 # drivers of hw/mcu/stm32g474 compiled for the host with PLANTAR_G474_MMIO_MODEL, every register
 # access going to the models here (written from RM0440, not from the drivers). Label unit.
-add_library(plantar_g474_models STATIC ${PLANTAR_G474_DRIVER_SOURCES} fdcan_model.cpp)
+add_library(plantar_g474_models STATIC ${PLANTAR_G474_DRIVER_SOURCES} fdcan_model.cpp
+            power_stage_model.cpp)
 target_compile_definitions(plantar_g474_models PUBLIC PLANTAR_G474_MMIO_MODEL)
 target_include_directories(plantar_g474_models PUBLIC ${PLANTAR_G474_DIR}/include
                                                       ${CMAKE_CURRENT_SOURCE_DIR})
@@ -10,3 +11,5 @@ plantar_firmware_warnings(plantar_g474_models)
 
 plantar_add_host_test(NAME g474_fdcan SOURCES test_g474_fdcan.cpp LIBS plantar_g474_models
                       FIRMWARE_WARNINGS)
+plantar_add_host_test(NAME g474_power_stage SOURCES test_g474_power_stage.cpp
+                      LIBS plantar_g474_models FIRMWARE_WARNINGS)

@@ -78,4 +78,12 @@ inline bool wait_for(Reg r, std::uint32_t mask, std::uint32_t expected, std::uin
   return false;
 }
 
+// A start-up delay of about `loops` iterations (not optimised away); only for waits the
+// hardware gives no flag for (regulator and gate-driver start-up).
+inline void spin(std::uint32_t loops) {
+  for (std::uint32_t i = 0; i < loops; ++i) {
+    asm volatile("" ::: "memory");
+  }
+}
+
 }  // namespace plantar::hw::stm32g474
