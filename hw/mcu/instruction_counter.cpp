@@ -87,6 +87,18 @@ void report_instructions(const char* name, std::uint64_t instructions_per_call) 
   semihost_write(line);
 }
 
+void report_value(const char* prefix, const char* name, std::uint64_t value) {
+  char line[192];
+  char* out = line;
+  append_text(out, prefix);
+  append_text(out, name);
+  append_text(out, " ");
+  append_decimal(out, value);
+  append_text(out, "\n");
+  *out = '\0';
+  semihost_write(line);
+}
+
 }  // namespace plantar::hw::mcu
 
 extern "C" void plantar_systick_handler() {

@@ -90,16 +90,41 @@ TEST(G474Fdcan, InitWritesTimingFiltersAndLeavesInit) {
   EXPECT_EQ(rig.model.ram(0x00C), 0u) << "element 3 disabled";
 }
 
+TEST(G474Fdcan, RangeElementsComeFirstAndAcceptTheirWholeRange) {
+  Rig rig;
+  const plantar::hw::stm32g474::FdcanIdRange groups{0x081, 0x08A};
+  FdcanSettings s;
+  s.ids = kIds;
+  s.id_count = 2;
+  s.ranges = &groups;
+  s.range_count = 1;
+  ASSERT_EQ(rig.can.init(s, 100), FdcanInitResult::kOk);
+  // SFT 00 (range) | SFEC 001 << 27 | 0x081 << 16 | 0x08A
+  EXPECT_EQ(rig.model.ram(0x000), 0x08000000u | (0x081u << 16) | 0x08Au);
+  EXPECT_EQ(rig.model.ram(0x004), 0x48000000u | (0x101u << 16) | 0x141u);
+  EXPECT_EQ((rig.model.reg(0x80) >> 16) & 0x1Fu, 2u) << "LSS = 2 elements";
+  rig.model.deliver(wire(0x080, 8, false));  // below the range
+  rig.model.deliver(wire(0x085, 8, false));
+  rig.model.deliver(wire(0x08B, 8, false));  // above
+  CanFrame f{};
+  ASSERT_TRUE(rig.can.receive(f));
+  EXPECT_EQ(f.id, 0x085u);
+  EXPECT_FALSE(rig.can.receive(f));
+}
+
 TEST(G474Fdcan, InitRefusesWhatCannotWork) {
   Rig rig;
   FdcanSettings s;
   s.kernel_clock_hz = 170000000u;
   s.data_bit_rate = 3000000u;
   EXPECT_EQ(rig.can.init(s, 100), FdcanInitResult::kNoDataTiming);
-  std::uint16_t many[57] = {};
+  std::uint16_t many[56] = {};
+  const plantar::hw::stm32g474::FdcanIdRange range{0, 1};
   s = FdcanSettings{};
   s.ids = many;
-  s.id_count = 57;
+  s.id_count = 56;  // 28 elements: full
+  s.ranges = &range;
+  s.range_count = 1;  // one more
   EXPECT_EQ(rig.can.init(s, 100), FdcanInitResult::kTooManyIds);
 }
 

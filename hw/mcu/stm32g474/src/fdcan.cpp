@@ -80,7 +80,9 @@ FdcanInitResult Fdcan::init(const FdcanSettings& s, std::uint32_t polls) {
   if (s.fd && !data_timing(s.kernel_clock_hz, s.data_bit_rate, data)) {
     return FdcanInitResult::kNoDataTiming;
   }
-  if (s.id_count > 2u * msgram::kStdFilterCount || (s.id_count > 0u && s.ids == nullptr)) {
+  const unsigned elements = s.range_count + (s.id_count + 1u) / 2u;
+  if (elements > msgram::kStdFilterCount || (s.id_count > 0u && s.ids == nullptr) ||
+      (s.range_count > 0u && s.ranges == nullptr)) {
     return FdcanInitResult::kTooManyIds;
   }
   r(fdcan::kCccr).set(fdcan::kInit);
@@ -103,13 +105,19 @@ FdcanInitResult Fdcan::init(const FdcanSettings& s, std::uint32_t polls) {
     cccr |= fdcan::kFdoe | (s.bit_rate_switch ? fdcan::kBrse : 0u);
   }
   r(fdcan::kCccr).write(cccr);
-  // Filters: dual-id elements into RX FIFO 0; an odd count repeats its last id.
-  const unsigned elements = (s.id_count + 1u) / 2u;
-  for (unsigned e = 0; e < elements; ++e) {
-    const std::uint32_t id1 = s.ids[2u * e] & can::kStandardIdMask;
-    const std::uint32_t id2 =
-        (2u * e + 1u < s.id_count ? s.ids[2u * e + 1u] : s.ids[2u * e]) & can::kStandardIdMask;
+  // Filters into RX FIFO 0: range elements first, then dual-id elements (an odd count repeats
+  // its last id).
+  for (unsigned e = 0; e < s.range_count; ++e) {
     ram_word(msgram::kStdFilters + 4u * e)
+        .write(msgram::standard_filter(msgram::kSftRange, msgram::kSfecFifo0,
+                                       s.ranges[e].first & can::kStandardIdMask,
+                                       s.ranges[e].last & can::kStandardIdMask));
+  }
+  for (unsigned k = 0; 2u * k < s.id_count; ++k) {
+    const std::uint32_t id1 = s.ids[2u * k] & can::kStandardIdMask;
+    const std::uint32_t id2 =
+        (2u * k + 1u < s.id_count ? s.ids[2u * k + 1u] : s.ids[2u * k]) & can::kStandardIdMask;
+    ram_word(msgram::kStdFilters + 4u * (s.range_count + k))
         .write(msgram::standard_filter(msgram::kSftDual, msgram::kSfecFifo0, id1, id2));
   }
   // Non-matching standard and extended frames rejected, remote frames rejected; FIFO 0 blocking

@@ -20,8 +20,10 @@ void Spi16::start(std::uint16_t word) {
   if (started_) {
     return;
   }
-  while (spi::sr(port_.base).any(spi::kRxne)) {
-    (void)spi::dr(port_.base).read();  // stale words out, so RXNE means this frame's answer
+  // Stale words out (the RX FIFO holds 32 bits: two frames, §39.4.9), so that RXNE means this
+  // frame's answer; bounded like every wait on a flag.
+  for (unsigned i = 0; i < 2u && spi::sr(port_.base).any(spi::kRxne); ++i) {
+    (void)spi::dr(port_.base).read();
   }
   cs(port_, false);
   if (wait_for(spi::sr(port_.base), spi::kTxe, spi::kTxe, kPolls)) {

@@ -24,6 +24,8 @@ class InstructionCounter {
 // Prints `{"name": ..., "instructions": N, "target": ...}` on one line prefixed by "BENCH ",
 // the record `./plantar bench` collects into out/bench/.
 void report_instructions(const char* name, std::uint64_t instructions_per_call);
+// Prints `<prefix><name> <value>` on one line (a figure that is not an instruction count).
+void report_value(const char* prefix, const char* name, std::uint64_t value);
 
 // Calls fn(i) for i = 0 .. calls - 1 and reports the mean instructions per call (the loop's own
 // few instructions included).

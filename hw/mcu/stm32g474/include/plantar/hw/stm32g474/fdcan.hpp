@@ -4,7 +4,7 @@
 // two 3-element RX FIFOs, 3 TX buffers used as a FIFO. The driver uses RX FIFO 0 only: the
 // hardware filters accept exactly the ids given at init (dual-id filter elements, two ids each)
 // and reject everything else, remote and extended frames included, so the CPU never sees another
-// node's traffic. At the 1 kHz command rate one FIFO of three is enough when it is drained every
+// node's traffic (ranges take one element each, ids one per pair). At the 1 kHz command rate one FIFO of three is enough when it is drained every
 // period (the joint interrupt does); a frame lost to a full FIFO is counted (RF0L), never silent.
 //
 // The same source runs on the board and against the host model of tests/hw (mmio.hpp).
@@ -27,9 +27,13 @@ enum class FdcanInitResult : std::uint8_t {
   kOk = 0,
   kNoNominalTiming = 1,  // no prescaler/segments give this nominal rate from the kernel clock
   kNoDataTiming = 2,     // ... nor this data rate
-  kTooManyIds = 3,       // more ids than 2 x 28 standard filter elements hold
+  kTooManyIds = 3,       // ids and ranges need more than the 28 standard filter elements
   kNoInitAck = 4,        // CCCR.INIT never read back as 1
   kNoNormalAck = 5,      // CCCR.INIT never read back as 0
+};
+
+struct FdcanIdRange {  // first..last inclusive (a range filter element, SFT = 00)
+  std::uint16_t first, last;
 };
 
 struct FdcanSettings {
@@ -40,6 +44,8 @@ struct FdcanSettings {
   bool bit_rate_switch = true;         // CCCR.BRSE (FD only)
   const std::uint16_t* ids = nullptr;  // standard ids to accept (all others rejected)
   unsigned id_count = 0;
+  const FdcanIdRange* ranges = nullptr;  // and id ranges (e.g. all group command ids)
+  unsigned range_count = 0;
 };
 
 struct FdcanCounters {
@@ -51,7 +57,7 @@ struct FdcanCounters {
   std::uint32_t protocol_errors = 0;  // PEA/PED episodes (e.g. an FD frame at a classic node)
 };
 
-class Fdcan final : public CanController {
+class Fdcan final : public CanController, public StaticStorageOnly {
  public:
   explicit Fdcan(std::uintptr_t registers = base::kFdcan1, std::uintptr_t ram = base::kSramCan)
       : regs_(registers), ram_(ram) {}

@@ -12,6 +12,13 @@
 
 namespace plantar::hw::stm32g474 {
 
+// The hw/ interfaces have virtual destructors, whose deleting variants would link the global
+// ::operator delete (and with it free()). Port objects are static and never deleted: a
+// class-specific operator delete takes its place and is never called.
+struct StaticStorageOnly {
+  static void operator delete(void*) noexcept { __builtin_trap(); }
+};
+
 // A model of the memory-mapped peripherals (tests/hw; the QEMU image's register file).
 class MmioBus {
  public:

@@ -36,7 +36,7 @@ struct PwmPins {  // the DRV8323's INLx enables (GPIO outputs)
   unsigned inl[3] = {6u, 7u, 8u};
 };
 
-class Tim1Pwm final : public PwmTimer {
+class Tim1Pwm final : public PwmTimer, public StaticStorageOnly {
  public:
   // Configures TIM1 (stopped, MOE = 0, INLx low: all phases high impedance).
   void init(std::uint32_t timer_clock_hz, std::uint32_t pwm_hz, const PwmPins& pins = {});
@@ -71,7 +71,7 @@ struct CurrentOffsets {
   std::uint16_t counts[3] = {2048u, 2048u, 2048u};
 };
 
-class DualInjectedAdc final : public MotorAdc {
+class DualInjectedAdc final : public MotorAdc, public StaticStorageOnly {
  public:
   // Powers up, calibrates (ADCAL, single-ended) and enables both ADCs, sets the dual mode and
   // the injected sequences, arms them on TIM1_TRGO; the ADC1 JEOS interrupt enabled in the ADC.

@@ -180,8 +180,9 @@ static_assert(kTxBuffers + kTxBufferCount * kElementSize == kInstanceSize);
 inline constexpr std::uint32_t kXtd = bit(30), kRtr = bit(29), kFdf = bit(21), kBrs = bit(20);
 inline constexpr unsigned kStdIdShift = 18, kDlcShift = 16, kFidxShift = 24;
 // Standard filter element (§44.3.3 Table 399): SFT[31:30], SFEC[29:27], SFID1[26:16],
-// SFID2[10:0]. SFT 01 = dual id (SFID1 or SFID2); SFEC 001 = store in RX FIFO 0.
-inline constexpr std::uint32_t kSftDual = 1u, kSfecFifo0 = 1u;
+// SFID2[10:0]. SFT 00 = range SFID1..SFID2, 01 = dual id (SFID1 or SFID2); SFEC 001 = store
+// in RX FIFO 0.
+inline constexpr std::uint32_t kSftRange = 0u, kSftDual = 1u, kSfecFifo0 = 1u;
 constexpr std::uint32_t standard_filter(std::uint32_t sft, std::uint32_t sfec, std::uint32_t id1,
                                         std::uint32_t id2) {
   return field(sft, 30, 2) | field(sfec, 27, 3) | field(id1, 16, 11) | field(id2, 0, 11);

@@ -89,7 +89,7 @@ class Drv8323 {
   GateDriverPins pins_{};
 };
 
-class As5047Encoder final : public AbsoluteEncoder {
+class As5047Encoder final : public AbsoluteEncoder, public StaticStorageOnly {
  public:
   As5047Encoder() : spi_({base::kSpi1, gpio::Port::kA, 4u}) {}
   void init();
@@ -103,7 +103,7 @@ class As5047Encoder final : public AbsoluteEncoder {
   Spi16 spi_;
 };
 
-class Ssi16Encoder final : public AbsoluteEncoder {
+class Ssi16Encoder final : public AbsoluteEncoder, public StaticStorageOnly {
  public:
   Ssi16Encoder() : spi_({base::kSpi3, gpio::Port::kA, 15u}) {}
   void init();
