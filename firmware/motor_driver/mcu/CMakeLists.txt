@@ -28,9 +28,25 @@ plantar_add_stm32_image(NAME motor_driver_stm32f405_app_smoke SOURCES main_stm32
 # The STM32G474 board (CAN FD, hw/mcu/stm32g474): the image, the image behind the bootloader,
 # and the QEMU timing image (the same handlers on netduinoplus2 with the G474 registers in a
 # register file: the control path runs right, arm.m4f.motor_driver_stm32g474_timing).
-set(g474_libs plantar::motor_driver)
-set(g474_qemu_libs plantar::motor_driver)
+# The application compiled once more for this board: the board id and slot size it reports
+# (parameter 0x1008, firmware/boot/include/plantar/boot/board_layout.hpp) are the G474's.
+set(g474_libs plantar_motor_driver_g474)
+set(g474_qemu_libs plantar_motor_driver_g474)
 if(PLANTAR_MCU STREQUAL "m4f")
+  get_target_property(md_sources plantar_motor_driver SOURCES)
+  get_target_property(md_dir plantar_motor_driver SOURCE_DIR)
+  list(TRANSFORM md_sources PREPEND ${md_dir}/)
+  add_library(plantar_motor_driver_g474 STATIC ${md_sources})
+  foreach(p INCLUDE_DIRECTORIES COMPILE_OPTIONS COMPILE_DEFINITIONS LINK_LIBRARIES)
+    set_property(TARGET plantar_motor_driver_g474 PROPERTY ${p}
+                 $<TARGET_PROPERTY:plantar_motor_driver,${p}>)
+  endforeach()
+  foreach(p INTERFACE_INCLUDE_DIRECTORIES INTERFACE_COMPILE_DEFINITIONS INTERFACE_LINK_LIBRARIES)
+    set_property(TARGET plantar_motor_driver_g474 PROPERTY ${p}
+                 $<TARGET_PROPERTY:plantar_motor_driver,${p}>)
+  endforeach()
+  target_compile_definitions(plantar_motor_driver_g474 PUBLIC PLANTAR_BOARD_STM32G474)
+  add_dependencies(plantar_motor_driver_g474 plantar_motor_driver_config)
   list(APPEND g474_libs plantar::hw_stm32g474)
   list(APPEND g474_qemu_libs plantar::hw_stm32g474_qemu)
 endif()
@@ -47,3 +63,7 @@ plantar_add_g474_image(NAME motor_driver_stm32g474_timing SOURCES main_stm32g474
 plantar_add_g474_image(NAME motor_driver_stm32g474_timing_bars SOURCES main_stm32g474.cpp
                        LIBS ${g474_qemu_libs} DEFINITIONS PLANTAR_QEMU_TIMING PLANTAR_TIMING_BARS
                        QEMU_TIMING_BENCH)
+# The timing run behind the bootloader: the slot image the G474 bootloader's QEMU check starts.
+plantar_add_g474_image(NAME motor_driver_stm32g474_app_timing SOURCES main_stm32g474.cpp
+                       LIBS ${g474_qemu_libs} LINKER_SCRIPT stm32g474_app.ld
+                       DEFINITIONS PLANTAR_QEMU_TIMING PLANTAR_BEHIND_BOOTLOADER)

@@ -20,9 +20,9 @@
 #include <cstdint>
 
 #include "plantar/boot/boot_flag.hpp"
-#include "plantar/can/messages.hpp"
 #include "plantar/hw/mcu/static_instance.hpp"
 #include "plantar/hw/stm32g474/board.hpp"
+#include "plantar/hw/stm32g474/node_filters.hpp"
 #include "plantar/motor_driver/can_node.hpp"
 #include "plantar/motor_driver/config_defaults.hpp"
 #include "plantar/motor_driver/motor_driver.hpp"
@@ -66,29 +66,6 @@ volatile std::uint32_t g_joint_overruns = 0;  // the joint handler had not finis
 volatile bool g_joint_pending = false;
 bool g_gate_status_read = false;
 g4::GateDriverStatus g_gate_status{};
-
-// The ids this node takes from the bus, from the DBC: every host-sent message, addressed to this
-// node id; the group commands as one range (the node picks its group and slot itself).
-struct AcceptedIds {
-  std::uint16_t ids[plantar::can::kMessages.size()];
-  unsigned count = 0;
-  g4::FdcanIdRange groups{};
-};
-
-AcceptedIds accepted_ids(std::uint8_t node_id) {
-  AcceptedIds a{};
-  for (const plantar::can::MessageInfo& m : plantar::can::kMessages) {
-    if (m.from_node) continue;
-    if (m.base_id == plantar::can::JointCommandGroup::kInfo.base_id) {
-      a.groups = {static_cast<std::uint16_t>(m.base_id + 1u),
-                  static_cast<std::uint16_t>(m.base_id | plantar::can::kNodeIdMask)};
-      continue;
-    }
-    a.ids[a.count++] =
-        static_cast<std::uint16_t>(m.node_addressed ? (m.base_id | node_id) : m.base_id);
-  }
-  return a;
-}
 
 #if defined(PLANTAR_QEMU_TIMING)
 // Instruction counts of one handler: each call's SysTick ticks, less the register file's extra
@@ -216,12 +193,9 @@ namespace {
 g4::BoardStatus bring_up() {
   const g4::BoardStatus status = g_board.init(g4::MotorBoardSettings{});
   (void)g_node.boot();  // stored parameters (the node id) before the filters are set
-  const AcceptedIds ids = accepted_ids(g_node.node_id());
+  const g4::NodeFilters filters = g4::node_filters(g_node.node_id());
   g4::FdcanSettings can{};
-  can.ids = ids.ids;
-  can.id_count = ids.count;
-  can.ranges = &ids.groups;
-  can.range_count = 1u;
+  filters.apply(can);
   (void)g_board.start_can(can);
   g4::enable_irq(g4::irq::kJointLoopSoftware, kJointPriority);
   g4::enable_irq(g4::irq::kAdc12, kCurrentPriority);

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "plantar/hw/image_flash.hpp"
 #include "plantar/hw/motor_io.hpp"
 #include "plantar/hw/stm32g474/fdcan.hpp"
 #include "plantar/hw/stm32g474/power_stage.hpp"
@@ -71,9 +72,18 @@ class FlashPageStorage final : public ParameterStorage, public StaticStorageOnly
   bool read(std::size_t offset, std::uint8_t* data, std::size_t length) override;
   bool erase() override;
   bool write(std::size_t offset, const std::uint8_t* data, std::size_t length) override;
+};
 
- private:
-  bool program_double_word(std::uintptr_t address, std::uint32_t lo, std::uint32_t hi);
+// The application slot behind the bootloader (firmware/boot/include/plantar/boot/
+// board_layout.hpp, STM32G474): 0x08008000 up to the parameter pages, across both banks.
+class AppSlotFlash final : public ImageFlash, public StaticStorageOnly {
+ public:
+  static constexpr std::uintptr_t kStart = 0x08008000u;
+  static constexpr std::size_t kSize = FlashPageStorage::kStart - kStart;  // 476 KiB
+  std::size_t slot_size() const override { return kSize; }
+  bool erase_range(std::size_t offset, std::size_t length) override;
+  bool program(std::size_t offset, const std::uint8_t* data, std::size_t length) override;
+  bool read_bytes(std::size_t offset, std::uint8_t* data, std::size_t length) override;
 };
 
 // ---- the whole board -----------------------------------------------------------------------
