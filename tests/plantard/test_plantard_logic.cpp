@@ -95,6 +95,21 @@ TEST(PlantardConfig, ParsesAndResolvesPaths) {
   EXPECT_DOUBLE_EQ(c.nodes[0].limits.position_max_rad, 2.0);
 }
 
+TEST(PlantardConfig, RefusesAClassicOnlyBoardOnAnFdBus) {
+  const std::string f405 = std::string(kConfig) + "board = \"stm32f405\"\n";
+  EXPECT_NE(error_of(f405).find("node[0].board: \"stm32f405\" is classic-CAN only and cannot join "
+                                "the FD bus 'leg'"),
+            std::string::npos)
+      << error_of(f405);
+  std::string classic_bus = f405;
+  classic_bus.replace(classic_bus.find("sim_interface = \"vcan0\"\n"), 24,
+                      "sim_interface = \"vcan0\"\nfd = false\n");
+  EXPECT_EQ(error_of(classic_bus), "") << "a classic bus takes it";
+  EXPECT_EQ(error_of(std::string(kConfig) + "board = \"stm32g474\"\n"), "");
+  EXPECT_NE(error_of(std::string(kConfig) + "board = \"lm3s\"\n").find("node[0].board: must be"),
+            std::string::npos);
+}
+
 TEST(PlantardConfig, BadInputNamesTheKey) {
   const std::string base = kConfig;
   EXPECT_NE(error_of(base + "\n[extra]\n").find("extra: unknown key"), std::string::npos);

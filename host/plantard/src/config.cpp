@@ -120,10 +120,20 @@ DaemonConfig parse_daemon(const Table& t, const std::filesystem::path& base) {
 
 NodeConfig parse_node(const Table& t, const PlantardConfig& cfg) {
   t.only({"bus", "id", "type", "joint", "foot", "position_min_rad", "position_max_rad",
-          "velocity_max_rad_s", "torque_max_Nm"});
+          "velocity_max_rad_s", "torque_max_Nm", "board"});
   NodeConfig n;
   n.bus = t.get<std::string>("bus");
   if (cfg.bus(n.bus) == nullptr) t.fail("bus", "'" + n.bus + "' is not a declared [[bus]]");
+  // The node's board (optional). The STM32F405's bxCAN is classic CAN only: on an FD bus it
+  // answers every FD frame with an error frame and can take the bus down (hw/mcu/stm32g474).
+  const std::string board = t.get_or<std::string>("board", "");
+  if (!board.empty() && board != "stm32f405" && board != "stm32g474") {
+    t.fail("board", "must be \"stm32f405\" or \"stm32g474\", not \"" + board + "\"");
+  }
+  if (board == "stm32f405" && cfg.bus(n.bus)->fd) {
+    t.fail("board", "\"stm32f405\" is classic-CAN only and cannot join the FD bus '" + n.bus +
+                        "' (give it a classic bus: fd = false)");
+  }
   n.id = static_cast<std::uint8_t>(t.integer("id", 0, 1, 63));
   if (t.raw().get("id") == nullptr) t.fail("id", "missing");
   const std::string type = t.get<std::string>("type");
