@@ -7,3 +7,5 @@ add_subdirectory(imu_board)
 add_subdirectory(motor_driver/mcu)
 # The bootloader image (m4f build) and its QEMU checks (host build).
 add_subdirectory(boot/mcu)
+# The IMU board's STM32G474 images (m4f build) and their checks (host build).
+add_subdirectory(imu_board/mcu)

@@ -16,3 +16,5 @@ plantar_add_host_test(NAME g474_power_stage SOURCES test_g474_power_stage.cpp
 # The F405 as a classic-CAN variant: its bus layout against the 50 % budget (bus-load tool).
 plantar_add_host_test(NAME f405_classic_layout SOURCES test_f405_classic_layout.cpp
                       LIBS plantar::can_defs)
+plantar_add_host_test(NAME g474_imu_board SOURCES test_g474_imu_board.cpp LIBS plantar_g474_models
+                      FIRMWARE_WARNINGS)

@@ -17,6 +17,10 @@ class PeripheralModel {
   virtual bool owns(std::uintptr_t address) const = 0;
   virtual std::uint32_t read(std::uintptr_t address) = 0;
   virtual void write(std::uintptr_t address, std::uint32_t value) = 0;
+  virtual std::uint8_t read8(std::uintptr_t address) {
+    return static_cast<std::uint8_t>(read(address));
+  }
+  virtual void write8(std::uintptr_t address, std::uint8_t value) { write(address, value); }
 };
 
 template <typename Model>
@@ -26,6 +30,21 @@ class ModelAdapter final : public PeripheralModel {
   bool owns(std::uintptr_t a) const override { return m_->owns(a); }
   std::uint32_t read(std::uintptr_t a) override { return m_->read(a); }
   void write(std::uintptr_t a, std::uint32_t v) override { m_->write(a, v); }
+  // Byte accesses reach models that model them (SPI DR); others see word accesses.
+  std::uint8_t read8(std::uintptr_t a) override {
+    if constexpr (requires { m_->read8(a); }) {
+      return m_->read8(a);
+    } else {
+      return static_cast<std::uint8_t>(m_->read(a));
+    }
+  }
+  void write8(std::uintptr_t a, std::uint8_t v) override {
+    if constexpr (requires { m_->write8(a, v); }) {
+      m_->write8(a, v);
+    } else {
+      m_->write(a, v);
+    }
+  }
 
  private:
   Model* m_;
@@ -50,6 +69,21 @@ class ModelBus final : public plantar::hw::stm32g474::MmioBus {
     for (PeripheralModel* m : models_) {
       if (m->owns(a)) {
         m->write(a, v);
+        return;
+      }
+    }
+    plain_[a] = v;
+  }
+  std::uint8_t read8(std::uintptr_t a) override {
+    for (PeripheralModel* m : models_) {
+      if (m->owns(a)) return m->read8(a);
+    }
+    return static_cast<std::uint8_t>(read32(a));
+  }
+  void write8(std::uintptr_t a, std::uint8_t v) override {
+    for (PeripheralModel* m : models_) {
+      if (m->owns(a)) {
+        m->write8(a, v);
         return;
       }
     }

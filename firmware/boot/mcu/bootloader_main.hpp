@@ -9,8 +9,6 @@
 #include "plantar/boot/board_layout.hpp"
 #include "plantar/boot/boot_flag.hpp"
 #include "plantar/boot/bootloader.hpp"
-#include "plantar/motor_driver/config_defaults.hpp"
-#include "plantar/motor_driver/parameters.hpp"
 #include "plantar/node/param_store.hpp"
 
 #if defined(PLANTAR_QEMU_SMOKE)
@@ -40,11 +38,13 @@ T& construct_once() {
   __builtin_unreachable();
 }
 
-// The node id the application stored (the default when the parameters are missing).
-inline std::uint8_t node_id_from_parameters(hw::ParameterStorage& storage) {
-  motor_driver::MotorDriverConfig config = motor_driver::kDefaultConfig;
-  (void)node::load_parameters(motor_driver::parameter_table(), config, storage);
-  return static_cast<std::uint8_t>(config.can_node_id);
+// The node id the application stored (its default when the parameters are missing): `id` is
+// the member of the application's configuration that holds it.
+template <class Table, class Config>
+std::uint8_t node_id_from_parameters(const Table& table, Config config, std::int32_t Config::*id,
+                                     hw::ParameterStorage& storage) {
+  (void)node::load_parameters(table, config, storage);
+  return static_cast<std::uint8_t>(config.*id);
 }
 
 struct ResetDecision {

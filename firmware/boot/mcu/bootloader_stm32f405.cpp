@@ -9,6 +9,8 @@
 // tested on the host against the same code: tests/flash).
 #include "bootloader_main.hpp"
 #include "plantar/hw/stm32f405/board.hpp"
+#include "plantar/motor_driver/config_defaults.hpp"
+#include "plantar/motor_driver/parameters.hpp"
 
 namespace {
 
@@ -36,8 +38,12 @@ int main() {
   (void)can.init(clock.frequencies.pclk1_hz, 1000000u);
   timer.init(clock.frequencies.tim_apb1_hz);
   stm::FlashSectorStorage& params = construct_once<stm::FlashSectorStorage>();
+  namespace md = plantar::motor_driver;
   const std::uint8_t node_id =
-      reset.node_id != 0u ? reset.node_id : boot::mcu::node_id_from_parameters(params);
+      reset.node_id != 0u ? reset.node_id
+                          : boot::mcu::node_id_from_parameters(
+                                md::parameter_table(), md::kDefaultConfig,
+                                &md::MotorDriverConfig::can_node_id, params);
   static boot::BootloaderNode node(slot, can, timer, node_id, boot::kMotorDriverBoardId,
                                    boot::mcu::kBootloaderVersion);
   for (;;) {

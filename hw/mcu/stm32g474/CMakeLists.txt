@@ -10,7 +10,8 @@ set(PLANTAR_G474_DIR ${CMAKE_CURRENT_LIST_DIR} CACHE INTERNAL "STM32G474 port so
 set(PLANTAR_G474_DRIVER_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/src/mmio_bus.cpp ${CMAKE_CURRENT_LIST_DIR}/src/fdcan.cpp
     ${CMAKE_CURRENT_LIST_DIR}/src/tim1_pwm.cpp ${CMAKE_CURRENT_LIST_DIR}/src/dual_adc.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/src/spi_devices.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/src/spi_devices.cpp ${CMAKE_CURRENT_LIST_DIR}/src/imu_board.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/src/gpio_nvic.cpp
     CACHE INTERNAL "STM32G474 drivers testable against a register model")
 
 if(PLANTAR_MCU STREQUAL "m4f")

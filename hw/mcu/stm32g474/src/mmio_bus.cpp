@@ -22,6 +22,18 @@ void mmio_write(std::uintptr_t address, std::uint32_t value) {
   }
   g_bus->write32(address, value);
 }
+std::uint8_t mmio_read8(std::uintptr_t address) {
+  if (g_bus == nullptr) {
+    __builtin_trap();
+  }
+  return g_bus->read8(address);
+}
+void mmio_write8(std::uintptr_t address, std::uint8_t value) {
+  if (g_bus == nullptr) {
+    __builtin_trap();
+  }
+  g_bus->write8(address, value);
+}
 
 }  // namespace plantar::hw::stm32g474
 #endif

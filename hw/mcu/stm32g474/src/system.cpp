@@ -17,6 +17,7 @@ void plantar_g474_after_fault();
 void plantar_adc12_handler() __attribute__((weak, alias("plantar_g474_unused_irq")));
 void plantar_fdcan1_it0_handler() __attribute__((weak, alias("plantar_g474_unused_irq")));
 void plantar_joint_loop_handler() __attribute__((weak, alias("plantar_g474_unused_irq")));
+void plantar_tim6_handler() __attribute__((weak, alias("plantar_g474_unused_irq")));
 }
 
 extern "C" void plantar_g474_unused_irq() {
@@ -63,6 +64,7 @@ constexpr VectorTable make_table() {
   t.entries[kCoreVectors + irq::kAdc12] = plantar_adc12_handler;
   t.entries[kCoreVectors + irq::kFdcan1It0] = plantar_fdcan1_it0_handler;
   t.entries[kCoreVectors + irq::kJointLoopSoftware] = plantar_joint_loop_handler;
+  t.entries[kCoreVectors + irq::kTim6] = plantar_tim6_handler;
   return t;
 }
 const VectorTable kTable = make_table();
@@ -84,15 +86,6 @@ void install_vector_table() {
   asm volatile("dsb\n\tisb\n\tcpsie i" ::: "memory");
 }
 
-void enable_irq(unsigned n, std::uint8_t priority) {
-  // IPR: a byte per interrupt, 4 priority bits implemented (PM0214 §4.3.7). Byte accesses are
-  // done as a read-modify-write of the word so they go through mmio.hpp like every access.
-  const Reg ipr(base::kNvicIpr + 4u * (n / 4u));
-  ipr.modify(field_mask(8u * (n % 4u), 8), field((priority & 0x0Fu) << 4, 8u * (n % 4u), 8));
-  nvic_word(base::kNvicIcpr, n).write(bit(n % 32u));
-  nvic_word(base::kNvicIser, n).write(bit(n % 32u));
-}
-
 void pend_irq(unsigned n) {
   nvic_word(base::kNvicIspr, n).write(bit(n % 32u));
   asm volatile("dsb\n\tisb" ::: "memory");
@@ -104,28 +97,6 @@ void system_reset() {
   asm volatile("dsb" ::: "memory");
   for (;;) {
   }
-}
-
-void gpio_alternate(gpio::Port port, unsigned pin, std::uint32_t af) {
-  const Reg afr = pin < 8u ? gpio::afrl(port) : gpio::afrh(port);
-  afr.modify(field_mask(4u * (pin % 8u), 4), field(af, 4u * (pin % 8u), 4));
-  gpio::ospeedr(port).modify(field_mask(2u * pin, 2), field(2u, 2u * pin, 2));
-  gpio::moder(port).modify(field_mask(2u * pin, 2), field(gpio::kAlternate, 2u * pin, 2));
-}
-
-void gpio_analog(gpio::Port port, unsigned pin) {
-  gpio::pupdr(port).modify(field_mask(2u * pin, 2), 0u);
-  gpio::moder(port).modify(field_mask(2u * pin, 2), field(gpio::kAnalog, 2u * pin, 2));
-}
-
-void gpio_output(gpio::Port port, unsigned pin, bool initial_high) {
-  gpio::bsrr(port).write(initial_high ? bit(pin) : bit(pin + 16u));
-  gpio::moder(port).modify(field_mask(2u * pin, 2), field(gpio::kOutput, 2u * pin, 2));
-}
-
-void gpio_input_pull_up(gpio::Port port, unsigned pin) {
-  gpio::pupdr(port).modify(field_mask(2u * pin, 2), field(gpio::kPullUp, 2u * pin, 2));
-  gpio::moder(port).modify(field_mask(2u * pin, 2), field(gpio::kInput, 2u * pin, 2));
 }
 
 void Iwdg::start(std::uint32_t timeout_ms) {

@@ -8,8 +8,9 @@
 // bootloader, 0x08008000..0x0807F000 the slot (476 KiB across both banks), bank 2 pages 126-127
 // the parameters. No bank swap: one slot, verified (CRC) and committed before it is booted.
 //
-// The build selects the board (PLANTAR_BOARD_STM32G474; default the F405, which the simulated
-// driver also uses, so an image for the sim is an image for the F405).
+// The build selects the board (PLANTAR_BOARD_STM32G474, PLANTAR_BOARD_IMU_STM32G474; default
+// the F405, which the simulated driver also uses, so an image for the sim is an image for the
+// F405). kMotorDriverBoardId is this build's board id (the name predates the IMU board).
 #pragma once
 
 #include <cstddef>
@@ -25,8 +26,12 @@ struct FlashLayout {
 
 inline constexpr FlashLayout kStm32f405Layout{0x0001, 0x08008000u, 0x080E0000u};  // rev A
 inline constexpr FlashLayout kStm32g474Layout{0x0002, 0x08008000u, 0x0807F000u};  // CAN FD, rev A
+// The IMU board on the same MCU (firmware/imu_board/README.md): the G474 layout, its own id.
+inline constexpr FlashLayout kImuStm32g474Layout{0x0003, 0x08008000u, 0x0807F000u};
 
-#if defined(PLANTAR_BOARD_STM32G474)
+#if defined(PLANTAR_BOARD_IMU_STM32G474)
+inline constexpr FlashLayout kBoardLayout = kImuStm32g474Layout;
+#elif defined(PLANTAR_BOARD_STM32G474)
 inline constexpr FlashLayout kBoardLayout = kStm32g474Layout;
 #else
 inline constexpr FlashLayout kBoardLayout = kStm32f405Layout;

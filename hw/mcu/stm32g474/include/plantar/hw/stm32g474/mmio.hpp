@@ -25,6 +25,12 @@ class MmioBus {
   virtual ~MmioBus() = default;
   virtual std::uint32_t read32(std::uintptr_t address) = 0;
   virtual void write32(std::uintptr_t address, std::uint32_t value) = 0;
+  // Byte accesses (SPI DR in 8-bit frames: a 32-bit access would pack two frames, RM0440
+  // §39.5.9); a model without byte semantics sees them as word accesses.
+  virtual std::uint8_t read8(std::uintptr_t address) {
+    return static_cast<std::uint8_t>(read32(address));
+  }
+  virtual void write8(std::uintptr_t address, std::uint8_t value) { write32(address, value); }
 };
 
 #if defined(PLANTAR_G474_MMIO_MODEL)
@@ -32,12 +38,20 @@ class MmioBus {
 void set_mmio_bus(MmioBus* bus);
 std::uint32_t mmio_read(std::uintptr_t address);
 void mmio_write(std::uintptr_t address, std::uint32_t value);
+std::uint8_t mmio_read8(std::uintptr_t address);
+void mmio_write8(std::uintptr_t address, std::uint8_t value);
 #else
 inline std::uint32_t mmio_read(std::uintptr_t address) {
   return *reinterpret_cast<volatile std::uint32_t*>(address);
 }
 inline void mmio_write(std::uintptr_t address, std::uint32_t value) {
   *reinterpret_cast<volatile std::uint32_t*>(address) = value;
+}
+inline std::uint8_t mmio_read8(std::uintptr_t address) {
+  return *reinterpret_cast<volatile std::uint8_t*>(address);
+}
+inline void mmio_write8(std::uintptr_t address, std::uint8_t value) {
+  *reinterpret_cast<volatile std::uint8_t*>(address) = value;
 }
 #endif
 
@@ -53,6 +67,8 @@ class Reg {
     write((read() & ~mask) | (value & mask));
   }
   bool any(std::uint32_t mask) const { return (read() & mask) != 0u; }
+  std::uint8_t read8() const { return mmio_read8(address_); }
+  void write8(std::uint8_t value) const { mmio_write8(address_, value); }
   constexpr std::uintptr_t address() const { return address_; }
 
  private:

@@ -15,19 +15,23 @@ struct NodeFilters {
   unsigned count = 0;
   FdcanIdRange groups{};
 
+  bool with_groups = true;
+
   void apply(FdcanSettings& s) const {
     s.ids = ids;
     s.id_count = count;
     s.ranges = &groups;
-    s.range_count = 1u;
+    s.range_count = with_groups ? 1u : 0u;
   }
 };
 
-inline NodeFilters node_filters(std::uint8_t node_id) {
+// group_commands false: no JointCommandGroup range (an IMU board); its element stays unused.
+inline NodeFilters node_filters(std::uint8_t node_id, bool group_commands = true) {
   NodeFilters f{};
   for (const can::MessageInfo& m : can::kMessages) {
     if (m.from_node) continue;
     if (m.base_id == can::JointCommandGroup::kInfo.base_id) {
+      f.with_groups = group_commands;
       f.groups = {static_cast<std::uint16_t>(m.base_id + 1u),
                   static_cast<std::uint16_t>(m.base_id | can::kNodeIdMask)};
       continue;

@@ -47,6 +47,7 @@ inline constexpr unsigned kTim1Up = 25;  // TIM1_UP_TIM16
 // TIM7_DAC: unused by this board; the joint loop's software interrupt (pended from the ADC
 // ISR). The number also exists on the F405 (TIM7), so the QEMU timing image can pend it.
 inline constexpr unsigned kJointLoopSoftware = 55;
+inline constexpr unsigned kTim6 = 54;  // TIM6_DAC: the IMU board's acquisition timer
 inline constexpr unsigned kCount = 102;  // device interrupts (0..101)
 }  // namespace irq
 
