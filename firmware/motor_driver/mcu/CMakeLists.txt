@@ -63,6 +63,14 @@ plantar_add_g474_image(NAME motor_driver_stm32g474_timing SOURCES main_stm32g474
 plantar_add_g474_image(NAME motor_driver_stm32g474_timing_bars SOURCES main_stm32g474.cpp
                        LIBS ${g474_qemu_libs} DEFINITIONS PLANTAR_QEMU_TIMING PLANTAR_TIMING_BARS
                        QEMU_TIMING_BENCH)
+# Start-up faults on QEMU (the same register file): a current sensor 252 counts off mid-scale
+# (BoardFault 1) and a gate-driver FAULT (BoardFault 3) keep the bridge off with their codes.
+plantar_add_g474_image(NAME motor_driver_stm32g474_bad_offset SOURCES main_stm32g474.cpp
+                       LIBS ${g474_qemu_libs} QEMU_TIMING_TEST
+                       DEFINITIONS PLANTAR_QEMU_TIMING PLANTAR_QEMU_START_FAULT=1)
+plantar_add_g474_image(NAME motor_driver_stm32g474_gate_fault SOURCES main_stm32g474.cpp
+                       LIBS ${g474_qemu_libs} QEMU_TIMING_TEST
+                       DEFINITIONS PLANTAR_QEMU_TIMING PLANTAR_QEMU_START_FAULT=3)
 # The timing run behind the bootloader: the slot image the G474 bootloader's QEMU check starts.
 plantar_add_g474_image(NAME motor_driver_stm32g474_app_timing SOURCES main_stm32g474.cpp
                        LIBS ${g474_qemu_libs} LINKER_SCRIPT stm32g474_app.ld

@@ -46,8 +46,16 @@ constexpr std::uint8_t kCurrentPriority = 0u;
 constexpr std::uint8_t kJointPriority = 4u;
 
 #if defined(PLANTAR_QEMU_TIMING)
+// PLANTAR_QEMU_START_FAULT: the bring-up check of a start-up fault instead of the timing run —
+// 1: phase B's current sensor reads 2300 counts at zero current (252 off mid-scale), 3: the
+// gate driver reports FAULT | UVLO. The bridge must stay off whatever the drive is told.
+#if !defined(PLANTAR_QEMU_START_FAULT)
+#define PLANTAR_QEMU_START_FAULT 0
+#endif
+constexpr std::uint16_t kPhaseBCounts = PLANTAR_QEMU_START_FAULT == 1 ? 2300u : 2048u;
+constexpr std::uint16_t kDrvFaultStatus = PLANTAR_QEMU_START_FAULT == 3 ? 0x480u : 0u;
 StaticInstance<g4::QemuRegisterFile> g_registers_storage;
-g4::QemuRegisterFile& g_registers = g_registers_storage.construct();
+g4::QemuRegisterFile& g_registers = g_registers_storage.construct(kPhaseBCounts, kDrvFaultStatus);
 #endif
 StaticInstance<g4::MotorBoard> g_board_storage;
 StaticInstance<md::MotorDriver> g_driver_storage;
@@ -272,12 +280,34 @@ bool run_periods(std::uint32_t count, std::uint32_t command_every, const md::Joi
   return true;
 }
 
+// A start-up fault latched: the drive may be enabled and commanded, the bridge stays off (MOE
+// clear, INLx low) and the board keeps the fault's stable code.
+int start_fault_check(const g4::BoardStatus& status) {
+  const auto expected = static_cast<g4::BoardFault>(PLANTAR_QEMU_START_FAULT);
+  bool ok = status.fault == expected && g_board.pwm.inhibited();
+  const md::JointReference hold{0.3f, 0.0f, 0.0f};
+  ok = g_driver.control(md::NodeControl::kShutdown) == md::ControlResult::kAccepted && ok;
+  ok = g_driver.control(md::NodeControl::kEnable) == md::ControlResult::kAccepted && ok;
+  ok = run_periods(400u, 100u, hold) && ok;
+  const bool moe = g4::tim1::kBdtr.any(g4::tim1::kMoe);
+  print_value("driver_asked_for_bridge", g_last_command.bridge_enabled ? 1u : 0u);
+  print_value("driver_first_fault", static_cast<unsigned>(g_driver.status().first_fault));
+  print_value("tim1_moe", moe ? 1u : 0u);
+  ok = ok && !moe && g_board.fault() == expected;
+  plantar::hw::mcu::semihost_write(ok ? "g474_start_fault: bridge stayed off, PASS\n"
+                                      : "g474_start_fault: FAIL\n");
+  return ok ? 0 : 1;
+}
+
 int timing_main() {
   g4::set_mmio_bus(&g_registers);
   plantar::hw::mcu::InstructionCounter::start();
   measure_register_file_overhead();
   const g4::BoardStatus status = bring_up();
   print_value("board_fault", static_cast<unsigned>(status.fault));
+  if (PLANTAR_QEMU_START_FAULT != 0) {
+    return start_fault_check(status);
+  }
   bool ok = status.fault == g4::BoardFault::kNone;
   const md::JointReference hold{0.3f, 0.0f, 0.0f};
   ok = run_periods(200u, 0u, hold) && ok;  // disabled (coast): not timed

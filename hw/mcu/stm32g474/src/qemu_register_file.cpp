@@ -6,12 +6,14 @@
 
 namespace plantar::hw::stm32g474 {
 
-QemuRegisterFile::QemuRegisterFile() {
+QemuRegisterFile::QemuRegisterFile(std::uint16_t phase_b_counts, std::uint16_t drv_fault_status) {
   for (std::uintptr_t adc_base : {base::kAdc1, base::kAdc2}) {
     for (unsigned rank = 0; rank < 4u; ++rank) {
       store_[slot(adc_base + adc::kJdr1 + 4u * rank)] = 2048u;  // zero current, mid-scale
     }
   }
+  store_[slot(base::kAdc2 + adc::kJdr1)] = phase_b_counts;
+  drv_registers_[0] = drv_fault_status;
 }
 
 std::uint32_t QemuRegisterFile::read32(std::uintptr_t a) {

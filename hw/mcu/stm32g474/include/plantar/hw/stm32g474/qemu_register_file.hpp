@@ -16,7 +16,10 @@ namespace plantar::hw::stm32g474 {
 
 class QemuRegisterFile final : public MmioBus, public StaticStorageOnly {
  public:
-  QemuRegisterFile();
+  // phase_b_counts: ADC2's first rank (phase B) at zero current; drv_fault_status: the DRV8323
+  // stand-in's Fault Status 1 register (start-up fault cases of the bring-up check).
+  explicit QemuRegisterFile(std::uint16_t phase_b_counts = 2048u,
+                            std::uint16_t drv_fault_status = 0u);
   std::uint32_t read32(std::uintptr_t address) override;
   void write32(std::uintptr_t address, std::uint32_t value) override;
   std::uint32_t reads() const { return reads_; }
