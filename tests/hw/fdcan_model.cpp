@@ -7,8 +7,8 @@ namespace {
 // Register offsets (RM0440 §44.4, Table 402)
 constexpr std::uintptr_t kCccr = 0x18, kNbtp = 0x1C, kDbtp = 0x0C, kTdcr = 0x48, kEcr = 0x40,
                          kPsr = 0x44, kIr = 0x50, kRxgfc = 0x80, kRxf0s = 0x90, kRxf0a = 0x94,
-                         kRxf1s = 0x98, kRxf1a = 0x9C, kTxbc = 0xC0, kTxfqs = 0xC4,
-                         kTxbrp = 0xC8, kTxbar = 0xCC, kTxbto = 0xD4;
+                         kRxf1s = 0x98, kRxf1a = 0x9C, kTxbc = 0xC0, kTxfqs = 0xC4, kTxbrp = 0xC8,
+                         kTxbar = 0xCC, kTxbto = 0xD4;
 constexpr std::uint32_t kInit = 1u << 0, kCce = 1u << 1, kFdoe = 1u << 8;
 // Message RAM (§44.3.3): element starts in bytes
 constexpr std::uintptr_t kRxFifoStart[2] = {0x0B0, 0x188};
@@ -84,8 +84,8 @@ void FdcanModel::write_register(std::uintptr_t off, std::uint32_t v) {
   switch (off) {
     case kCccr: {
       std::uint32_t next = v;
-      if ((v & kInit) == 0u) next &= ~kCce;            // CCE clears with INIT
-      if ((cccr & kInit) == 0u) next &= ~kCce;         // CCE only settable while INIT = 1
+      if ((v & kInit) == 0u) next &= ~kCce;     // CCE clears with INIT
+      if ((cccr & kInit) == 0u) next &= ~kCce;  // CCE only settable while INIT = 1
       if (!configurable) next = (next & (kInit | kCce)) | (cccr & ~(kInit | kCce));
       regs_[kCccr] = next;
       return;
@@ -149,10 +149,17 @@ int FdcanModel::filter_standard(std::uint32_t id, bool remote, unsigned& filter_
     const std::uint32_t id1 = (e >> 16) & 0x7FFu, id2 = e & 0x7FFu;
     bool match = false;
     switch (sft) {
-      case 0: match = id >= id1 && id <= id2; break;
-      case 1: match = id == id1 || id == id2; break;
-      case 2: match = (id & id2) == (id1 & id2); break;
-      default: break;  // disabled
+      case 0:
+        match = id >= id1 && id <= id2;
+        break;
+      case 1:
+        match = id == id1 || id == id2;
+        break;
+      case 2:
+        match = (id & id2) == (id1 & id2);
+        break;
+      default:
+        break;  // disabled
     }
     if (!match || sfec == 0u) continue;
     filter_index = i;

@@ -16,8 +16,7 @@ bool PowerStageModel::owns(std::uintptr_t a) const {
 }
 
 std::uint32_t PowerStageModel::read(std::uintptr_t a) {
-  if (a == kAdc1 + kIsr && auto_every_ != 0u && (get(a) & kJeos) == 0u &&
-      ++polls_ >= auto_every_) {
+  if (a == kAdc1 + kIsr && auto_every_ != 0u && (get(a) & kJeos) == 0u && ++polls_ >= auto_every_) {
     polls_ = 0;
     (void)trigger();
   }
@@ -73,10 +72,10 @@ bool PowerStageModel::trigger_path_ok() const {
   const std::uint32_t ccmr2 = tim1(kCcmr2);
   const std::uint32_t oc4m = ((ccmr2 >> 12) & 7u) | (((ccmr2 >> 24) & 1u) << 3);
   const std::uint32_t jsqr = adc(0, kJsqr);
-  const bool timer = (tim1(kCr1) & 1u) != 0u && mms == 7u && oc4m == 7u &&
-                     tim1(kCcr4) + 1u == tim1(kArr);
-  const bool adc1_armed = (adc(0, kCr) & kJadstart) != 0u && ((jsqr >> 2) & 31u) == 0u &&
-                          ((jsqr >> 7) & 3u) == 1u;
+  const bool timer =
+      (tim1(kCr1) & 1u) != 0u && mms == 7u && oc4m == 7u && tim1(kCcr4) + 1u == tim1(kArr);
+  const bool adc1_armed =
+      (adc(0, kCr) & kJadstart) != 0u && ((jsqr >> 2) & 31u) == 0u && ((jsqr >> 7) & 3u) == 1u;
   const bool dual = (common(kCcr) & 31u) == 5u && (adc(1, kIsr) & kAdrdy) != 0u;
   return timer && adc1_armed && dual;
 }
@@ -102,20 +101,32 @@ bool PowerStageModel::trigger() {
 
 std::uint32_t Drv8323Model::read(std::uintptr_t a) {
   switch (a - kSpi2) {
-    case 0x00: return cr1_;
-    case 0x04: return cr2_;
-    case 0x08: return (rx_full_ ? 1u : 0u) | (1u << 1);  // RXNE, TXE; never BSY
-    case 0x0C: rx_full_ = false; return rx_;
-    default: return 0u;
+    case 0x00:
+      return cr1_;
+    case 0x04:
+      return cr2_;
+    case 0x08:
+      return (rx_full_ ? 1u : 0u) | (1u << 1);  // RXNE, TXE; never BSY
+    case 0x0C:
+      rx_full_ = false;
+      return rx_;
+    default:
+      return 0u;
   }
 }
 
 void Drv8323Model::write(std::uintptr_t a, std::uint32_t v) {
   switch (a - kSpi2) {
-    case 0x00: cr1_ = v; return;
-    case 0x04: cr2_ = v; return;
-    case 0x0C: break;
-    default: return;
+    case 0x00:
+      cr1_ = v;
+      return;
+    case 0x04:
+      cr2_ = v;
+      return;
+    case 0x0C:
+      break;
+    default:
+      return;
   }
   // A frame shifts only with SPE, MSTR, 16-bit data size and mode 1 (CPOL 0, CPHA 1).
   const bool configured = (cr1_ & (1u << 6)) != 0u && (cr1_ & (1u << 2)) != 0u &&

@@ -35,8 +35,8 @@ class PowerStageModel {
   std::uint32_t common(std::uintptr_t offset) const { return get(kCommon + offset); }
   unsigned triggers() const { return triggers_; }
 
-  static constexpr std::uintptr_t kTim1 = 0x40012C00u, kAdc1 = 0x50000000u,
-                                  kAdc2 = 0x50000100u, kCommon = 0x50000300u;
+  static constexpr std::uintptr_t kTim1 = 0x40012C00u, kAdc1 = 0x50000000u, kAdc2 = 0x50000100u,
+                                  kCommon = 0x50000300u;
 
  private:
   std::uint32_t get(std::uintptr_t a) const {

@@ -14,14 +14,12 @@ namespace can = plantar::can;
 
 // Per-node commands (JointCommandGroup is 32 bytes, FD only) and the node's periodic messages.
 constexpr can::LoadEntry kOneDriver[] = {
-    {&can::MotorCommand::kInfo, 1}, {&can::MotorFeedback::kInfo, 1},
-    {&can::MotorStatus::kInfo, 1},  {&can::Heartbeat::kInfo, 1},
-    {&can::TimeSync::kInfo, 1},
+    {&can::MotorCommand::kInfo, 1}, {&can::MotorFeedback::kInfo, 1}, {&can::MotorStatus::kInfo, 1},
+    {&can::Heartbeat::kInfo, 1},    {&can::TimeSync::kInfo, 1},
 };
 constexpr can::LoadEntry kTwoDrivers[] = {
-    {&can::MotorCommand::kInfo, 2}, {&can::MotorFeedback::kInfo, 2},
-    {&can::MotorStatus::kInfo, 2},  {&can::Heartbeat::kInfo, 2},
-    {&can::TimeSync::kInfo, 1},
+    {&can::MotorCommand::kInfo, 2}, {&can::MotorFeedback::kInfo, 2}, {&can::MotorStatus::kInfo, 2},
+    {&can::Heartbeat::kInfo, 2},    {&can::TimeSync::kInfo, 1},
 };
 
 TEST(F405ClassicLayout, TheRatesAreTheDbcs) {

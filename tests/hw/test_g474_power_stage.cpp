@@ -38,9 +38,9 @@ struct Rig {
     bus.write32(kGpioBIdr, 1u << 11);  // nFAULT high (no fault)
   }
   void inputs(std::uint16_t a, std::uint16_t b, std::uint16_t c) {
-    stage.set_input(0, 1, a);  // ADC1 IN1 phase A
-    stage.set_input(1, 2, b);  // ADC2 IN2 phase B
-    stage.set_input(0, 3, c);  // ADC1 IN3 phase C
+    stage.set_input(0, 1, a);     // ADC1 IN1 phase A
+    stage.set_input(1, 2, b);     // ADC2 IN2 phase B
+    stage.set_input(0, 3, c);     // ADC1 IN3 phase C
     stage.set_input(1, 3, 3000);  // ADC2 IN3 bus voltage
     stage.set_input(0, 4, 1331);  // ADC1 IN4 temperature
   }

@@ -33,8 +33,7 @@ T& construct_once() {
   const std::uint32_t entry = vectors[1];
   asm volatile("cpsid i" ::: "memory");
   *reinterpret_cast<volatile std::uint32_t*>(0xE000ED08u) = kApplicationBase;  // VTOR
-  asm volatile("dsb\n\tisb\n\tmsr msp, %0\n\tcpsie i\n\tbx %1" ::"r"(stack), "r"(entry)
-               : "memory");
+  asm volatile("dsb\n\tisb\n\tmsr msp, %0\n\tcpsie i\n\tbx %1" ::"r"(stack), "r"(entry) : "memory");
   __builtin_unreachable();
 }
 

@@ -40,10 +40,10 @@ int main() {
   stm::FlashSectorStorage& params = construct_once<stm::FlashSectorStorage>();
   namespace md = plantar::motor_driver;
   const std::uint8_t node_id =
-      reset.node_id != 0u ? reset.node_id
-                          : boot::mcu::node_id_from_parameters(
-                                md::parameter_table(), md::kDefaultConfig,
-                                &md::MotorDriverConfig::can_node_id, params);
+      reset.node_id != 0u
+          ? reset.node_id
+          : boot::mcu::node_id_from_parameters(md::parameter_table(), md::kDefaultConfig,
+                                               &md::MotorDriverConfig::can_node_id, params);
   static boot::BootloaderNode node(slot, can, timer, node_id, boot::kMotorDriverBoardId,
                                    boot::mcu::kBootloaderVersion);
   for (;;) {

@@ -93,7 +93,8 @@ struct IsrTiming {
     const std::uint64_t ticks = plantar::hw::mcu::InstructionCounter::ticks() - t0;
     const std::uint32_t r = g_registers.reads() - r0;
     const std::uint32_t w = g_registers.writes() - w0;
-    const std::uint64_t raw = ticks * 1000000000ull / plantar::hw::mcu::InstructionCounter::clock_hz();
+    const std::uint64_t raw =
+        ticks * 1000000000ull / plantar::hw::mcu::InstructionCounter::clock_hz();
     const std::uint64_t extra = (r * read_extra_x1000 + w * write_extra_x1000) / 1000u;
     const std::uint64_t net = raw > extra ? raw - extra : 0u;
     sum += net;
@@ -272,7 +273,7 @@ bool run_periods(std::uint32_t count, std::uint32_t command_every, const md::Joi
     if (command_every != 0u && i % command_every == 0u) (void)g_driver.command(ref);
     const std::uint32_t before = g_periods;
     g_registers.set_tim2_count(before * 50u);  // 50 us per 20 kHz period
-    g4::pend_irq(g4::irq::kAdc12);  // what the end of the ADC sequence does on the board
+    g4::pend_irq(g4::irq::kAdc12);             // what the end of the ADC sequence does on the board
     for (std::uint32_t polls = 0; g_periods == before || g_joint_pending; ++polls) {
       if (polls > 1000000u) return false;
     }

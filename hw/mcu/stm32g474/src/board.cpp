@@ -17,14 +17,14 @@ void MotorBoard::init_pins() {
   gpio_input_pull_up(gpio::Port::kB, 11u);  // nFAULT (open drain)
   gpio_output(gpio::Port::kB, 12u, true);   // SPI2 CS
   for (unsigned pin : {13u, 14u, 15u}) gpio_alternate(gpio::Port::kB, pin, 5u);  // SPI2
-  gpio_output(gpio::Port::kA, 4u, true);  // SPI1 CS
+  gpio_output(gpio::Port::kA, 4u, true);                                         // SPI1 CS
   gpio_alternate(gpio::Port::kA, 5u, 5u);
   gpio_alternate(gpio::Port::kB, 4u, 5u);
   gpio_alternate(gpio::Port::kB, 5u, 5u);
-  gpio_output(gpio::Port::kA, 15u, true);  // SPI3 CS
+  gpio_output(gpio::Port::kA, 15u, true);                                        // SPI3 CS
   for (unsigned pin : {10u, 11u, 12u}) gpio_alternate(gpio::Port::kC, pin, 6u);  // SPI3
-  gpio_alternate(gpio::Port::kA, 11u, 9u);  // FDCAN1 RX
-  gpio_alternate(gpio::Port::kA, 12u, 9u);  // FDCAN1 TX
+  gpio_alternate(gpio::Port::kA, 11u, 9u);                                       // FDCAN1 RX
+  gpio_alternate(gpio::Port::kA, 12u, 9u);                                       // FDCAN1 TX
 }
 
 void MotorBoard::latch(BoardFault fault) {

@@ -31,7 +31,7 @@ ClockStatus configure_clock_tree(std::uint32_t ready_polls) {
   if (!s.switched) {
     return s;
   }
-  spin(200u);  // > 1 us at 85 MHz
+  spin(200u);                               // > 1 us at 85 MHz
   rcc::kCfgr.modify(field_mask(4, 4), 0u);  // HPRE = /1
   s.sysclk_hz = 170000000u;
   return s;

@@ -5,8 +5,12 @@
 namespace plantar::hw::stm32g474 {
 namespace {
 
-constexpr Reg adc1(std::uintptr_t off) { return reg(base::kAdc1, off); }
-constexpr Reg adc2(std::uintptr_t off) { return reg(base::kAdc2, off); }
+constexpr Reg adc1(std::uintptr_t off) {
+  return reg(base::kAdc1, off);
+}
+constexpr Reg adc2(std::uintptr_t off) {
+  return reg(base::kAdc2, off);
+}
 constexpr Reg jdr(std::uintptr_t adc_base, unsigned rank) {
   return reg(adc_base, adc::kJdr1 + 4u * (rank - 1u));
 }
@@ -91,12 +95,12 @@ void DualInjectedAdc::read(MotorSensorSample& sample) {
     ++incomplete_;
     return;
   }
-  sample.current_counts[0] = apply_offset(static_cast<std::uint16_t>(jdr(base::kAdc1, 1).read()),
-                                          offsets_.counts[0]);
-  sample.current_counts[1] = apply_offset(static_cast<std::uint16_t>(jdr(base::kAdc2, 1).read()),
-                                          offsets_.counts[1]);
-  sample.current_counts[2] = apply_offset(static_cast<std::uint16_t>(jdr(base::kAdc1, 2).read()),
-                                          offsets_.counts[2]);
+  sample.current_counts[0] =
+      apply_offset(static_cast<std::uint16_t>(jdr(base::kAdc1, 1).read()), offsets_.counts[0]);
+  sample.current_counts[1] =
+      apply_offset(static_cast<std::uint16_t>(jdr(base::kAdc2, 1).read()), offsets_.counts[1]);
+  sample.current_counts[2] =
+      apply_offset(static_cast<std::uint16_t>(jdr(base::kAdc1, 2).read()), offsets_.counts[2]);
   sample.bus_voltage_counts =
       static_cast<std::uint16_t>((jdr(base::kAdc2, 2).read() + jdr(base::kAdc2, 3).read()) / 2u);
   sample.temperature_counts = static_cast<std::uint16_t>(jdr(base::kAdc1, 3).read());

@@ -122,11 +122,11 @@ FdcanInitResult Fdcan::init(const FdcanSettings& s, std::uint32_t polls) {
   }
   // Non-matching standard and extended frames rejected, remote frames rejected; FIFO 0 blocking
   // (F0OM = 0: a full FIFO loses the new frame and sets RF0L).
-  r(fdcan::kRxgfc).write(field(elements, fdcan::kLssShift, 5) | field(0u, fdcan::kLseShift, 4) |
-                         field(fdcan::kAnfReject, fdcan::kAnfsShift, 2) |
-                         field(fdcan::kAnfReject, fdcan::kAnfeShift, 2) | fdcan::kRrfs |
-                         fdcan::kRrfe);
-  r(fdcan::kTxbc).write(0u);  // TX FIFO mode (TFQM = 0)
+  r(fdcan::kRxgfc)
+      .write(field(elements, fdcan::kLssShift, 5) | field(0u, fdcan::kLseShift, 4) |
+             field(fdcan::kAnfReject, fdcan::kAnfsShift, 2) |
+             field(fdcan::kAnfReject, fdcan::kAnfeShift, 2) | fdcan::kRrfs | fdcan::kRrfe);
+  r(fdcan::kTxbc).write(0u);         // TX FIFO mode (TFQM = 0)
   r(fdcan::kIr).write(0xFFFFFFFFu);  // clear stale flags (write 1 to clear)
   r(fdcan::kCccr).clear(fdcan::kInit | fdcan::kCce);
   if (!wait_for(r(fdcan::kCccr), fdcan::kInit, 0u, polls)) {
@@ -156,9 +156,9 @@ bool Fdcan::send(const CanFrame& f) {
   const std::uint32_t put = get_field(r(fdcan::kTxfqs).read(), 16, 2);  // TFQPI
   const std::uintptr_t element = msgram::kTxBuffers + put * msgram::kElementSize;
   ram_word(element).write(field(f.id, msgram::kStdIdShift, 11));
-  ram_word(element + 4u).write(field(can::dlc_from_length(f.length), msgram::kDlcShift, 4) |
-                               (f.fd ? msgram::kFdf : 0u) |
-                               (f.bit_rate_switch ? msgram::kBrs : 0u));
+  ram_word(element + 4u)
+      .write(field(can::dlc_from_length(f.length), msgram::kDlcShift, 4) |
+             (f.fd ? msgram::kFdf : 0u) | (f.bit_rate_switch ? msgram::kBrs : 0u));
   for (unsigned w = 0; 4u * w < f.length; ++w) {
     const unsigned left = f.length - 4u * w;
     ram_word(element + 8u + 4u * w).write(pack_word(&f.data[4u * w], left < 4u ? left : 4u));
@@ -199,8 +199,8 @@ bool Fdcan::receive(CanFrame& frame) {
     // Classic DLC 9..15 (8 bytes on the wire, ISO 11898-1) is no length the protocol uses; the
     // filters already reject extended and remote frames, and FD frames cannot reach a classic
     // node (FDOE = 0 answers them with a protocol error).
-    const bool bad = (r0 & (msgram::kXtd | msgram::kRtr)) != 0u || (!fd && dlc > 8u) ||
-                     (fd && !fd_);
+    const bool bad =
+        (r0 & (msgram::kXtd | msgram::kRtr)) != 0u || (!fd && dlc > 8u) || (fd && !fd_);
     if (!bad) {
       frame.id = get_field(r0, msgram::kStdIdShift, 11);
       frame.fd = fd;

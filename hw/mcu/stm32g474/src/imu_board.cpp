@@ -93,13 +93,13 @@ void DecoderChipSelect::drive(const DecoderLines& lines) {
 
 void Tim6Cycle::start(std::uint32_t timer_clock_hz, std::uint32_t period_us,
                       std::uint8_t priority) {
-  rcc::kApb1Enr1.set(bit(4));  // TIM6EN (RM0440 §7.4.18)
-  reg(kTim6, 0x00).write(0u);                             // CR1
+  rcc::kApb1Enr1.set(bit(4));                              // TIM6EN (RM0440 §7.4.18)
+  reg(kTim6, 0x00).write(0u);                              // CR1
   reg(kTim6, 0x28).write(timer_clock_hz / 1000000u - 1u);  // PSC: 1 MHz
-  reg(kTim6, 0x2C).write(period_us - 1u);                 // ARR
-  reg(kTim6, 0x14).write(1u);                             // EGR.UG
-  reg(kTim6, 0x10).write(0u);                             // SR: clear UIF from UG
-  reg(kTim6, 0x0C).write(1u);                             // DIER.UIE
+  reg(kTim6, 0x2C).write(period_us - 1u);                  // ARR
+  reg(kTim6, 0x14).write(1u);                              // EGR.UG
+  reg(kTim6, 0x10).write(0u);                              // SR: clear UIF from UG
+  reg(kTim6, 0x0C).write(1u);                              // DIER.UIE
   enable_irq(kIrq, priority);
   reg(kTim6, 0x00).write(1u);  // CEN
 }

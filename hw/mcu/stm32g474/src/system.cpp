@@ -30,7 +30,8 @@ extern "C" void plantar_g474_unused_irq() {
 extern "C" void plantar_g474_fault_handler() {
   namespace g4 = plantar::hw::stm32g474;
   g4::tim1::kBdtr.clear(g4::tim1::kMoe);
-  g4::gpio::bsrr(g4::gpio::Port::kC).write(g4::bit(6u + 16u) | g4::bit(7u + 16u) | g4::bit(8u + 16u));
+  g4::gpio::bsrr(g4::gpio::Port::kC)
+      .write(g4::bit(6u + 16u) | g4::bit(7u + 16u) | g4::bit(8u + 16u));
   plantar_g474_after_fault();
 }
 

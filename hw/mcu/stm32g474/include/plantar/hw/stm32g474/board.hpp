@@ -30,7 +30,7 @@ namespace plantar::hw::stm32g474 {
 struct ClockStatus {
   bool hse_ready;
   bool pll_ready;
-  bool switched;          // SWS confirmed the PLL
+  bool switched;            // SWS confirmed the PLL
   std::uint32_t sysclk_hz;  // 170 MHz, or 16 MHz (HSI) when HSE or the PLL failed
 };
 ClockStatus configure_clock_tree(std::uint32_t ready_polls = 500000u);

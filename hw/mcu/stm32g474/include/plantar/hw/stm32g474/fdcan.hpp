@@ -4,8 +4,9 @@
 // two 3-element RX FIFOs, 3 TX buffers used as a FIFO. The driver uses RX FIFO 0 only: the
 // hardware filters accept exactly the ids given at init (dual-id filter elements, two ids each)
 // and reject everything else, remote and extended frames included, so the CPU never sees another
-// node's traffic (ranges take one element each, ids one per pair). At the 1 kHz command rate one FIFO of three is enough when it is drained every
-// period (the joint interrupt does); a frame lost to a full FIFO is counted (RF0L), never silent.
+// node's traffic (ranges take one element each, ids one per pair). At the 1 kHz command rate one
+// FIFO of three is enough when it is drained every period (the joint interrupt does); a frame lost
+// to a full FIFO is counted (RF0L), never silent.
 //
 // The same source runs on the board and against the host model of tests/hw (mmio.hpp).
 #pragma once
@@ -50,10 +51,10 @@ struct FdcanSettings {
 
 struct FdcanCounters {
   std::uint32_t sent = 0;
-  std::uint32_t tx_refused = 0;     // TX FIFO full, bus off or a frame this setup cannot send
+  std::uint32_t tx_refused = 0;  // TX FIFO full, bus off or a frame this setup cannot send
   std::uint32_t received = 0;
-  std::uint32_t rx_overruns = 0;    // RF0L episodes: each lost at least one frame
-  std::uint32_t rx_bad_frames = 0;  // dropped: classic DLC > 8, extended/remote, FD at classic
+  std::uint32_t rx_overruns = 0;      // RF0L episodes: each lost at least one frame
+  std::uint32_t rx_bad_frames = 0;    // dropped: classic DLC > 8, extended/remote, FD at classic
   std::uint32_t protocol_errors = 0;  // PEA/PED episodes (e.g. an FD frame at a classic node)
 };
 

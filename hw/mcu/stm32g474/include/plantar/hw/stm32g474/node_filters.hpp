@@ -36,7 +36,8 @@ inline NodeFilters node_filters(std::uint8_t node_id, bool group_commands = true
                   static_cast<std::uint16_t>(m.base_id | can::kNodeIdMask)};
       continue;
     }
-    f.ids[f.count++] = static_cast<std::uint16_t>(m.node_addressed ? (m.base_id | node_id) : m.base_id);
+    f.ids[f.count++] =
+        static_cast<std::uint16_t>(m.node_addressed ? (m.base_id | node_id) : m.base_id);
   }
   return f;
 }

@@ -101,10 +101,10 @@ class DualInjectedAdc final : public MotorAdc, public StaticStorageOnly {
 // Current-sensor offset calibration with the bridge off (no current can flow): the mean of
 // `samples` conversions per phase, each accepted only within tolerance of mid-scale.
 struct OffsetCalibrationSettings {
-  std::uint32_t samples = 256u;            // 12.8 ms at 20 kHz
-  std::uint16_t mid_scale = 2048u;         // DRV8323 CSA at VREF/2 (VREF_DIV = 1)
-  std::uint16_t tolerance_counts = 150u;   // +-3.7 % of full scale
-  std::uint32_t polls_per_sample = 20000u; // > one PWM period of JEOS polling
+  std::uint32_t samples = 256u;             // 12.8 ms at 20 kHz
+  std::uint16_t mid_scale = 2048u;          // DRV8323 CSA at VREF/2 (VREF_DIV = 1)
+  std::uint16_t tolerance_counts = 150u;    // +-3.7 % of full scale
+  std::uint32_t polls_per_sample = 20000u;  // > one PWM period of JEOS polling
 };
 
 struct OffsetCalibrationResult {

@@ -11,20 +11,20 @@ namespace plantar::hw::stm32g474 {
 
 // ---- memory map (RM0440 §2.2.2, Table 4) ------------------------------------------------
 namespace base {
-inline constexpr std::uintptr_t kTim2 = 0x40000000u;       // APB1
-inline constexpr std::uintptr_t kIwdg = 0x40003000u;       // APB1
-inline constexpr std::uintptr_t kSpi2 = 0x40003800u;       // APB1 (gate driver)
-inline constexpr std::uintptr_t kSpi3 = 0x40003C00u;       // APB1 (output encoder)
-inline constexpr std::uintptr_t kFdcan1 = 0x40006400u;     // APB1
+inline constexpr std::uintptr_t kTim2 = 0x40000000u;         // APB1
+inline constexpr std::uintptr_t kIwdg = 0x40003000u;         // APB1
+inline constexpr std::uintptr_t kSpi2 = 0x40003800u;         // APB1 (gate driver)
+inline constexpr std::uintptr_t kSpi3 = 0x40003C00u;         // APB1 (output encoder)
+inline constexpr std::uintptr_t kFdcan1 = 0x40006400u;       // APB1
 inline constexpr std::uintptr_t kFdcanConfig = 0x40006500u;  // CKDIV (shared by the instances)
-inline constexpr std::uintptr_t kPwr = 0x40007000u;        // APB1
-inline constexpr std::uintptr_t kSramCan = 0x4000A400u;    // FDCAN message RAM (§44.3.3)
-inline constexpr std::uintptr_t kTim1 = 0x40012C00u;       // APB2
-inline constexpr std::uintptr_t kSpi1 = 0x40013000u;       // APB2 (motor encoder)
-inline constexpr std::uintptr_t kRcc = 0x40021000u;        // AHB1
-inline constexpr std::uintptr_t kFlashIf = 0x40022000u;    // AHB1, flash interface
-inline constexpr std::uintptr_t kGpioA = 0x48000000u;      // AHB2; ports are 0x400 apart
-inline constexpr std::uintptr_t kAdc1 = 0x50000000u;       // AHB2
+inline constexpr std::uintptr_t kPwr = 0x40007000u;          // APB1
+inline constexpr std::uintptr_t kSramCan = 0x4000A400u;      // FDCAN message RAM (§44.3.3)
+inline constexpr std::uintptr_t kTim1 = 0x40012C00u;         // APB2
+inline constexpr std::uintptr_t kSpi1 = 0x40013000u;         // APB2 (motor encoder)
+inline constexpr std::uintptr_t kRcc = 0x40021000u;          // AHB1
+inline constexpr std::uintptr_t kFlashIf = 0x40022000u;      // AHB1, flash interface
+inline constexpr std::uintptr_t kGpioA = 0x48000000u;        // AHB2; ports are 0x400 apart
+inline constexpr std::uintptr_t kAdc1 = 0x50000000u;         // AHB2
 inline constexpr std::uintptr_t kAdc2 = 0x50000100u;
 inline constexpr std::uintptr_t kAdc12Common = 0x50000300u;
 inline constexpr std::uintptr_t kFlash = 0x08000000u;  // main flash (§3.3.1, 512 KiB)
@@ -47,7 +47,7 @@ inline constexpr unsigned kTim1Up = 25;  // TIM1_UP_TIM16
 // TIM7_DAC: unused by this board; the joint loop's software interrupt (pended from the ADC
 // ISR). The number also exists on the F405 (TIM7), so the QEMU timing image can pend it.
 inline constexpr unsigned kJointLoopSoftware = 55;
-inline constexpr unsigned kTim6 = 54;  // TIM6_DAC: the IMU board's acquisition timer
+inline constexpr unsigned kTim6 = 54;    // TIM6_DAC: the IMU board's acquisition timer
 inline constexpr unsigned kCount = 102;  // device interrupts (0..101)
 }  // namespace irq
 
@@ -65,7 +65,8 @@ inline constexpr Reg kCsr = reg(base::kRcc, 0x94);       // §7.4.29
 inline constexpr std::uint32_t kHsiOn = bit(8), kHsiRdy = bit(10), kHseOn = bit(16),
                                kHseRdy = bit(17), kPllOn = bit(24), kPllRdy = bit(25);
 // CFGR: SW[1:0], SWS[3:2] (11 = PLL), HPRE[7:4], PPRE1[10:8], PPRE2[13:11]
-inline constexpr std::uint32_t kSwPll = 0x3u, kSwsMask = field_mask(2, 2), kSwsPll = field(3u, 2, 2);
+inline constexpr std::uint32_t kSwPll = 0x3u, kSwsMask = field_mask(2, 2),
+                               kSwsPll = field(3u, 2, 2);
 // PLLCFGR: PLLSRC[1:0] (11 = HSE), PLLM[7:4] (/M = value+1), PLLN[14:8], PLLREN bit 24,
 // PLLR[26:25] (00 = /2)
 inline constexpr std::uint32_t kPllSrcHse = 0x3u, kPllREn = bit(24);
@@ -92,10 +93,10 @@ inline constexpr std::uint32_t kR1Mode = bit(8);
 
 // ---- flash interface (RM0440 §3.7) ---------------------------------------------------------
 namespace flash {
-inline constexpr Reg kAcr = reg(base::kFlashIf, 0x00);      // §3.7.1
-inline constexpr Reg kKeyr = reg(base::kFlashIf, 0x08);     // §3.7.3
-inline constexpr Reg kSr = reg(base::kFlashIf, 0x10);       // §3.7.6
-inline constexpr Reg kCr = reg(base::kFlashIf, 0x14);       // §3.7.7
+inline constexpr Reg kAcr = reg(base::kFlashIf, 0x00);   // §3.7.1
+inline constexpr Reg kKeyr = reg(base::kFlashIf, 0x08);  // §3.7.3
+inline constexpr Reg kSr = reg(base::kFlashIf, 0x10);    // §3.7.6
+inline constexpr Reg kCr = reg(base::kFlashIf, 0x14);    // §3.7.7
 inline constexpr std::uint32_t kLatency4Ws = 4u, kPrften = bit(8), kIcen = bit(9), kDcen = bit(10);
 inline constexpr std::uint32_t kKey1 = 0x45670123u, kKey2 = 0xCDEF89ABu;
 // SR: EOP 0, OPERR 1, PROGERR 3, WRPERR 4, PGAERR 5, SIZERR 6, PGSERR 7, BSY bit 16
@@ -112,13 +113,27 @@ enum class Port : unsigned { kA = 0, kB = 1, kC = 2 };
 constexpr std::uintptr_t port_base(Port p) {
   return base::kGpioA + 0x400u * static_cast<unsigned>(p);
 }
-constexpr Reg moder(Port p) { return reg(port_base(p), 0x00); }
-constexpr Reg ospeedr(Port p) { return reg(port_base(p), 0x08); }
-constexpr Reg pupdr(Port p) { return reg(port_base(p), 0x0C); }
-constexpr Reg idr(Port p) { return reg(port_base(p), 0x10); }
-constexpr Reg bsrr(Port p) { return reg(port_base(p), 0x18); }
-constexpr Reg afrl(Port p) { return reg(port_base(p), 0x20); }
-constexpr Reg afrh(Port p) { return reg(port_base(p), 0x24); }
+constexpr Reg moder(Port p) {
+  return reg(port_base(p), 0x00);
+}
+constexpr Reg ospeedr(Port p) {
+  return reg(port_base(p), 0x08);
+}
+constexpr Reg pupdr(Port p) {
+  return reg(port_base(p), 0x0C);
+}
+constexpr Reg idr(Port p) {
+  return reg(port_base(p), 0x10);
+}
+constexpr Reg bsrr(Port p) {
+  return reg(port_base(p), 0x18);
+}
+constexpr Reg afrl(Port p) {
+  return reg(port_base(p), 0x20);
+}
+constexpr Reg afrh(Port p) {
+  return reg(port_base(p), 0x24);
+}
 inline constexpr std::uint32_t kInput = 0u, kOutput = 1u, kAlternate = 2u, kAnalog = 3u;
 inline constexpr std::uint32_t kPullUp = 1u;
 }  // namespace gpio
@@ -126,11 +141,11 @@ inline constexpr std::uint32_t kPullUp = 1u;
 // ---- FDCAN (RM0440 §44.4, register map Table 402) ------------------------------------------
 namespace fdcan {
 inline constexpr std::uintptr_t kCccr = 0x018, kDbtp = 0x00C, kTest = 0x010, kNbtp = 0x01C,
-                                kEcr = 0x040, kPsr = 0x044, kTdcr = 0x048, kIr = 0x050,
-                                kIe = 0x054, kIls = 0x058, kIle = 0x05C, kRxgfc = 0x080,
-                                kXidam = 0x084, kRxf0s = 0x090, kRxf0a = 0x094, kRxf1s = 0x098,
-                                kRxf1a = 0x09C, kTxbc = 0x0C0, kTxfqs = 0x0C4, kTxbrp = 0x0C8,
-                                kTxbar = 0x0CC, kTxbcr = 0x0D0, kTxbto = 0x0D4;
+                                kEcr = 0x040, kPsr = 0x044, kTdcr = 0x048, kIr = 0x050, kIe = 0x054,
+                                kIls = 0x058, kIle = 0x05C, kRxgfc = 0x080, kXidam = 0x084,
+                                kRxf0s = 0x090, kRxf0a = 0x094, kRxf1s = 0x098, kRxf1a = 0x09C,
+                                kTxbc = 0x0C0, kTxfqs = 0x0C4, kTxbrp = 0x0C8, kTxbar = 0x0CC,
+                                kTxbcr = 0x0D0, kTxbto = 0x0D4;
 // CCCR (§44.4.7)
 inline constexpr std::uint32_t kInit = bit(0), kCce = bit(1), kDar = bit(6), kFdoe = bit(8),
                                kBrse = bit(9), kPxhd = bit(12), kTxp = bit(14);
@@ -214,15 +229,17 @@ constexpr std::uint32_t oc_mode(std::uint32_t mode, unsigned second) {
   return field(mode, 4u + 8u * second, 3) | bit(3u + 8u * second);  // mode + preload
 }
 // CCER (§28.6.11): CCxE at 4(x-1)
-constexpr std::uint32_t cc_enable(unsigned channel) { return bit(4u * (channel - 1u)); }
+constexpr std::uint32_t cc_enable(unsigned channel) {
+  return bit(4u * (channel - 1u));
+}
 // BDTR (§28.6.21): DTG[7:0], OSSR 11, MOE 15
 inline constexpr std::uint32_t kOssr = bit(11), kMoe = bit(15);
 }  // namespace tim1
 
 // ---- ADC1/ADC2 (RM0440 §21.7, register map Table 186) --------------------------------------
 namespace adc {
-inline constexpr std::uintptr_t kIsr = 0x00, kIer = 0x04, kCr = 0x08, kCfgr = 0x0C,
-                                kSmpr1 = 0x14, kJsqr = 0x4C, kJdr1 = 0x80;
+inline constexpr std::uintptr_t kIsr = 0x00, kIer = 0x04, kCr = 0x08, kCfgr = 0x0C, kSmpr1 = 0x14,
+                                kJsqr = 0x4C, kJdr1 = 0x80;
 // ISR (§21.7.1): ADRDY 0, JEOC 5, JEOS 6, JQOVF 10; IER same positions
 inline constexpr std::uint32_t kAdrdy = bit(0), kJeoc = bit(5), kJeos = bit(6);
 // CR (§21.7.3): ADEN 0, ADDIS 1, JADSTART 3, ADVREGEN 28, DEEPPWD 29, ADCALDIF 30, ADCAL 31
@@ -244,14 +261,24 @@ inline constexpr std::uint32_t kCkmodeHclkDiv4 = field(3u, 16, 2);
 
 // ---- SPI (RM0440 §39.6) -----------------------------------------------------------------
 namespace spi {
-constexpr Reg cr1(std::uintptr_t b) { return reg(b, 0x00); }
-constexpr Reg cr2(std::uintptr_t b) { return reg(b, 0x04); }
-constexpr Reg sr(std::uintptr_t b) { return reg(b, 0x08); }
-constexpr Reg dr(std::uintptr_t b) { return reg(b, 0x0C); }
+constexpr Reg cr1(std::uintptr_t b) {
+  return reg(b, 0x00);
+}
+constexpr Reg cr2(std::uintptr_t b) {
+  return reg(b, 0x04);
+}
+constexpr Reg sr(std::uintptr_t b) {
+  return reg(b, 0x08);
+}
+constexpr Reg dr(std::uintptr_t b) {
+  return reg(b, 0x0C);
+}
 // CR1: CPHA 0, CPOL 1, MSTR 2, BR[5:3], SPE 6, SSI 8, SSM 9
 inline constexpr std::uint32_t kCpha = bit(0), kMstr = bit(2), kSpe = bit(6), kSsi = bit(8),
                                kSsm = bit(9);
-constexpr std::uint32_t baud_div(std::uint32_t code) { return field(code, 3, 3); }  // f/2^(c+1)
+constexpr std::uint32_t baud_div(std::uint32_t code) {
+  return field(code, 3, 3);
+}  // f/2^(c+1)
 // CR2: DS[11:8] (1111 = 16 bit)
 inline constexpr std::uint32_t kDs16 = field(0xFu, 8, 4);
 // SR: RXNE 0, TXE 1, BSY 7

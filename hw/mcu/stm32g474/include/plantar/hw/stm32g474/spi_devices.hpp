@@ -45,9 +45,9 @@ namespace drv8323 {
 inline constexpr std::uint8_t kFaultStatus1 = 0x0, kVgsStatus2 = 0x1, kDriverControl = 0x2,
                               kGateDriveHs = 0x3, kGateDriveLs = 0x4, kOcpControl = 0x5,
                               kCsaControl = 0x6;
-inline constexpr std::uint16_t kFaultBit = 1u << 10;        // FAULT (mirrors nFAULT)
-inline constexpr std::uint16_t kPwmMode3x = 1u << 5;        // Driver Control PWM_MODE = 01
-inline constexpr std::uint16_t kClearFaults = 1u << 0;      // Driver Control CLR_FLT
+inline constexpr std::uint16_t kFaultBit = 1u << 10;    // FAULT (mirrors nFAULT)
+inline constexpr std::uint16_t kPwmMode3x = 1u << 5;    // Driver Control PWM_MODE = 01
+inline constexpr std::uint16_t kClearFaults = 1u << 0;  // Driver Control CLR_FLT
 // CSA Control: VREF_DIV (bit 9: offset VREF/2, bidirectional), CSA_GAIN 20 V/V (bits 7..6 =
 // 10), SEN_LVL 1 V (bits 1..0 = 11)
 inline constexpr std::uint16_t kCsaSetting = (1u << 9) | (2u << 6) | 3u;
