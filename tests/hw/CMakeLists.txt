@@ -2,11 +2,11 @@
 # drivers of hw/mcu/stm32g474 compiled for the host with PLANTAR_G474_MMIO_MODEL, every register
 # access going to the models here (written from RM0440, not from the drivers). Label unit.
 add_library(plantar_g474_models STATIC ${PLANTAR_G474_DRIVER_SOURCES} fdcan_model.cpp
-            power_stage_model.cpp)
+            power_stage_model.cpp flash_model.cpp)
 target_compile_definitions(plantar_g474_models PUBLIC PLANTAR_G474_MMIO_MODEL)
 target_include_directories(plantar_g474_models PUBLIC ${PLANTAR_G474_DIR}/include
                                                       ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(plantar_g474_models PUBLIC plantar::hw plantar::can_defs)
+target_link_libraries(plantar_g474_models PUBLIC plantar::hw plantar::can_defs plantar::node)
 plantar_firmware_warnings(plantar_g474_models)
 
 plantar_add_host_test(NAME g474_fdcan SOURCES test_g474_fdcan.cpp LIBS plantar_g474_models
@@ -18,3 +18,5 @@ plantar_add_host_test(NAME f405_classic_layout SOURCES test_f405_classic_layout.
                       LIBS plantar::can_defs)
 plantar_add_host_test(NAME g474_imu_board SOURCES test_g474_imu_board.cpp LIBS plantar_g474_models
                       FIRMWARE_WARNINGS)
+plantar_add_host_test(NAME g474_flash SOURCES test_g474_flash.cpp
+                      LIBS plantar_g474_models plantar::boot FIRMWARE_WARNINGS)

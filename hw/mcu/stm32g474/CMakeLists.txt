@@ -11,12 +11,11 @@ set(PLANTAR_G474_DRIVER_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/src/mmio_bus.cpp ${CMAKE_CURRENT_LIST_DIR}/src/fdcan.cpp
     ${CMAKE_CURRENT_LIST_DIR}/src/tim1_pwm.cpp ${CMAKE_CURRENT_LIST_DIR}/src/dual_adc.cpp
     ${CMAKE_CURRENT_LIST_DIR}/src/spi_devices.cpp ${CMAKE_CURRENT_LIST_DIR}/src/imu_board.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/src/gpio_nvic.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/src/gpio_nvic.cpp ${CMAKE_CURRENT_LIST_DIR}/src/flash_storage.cpp
     CACHE INTERNAL "STM32G474 drivers testable against a register model")
 
 if(PLANTAR_MCU STREQUAL "m4f")
-  set(board_sources ${PLANTAR_G474_DRIVER_SOURCES} src/clock.cpp src/system.cpp
-                    src/flash_storage.cpp src/board.cpp)
+  set(board_sources ${PLANTAR_G474_DRIVER_SOURCES} src/clock.cpp src/system.cpp src/board.cpp)
   add_library(plantar_hw_stm32g474 STATIC ${board_sources})
   add_library(plantar_hw_stm32g474_qemu STATIC ${board_sources} src/qemu_register_file.cpp)
   target_compile_definitions(plantar_hw_stm32g474_qemu PUBLIC PLANTAR_G474_MMIO_MODEL)

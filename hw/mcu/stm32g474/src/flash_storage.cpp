@@ -32,6 +32,15 @@ bool in_range(std::size_t offset, std::size_t length, std::size_t size) {
   return offset <= size && length <= size - offset;
 }
 
+// Flash memory goes through mmio.hpp like the registers (so the host model sees it), by words.
+std::uint32_t flash_word(std::uintptr_t address) {
+  return Reg(address & ~std::uintptr_t{3}).read();
+}
+
+std::uint8_t flash_byte(std::uintptr_t address) {
+  return static_cast<std::uint8_t>(flash_word(address) >> (8u * (address & 3u)));
+}
+
 // Erases every page overlapping [first, last] (absolute addresses) and checks it reads 0xFF.
 bool erase_pages(std::uintptr_t first, std::uintptr_t last) {
   if (!unlock() || !wait_idle()) {
@@ -45,9 +54,8 @@ bool erase_pages(std::uintptr_t first, std::uintptr_t last) {
     flash::kCr.write(flash::kPer | bank2 | field(page, 3, 7));
     flash::kCr.set(flash::kStrt);
     ok = wait_idle();
-    const auto* p = reinterpret_cast<const volatile std::uint32_t*>(a);
-    for (std::size_t i = 0; ok && i < kPageBytes / 4u; ++i) {
-      ok = p[i] == 0xFFFFFFFFu;
+    for (std::uintptr_t w = a; ok && w < a + kPageBytes; w += 4u) {
+      ok = flash_word(w) == 0xFFFFFFFFu;
     }
   }
   flash::kCr.write(flash::kLock);
@@ -56,12 +64,11 @@ bool erase_pages(std::uintptr_t first, std::uintptr_t last) {
 
 bool program_double_word(std::uintptr_t address, std::uint32_t lo, std::uint32_t hi) {
   flash::kCr.write(flash::kPg);
-  *reinterpret_cast<volatile std::uint32_t*>(address) = lo;
-  *reinterpret_cast<volatile std::uint32_t*>(address + 4u) = hi;
+  Reg(address).write(lo);  // the second word starts the programming (§3.3.7)
+  Reg(address + 4u).write(hi);
   const bool ok = wait_idle();
   flash::kCr.write(0u);
-  return ok && *reinterpret_cast<const volatile std::uint32_t*>(address) == lo &&
-         *reinterpret_cast<const volatile std::uint32_t*>(address + 4u) == hi;
+  return ok && flash_word(address) == lo && flash_word(address + 4u) == hi;
 }
 
 // Programs bytes at an absolute address: whole double words only (§3.3.7); the bytes around
@@ -76,7 +83,7 @@ bool program_bytes(std::uintptr_t address, const std::uint8_t* data, std::size_t
   bool ok = true;
   for (std::uintptr_t dw = address & ~std::uintptr_t{7}; ok && dw < address + length; dw += 8u) {
     std::uint8_t bytes[8];
-    std::memcpy(bytes, reinterpret_cast<const void*>(dw), 8u);
+    for (std::size_t k = 0; k < 8u; ++k) bytes[k] = flash_byte(dw + k);
     for (std::size_t k = 0; k < 8u; ++k) {
       if (dw + k >= address && dw + k < address + length) bytes[k] = data[dw + k - address];
     }
@@ -95,20 +102,60 @@ bool program_bytes(std::uintptr_t address, const std::uint8_t* data, std::size_t
 
 }  // namespace
 
+// Parameter storage: byte writes in any order, as the parameter store makes them (the header
+// after the records, its magic last), on a flash that programs each double word once. Each
+// 4-byte logical word lives in the low half of its own double word (the high half stays 0xFF),
+// so writes of different words never meet in one double word; a word written twice fails
+// (no bits can be cleared twice on this flash: erase first).
+namespace {
+std::uintptr_t parameter_word(std::size_t logical_offset) {
+  return FlashPageStorage::kStart + (logical_offset / 4u) * 8u;
+}
+}  // namespace
+
 bool FlashPageStorage::read(std::size_t offset, std::uint8_t* data, std::size_t length) {
-  if (!in_range(offset, length, kSize)) {
+  if (!in_range(offset, length, kSize) || (data == nullptr && length != 0u)) {
     return false;
   }
-  std::memcpy(data, reinterpret_cast<const void*>(kStart + offset), length);
+  for (std::size_t k = 0; k < length; ++k) {
+    const std::size_t o = offset + k;
+    data[k] = static_cast<std::uint8_t>(flash_word(parameter_word(o)) >> (8u * (o % 4u)));
+  }
   return true;
 }
 
 bool FlashPageStorage::erase() {
-  return erase_pages(kStart, kStart + kSize - 1u);
+  return erase_pages(kStart, kStart + kPhysicalSize - 1u);
 }
 
 bool FlashPageStorage::write(std::size_t offset, const std::uint8_t* data, std::size_t length) {
-  return in_range(offset, length, kSize) && program_bytes(kStart + offset, data, length);
+  if (!in_range(offset, length, kSize) || (data == nullptr && length != 0u)) {
+    return false;
+  }
+  if (length == 0u) {
+    return true;
+  }
+  if (!unlock() || !wait_idle()) {
+    return false;
+  }
+  bool ok = true;
+  for (std::size_t w = offset / 4u; ok && 4u * w < offset + length; ++w) {
+    const std::uint32_t current = flash_word(parameter_word(4u * w));
+    std::uint32_t next = current;
+    for (std::size_t b = 0; b < 4u; ++b) {
+      const std::size_t o = 4u * w + b;
+      if (o >= offset && o < offset + length) {
+        next = (next & ~(0xFFu << (8u * b))) |
+               (static_cast<std::uint32_t>(data[o - offset]) << (8u * b));
+      }
+    }
+    if (next == current) {
+      continue;
+    }
+    ok = current == 0xFFFFFFFFu && program_double_word(parameter_word(4u * w), next, 0xFFFFFFFFu);
+  }
+  flash::kCr.write(flash::kLock);
+  return ok;
 }
 
 bool AppSlotFlash::erase_range(std::size_t offset, std::size_t length) {
@@ -127,7 +174,7 @@ bool AppSlotFlash::read_bytes(std::size_t offset, std::uint8_t* data, std::size_
   if (!in_range(offset, length, kSize) || (data == nullptr && length != 0u)) {
     return false;
   }
-  std::memcpy(data, reinterpret_cast<const void*>(kStart + offset), length);
+  for (std::size_t k = 0; k < length; ++k) data[k] = flash_byte(kStart + offset + k);
   return true;
 }
 

@@ -62,12 +62,14 @@ class Tim2Clock final : public Clock, public StaticStorageOnly {
 };
 
 // The last two 2 KiB pages of bank 2 (dual-bank mode, the factory default DBANK = 1; RM0440
-// §3.3.1 Table 8) hold the parameters: 0x0807F000..0x0807FFFF. Programming is by double word
-// (§3.3.7); an erase stalls flash fetches: only with the bridge off.
+// §3.3.1 Table 8) hold the parameters: 0x0807F000..0x0807FFFF. Programming is by double word,
+// each once after an erase (§3.3.7): 2 KiB of logical storage, one 4-byte word per double word
+// (flash_storage.cpp says why). An erase stalls flash fetches: only with the bridge off.
 class FlashPageStorage final : public ParameterStorage, public StaticStorageOnly {
  public:
   static constexpr std::uintptr_t kStart = 0x0807F000u;
-  static constexpr std::size_t kSize = 4096u;
+  static constexpr std::size_t kPhysicalSize = 4096u;
+  static constexpr std::size_t kSize = kPhysicalSize / 2u;
   std::size_t size() const override { return kSize; }
   bool read(std::size_t offset, std::uint8_t* data, std::size_t length) override;
   bool erase() override;
