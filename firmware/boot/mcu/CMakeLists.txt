@@ -46,13 +46,12 @@ add_dependencies(plantar_bootloader_test_images plantar-mkimage)
 if(TARGET mcu_m4f)
   add_dependencies(plantar_bootloader_test_images mcu_m4f)
 endif()
-set(slot_addr 0x08008000)
 # One QEMU run of a bootloader smoke ELF, with IMAGE (or none) loaded into the slot, passing
 # when its output matches REGEX.
 function(plantar_boot_check name elf image regex)
   set(load)
   if(image)
-    set(load -device loader,file=${image},addr=${slot_addr})
+    set(load -device loader,file=${image},addr=0x08008000)  # the slot on every board
   endif()
   add_test(NAME arm.m4f.${name} COMMAND ${PLANTAR_QEMU_RUNNER} netduinoplus2 ${elf} ${load})
   set_tests_properties(arm.m4f.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}" LABELS arm
