@@ -20,3 +20,7 @@ plantar_add_host_test(NAME g474_imu_board SOURCES test_g474_imu_board.cpp LIBS p
                       FIRMWARE_WARNINGS)
 plantar_add_host_test(NAME g474_flash SOURCES test_g474_flash.cpp
                       LIBS plantar_g474_models plantar::boot FIRMWARE_WARNINGS)
+# A whole update over FDCAN into the G474 slot: plantar-flash's client, the bootloader node, the
+# FDCAN and flash models (label integration: several components together, in process).
+plantar_add_host_test(NAME g474_update SOURCES test_g474_update.cpp
+                      LIBS plantar_g474_models plantar::boot plantar::flash LABELS integration)
