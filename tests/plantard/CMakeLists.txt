@@ -23,3 +23,10 @@ endif()
 add_test(NAME unit.plantard_bad_usage
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plantard_bad_usage.sh $<TARGET_FILE:plantard>)
 set_tests_properties(unit.plantard_bad_usage PROPERTIES LABELS unit TIMEOUT 30)
+# The walking component ([locomotion]) on hand-made joint states and TrunkImu frames.
+plantar_add_host_test(NAME plantard_locomotion_bridge SOURCES test_locomotion_bridge.cpp
+                      LIBS plantar::plantard LABELS unit)
+if(TARGET test_plantard_locomotion_bridge)
+  target_compile_definitions(test_plantard_locomotion_bridge PRIVATE
+    PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
+endif()

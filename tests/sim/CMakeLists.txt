@@ -13,3 +13,6 @@ plantar_add_host_test(NAME sim_twin_robot SOURCES test_twin_robot.cpp LIBS plant
                       LABELS unit TIMEOUT 120)
 plantar_add_host_test(NAME sim_pmsm_prescribed_motion SOURCES test_pmsm_prescribed_motion.cpp
                       LIBS plantar::sim LABELS unit)
+plantar_add_host_test(NAME sim_twin_plantard_config SOURCES test_twin_plantard_config.cpp
+                      LIBS plantar::twin plantar::plantard LABELS unit)
+target_compile_definitions(test_sim_twin_plantard_config PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")

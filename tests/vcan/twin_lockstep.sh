@@ -3,7 +3,7 @@
 # 4), run inside a vcan kernel (uml_run.sh): plantar-sim-twin --lockstep and plantard --sim
 # --lockstep on config/plantard_twin.toml for DURATION s of simulated time. OUT gets the twin's
 # truth (truth.csv), plantard's summary (plantard.json) and log (plantard.log), the CAN log
-# (plantard/), the simulator's log (sim.log).
+# (out/plantard/), the walking stack's estimate (locomotion.csv), the simulator's log (sim.log).
 #
 #   twin_lockstep.sh BUILD_DIR SOURCE_DIR OUT DURATION [plantar-sim-twin options...]
 set -u
@@ -16,7 +16,7 @@ rm -rf out truth.csv plantard.json
 sim=$!
 CYCLONEDDS_URI="file://$src/config/cyclonedds-loopback.xml" \
   "$build/host/plantard/plantard" --config "$src/config/plantard_twin.toml" --sim --lockstep \
-  --duration "$duration" --summary plantard.json > plantard.log 2>&1
+  --duration "$duration" --summary plantard.json --locomotion-log locomotion.csv > plantard.log 2>&1
 rc=$?
 wait $sim
 sim_rc=$?

@@ -208,6 +208,13 @@ struct Daemon::Impl {
     if (cfg.locomotion) {
       locomotion = std::make_unique<LocomotionBridge>(*cfg.locomotion, cfg.nodes,
                                                       1.0 / cfg.daemon.tick_hz);
+      if (opt.locomotion_log) {
+        locomotion_log.emplace(*opt.locomotion_log);
+        if (!*locomotion_log) throw std::runtime_error(opt.locomotion_log->string() + ": cannot open");
+        *locomotion_log << "t_s,plan_t_s,phase,x_est_m,y_est_m,z_est_m,vx_est_mps,vy_est_mps,vz_est_mps,"
+                           "roll_est_rad,pitch_est_rad,contact_left,contact_right,com_ref_x_m,com_ref_y_m,"
+                           "zmp_ref_x_m,zmp_ref_y_m,mpc_status\n";
+      }
     }
     cycle_seen.resize(cfg.buses.size());
     if (opt.record && !opt.replay_log) {
@@ -851,10 +858,28 @@ struct Daemon::Impl {
     }
     const std::string phase = locomotion->counters().phase;
     locomotion_active = locomotion->tick(now_ns, joints);
+    if (locomotion_log && locomotion->started() && (now_ns - last_locomotion_log_ns) >= 10000000) {
+      last_locomotion_log_ns = now_ns;
+      write_locomotion_row(now_ns);
+    }
     if (locomotion->counters().phase != phase) {
       log.info("locomotion", {{"phase", locomotion->counters().phase},
                               {"reason", locomotion->counters().safe_reason}});
     }
+  }
+
+  void write_locomotion_row(std::int64_t now_ns) {
+    const locomotion::LocomotionOutput& o = locomotion->output();
+    const estimation::FloatingBaseEstimate& e = o.estimate;
+    const double roll = std::atan2(e.rotation(2, 1), e.rotation(2, 2));
+    const double pitch = std::asin(std::clamp(-e.rotation(2, 0), -1.0, 1.0));
+    *locomotion_log << static_cast<double>(now_ns) * 1e-9 << ',' << o.plan_time_s << ','
+                    << locomotion::to_string(o.phase) << ',' << e.position_m.x() << ',' << e.position_m.y()
+                    << ',' << e.position_m.z() << ',' << e.velocity_mps.x() << ',' << e.velocity_mps.y() << ','
+                    << e.velocity_mps.z() << ',' << roll << ',' << pitch << ',' << o.contact[0] << ','
+                    << o.contact[1] << ',' << o.control.reference.position_m.x() << ','
+                    << o.control.reference.position_m.y() << ',' << o.control.reference.zmp_m.x() << ','
+                    << o.control.reference.zmp_m.y() << ',' << static_cast<int>(o.control.mpc_status) << '\n';
   }
 
   // The slot's impedance target when the walking stack drives this joint.
@@ -1239,6 +1264,8 @@ struct Daemon::Impl {
   std::vector<Impact> impacts;  // left, right
   std::unique_ptr<LocomotionBridge> locomotion;
   bool locomotion_active = false;  // this tick's group commands are the stack's (impedance)
+  std::optional<std::ofstream> locomotion_log;
+  std::int64_t last_locomotion_log_ns = 0;
   std::int64_t sim_clock_us = -1;  // lock-step: the period being ticked, -1 before the first
   std::vector<std::int64_t> bus_clock_us;                // each bus's latest SimClock
   std::vector<std::vector<can::TimedFrame>> pending_rx;  // lock-step: the period's frames

@@ -3,7 +3,7 @@
 //   plantard --config config/plantard.toml [--sim] [--duration S] [--summary out/x.json]
 //   [--no-record]
 //            [--replay LOG [--replay-speed X]] [--log-level debug|info|warning|error]
-//            [--realtime PRIO] [--nice N] [--lockstep] [--check-config]
+//            [--realtime PRIO] [--nice N] [--lockstep] [--locomotion-log CSV] [--check-config]
 //
 // --lockstep (with --sim only): the simulator owns time (plantar-sim-twin --lockstep): plantard
 // ticks on each SimClock frame at the simulated time and answers SimTickDone (daemon.hpp).
@@ -33,7 +33,8 @@ void on_signal(int) {
 const char* kUsage =
     "usage: plantard --config FILE [--sim] [--duration S] [--summary FILE] [--no-record]\n"
     "                [--replay LOG [--replay-speed X]] [--log-level debug|info|warning|error]\n"
-    "                [--realtime PRIO] [--nice N] [--lockstep] [--check-config]\n";
+    "                [--realtime PRIO] [--nice N] [--lockstep] [--locomotion-log CSV]\n"
+    "                [--check-config]\n";
 
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "plantard: " << error << "\n" << kUsage;
@@ -90,6 +91,8 @@ int main(int argc, char** argv) {
       sim = true;
     else if (a == "--lockstep")
       options.lockstep = true;
+    else if (a == "--locomotion-log")
+      options.locomotion_log = value();
     else if (a == "--log-level") {
       try {
         log.set_level(plantar::plantard::parse_level(value()));

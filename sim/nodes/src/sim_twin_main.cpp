@@ -137,12 +137,12 @@ void handshake(std::vector<std::unique_ptr<pc::SocketCanBus>>& clocks, TickDones
 
 void write_truth_header(std::ofstream& out) {
   out << "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,vx_mps,vy_mps,vz_mps,com_x_m,com_y_m,fz_left_N,"
-         "fz_right_N,cop_left_x_m,cop_right_x_m";
+         "fz_right_N,cop_left_x_m,cop_right_x_m,cop_left_y_m,cop_right_y_m,push_x_N,push_y_N";
   for (int j = 0; j < tw::kJoints; ++j) out << ",q" << j << "_rad,tau" << j << "_Nm,mode" << j;
   out << ",gantry\n";
 }
 
-void write_truth(std::ofstream& out, tw::TwinRobot& robot, bool gantry) {
+void write_truth(std::ofstream& out, tw::TwinRobot& robot, bool gantry, const Eigen::Vector2d& push) {
   const tw::TwinTruth& t = robot.truth();
   const Eigen::Matrix3d r = t.base_quat_world.toRotationMatrix();
   out << t.t_s << ',' << t.base_pos_world_m.x() << ',' << t.base_pos_world_m.y() << ',' << t.base_pos_world_m.z()
@@ -150,7 +150,8 @@ void write_truth(std::ofstream& out, tw::TwinRobot& robot, bool gantry) {
       << std::atan2(r(1, 0), r(0, 0)) << ',' << t.base_vel_world_mps.x() << ',' << t.base_vel_world_mps.y() << ','
       << t.base_vel_world_mps.z() << ',' << t.com_world_m.x() << ',' << t.com_world_m.y() << ','
       << t.feet[0].force_world_N.z() << ',' << t.feet[1].force_world_N.z() << ',' << t.feet[0].cop_world_m.x()
-      << ',' << t.feet[1].cop_world_m.x();
+      << ',' << t.feet[1].cop_world_m.x() << ',' << t.feet[0].cop_world_m.y() << ',' << t.feet[1].cop_world_m.y()
+      << ',' << push.x() << ',' << push.y();
   for (int j = 0; j < tw::kJoints; ++j) {
     out << ',' << t.q_rad[j] << ',' << robot.drive_torque_Nm()[j] << ','
         << static_cast<int>(robot.driver(j).joint_loop().mode());
@@ -227,6 +228,7 @@ int main(int argc, char** argv) {
     pc::E2eCounter imu_counter;
     double release_s = -1, impedance_since_s = -1;
     bool pushed = false;
+    double push_start_s = -1;
     std::uint64_t t_us = 0;
     if (lockstep) handshake(clocks, dones);
     for (long k = 0; !g_stop && (duration_s <= 0 || robot.time_s() < duration_s); ++k) {
@@ -253,6 +255,7 @@ int main(int argc, char** argv) {
       } else if (!pushed && push.after_release_s >= 0 && robot.time_s() >= release_s + push.after_release_s) {
         robot.plant().apply_push_world_N(Eigen::Vector3d(push.fx_N, push.fy_N, 0), push.duration_s);
         pushed = true;
+        push_start_s = robot.time_s();
         std::fprintf(stderr, "plantar-sim-twin: push %.0f,%.0f N for %.3f s at %.3f s\n", push.fx_N, push.fy_N,
                      push.duration_s, robot.time_s());
       }
@@ -277,7 +280,10 @@ int main(int argc, char** argv) {
       c.sim_time_us = t_us;
       const pc::Frame clock_frame = frame_of(c, 0);
       for (auto& b : clocks) b->send_batch(&clock_frame, 1);
-      if (truth.is_open() && k % 10 == 0) write_truth(truth, robot, gantry);
+      if (truth.is_open() && k % 10 == 0) {
+        const bool pushing = pushed && robot.time_s() < push_start_s + push.duration_s;
+        write_truth(truth, robot, gantry, pushing ? Eigen::Vector2d(push.fx_N, push.fy_N) : Eigen::Vector2d::Zero());
+      }
       if (!lockstep) plantar::simnode::sleep_until_next(wall, 1000000L);
     }
     std::fprintf(stderr, "plantar-sim-twin: stopped at %.3f s of robot time\n", robot.time_s());

@@ -49,6 +49,9 @@ struct DaemonOptions {
   // frames, never the wall; each tick answers SimTickDone on every bus. CAN log stamps are the
   // simulated time too, so two runs with the same seed log the same bytes.
   bool lockstep = false;
+  // [locomotion]: the walking stack's estimate and references every 10 ms as CSV (the demo's
+  // estimator errors and plots; a buffered file written from the loop).
+  std::optional<std::filesystem::path> locomotion_log;
 };
 
 struct DaemonSummary {
