@@ -34,15 +34,18 @@ t_end = truth[-1]["t_s"]
 fallen_at = next((r["t_s"] for r in truth if r["z_m"] < 0.6), None)
 in_walk = [r for r in truth if r["t_s"] >= t_walk0]
 
-# touch-downs: a foot's load crossing 40 N upwards after the walk started
+# steps: a foot unloaded (< 20 N) for at least 0.15 s (a swing, not a bounce), then loaded
+# again (> 100 N)
 steps = 0
 for side in ("left", "right"):
-    loaded = True
+    lifted_at = None
     for r in in_walk:
-        now = r[f"fz_{side}_N"] > 40
-        if now and not loaded:
-            steps += 1
-        loaded = now
+        fz = r[f"fz_{side}_N"]
+        if lifted_at is None and fz < 20:
+            lifted_at = r["t_s"]
+        elif lifted_at is not None and fz > 100:
+            steps += r["t_s"] - lifted_at >= 0.15
+            lifted_at = None
 roll_max = max((abs(r["roll_rad"]) * deg for r in in_walk), default=0)
 pitch_max = max((abs(r["pitch_rad"]) * deg for r in in_walk), default=0)
 moving = [r for r in in_walk if abs(r["vx_mps"]) > 0.05]

@@ -280,7 +280,7 @@ int main(int argc, char** argv) {
       c.sim_time_us = t_us;
       const pc::Frame clock_frame = frame_of(c, 0);
       for (auto& b : clocks) b->send_batch(&clock_frame, 1);
-      if (truth.is_open() && k % 10 == 0) {
+      if (truth.is_open() && k % 10 == 9) {  // t = 10, 20, ... ms: plantard's log times
         const bool pushing = pushed && robot.time_s() < push_start_s + push.duration_s;
         write_truth(truth, robot, gantry, pushing ? Eigen::Vector2d(push.fx_N, push.fy_N) : Eigen::Vector2d::Zero());
       }
