@@ -8,7 +8,8 @@
 // stays on in the fault state); the time until the joint is at rest is reported beside it.
 // Bars: detection -> safe within 2 current-loop periods; the timeout's safe state within
 // timeout + 1 ms of the last command. Writes out/faults/{summary.json,table.txt,<name>.csv,
-// faults.png}; exits 1 if a fault was not detected.
+// faults.png}; exits 1 unless every fault was detected and reached its safe state within its bar
+// (`bar_met`).
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -150,6 +151,7 @@ int main(int argc, char** argv) {
       "fault               code  latched               detected  inject->detect[us]  "
       "detect->safe[us]  safe state       bar");
   bool all_detected = true;
+  bool bar_met = true;
   for (const CasePlan& plan : plans) {
     const char* name = plantar::test::fault_case_name(plan.fault_case);
     FaultRig rig(plan.fault_case);
@@ -238,6 +240,7 @@ int main(int argc, char** argv) {
     j["within_bar"] = pass;
     summary["faults"][name] = j;
     all_detected = all_detected && r.detected;
+    bar_met = bar_met && pass;
     char line[256];
     std::snprintf(line, sizeof line, "%-19s %4d  %-21s %-8s  %18.1f  %16.1f  %-15s  %s", name,
                   static_cast<int>(fault), fault_name(fault), r.detected ? "yes" : "NO",
@@ -259,7 +262,10 @@ int main(int argc, char** argv) {
     print(line);
   }
   summary["all_detected"] = all_detected;
+  summary["bar_met"] = bar_met;
+  print(std::string("bar (every fault detected, each within its bar): ") +
+        (bar_met ? "met" : "NOT met"));
   std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
   plantar::test::plot(args, "plot_faults.py");
-  return all_detected ? 0 : 1;
+  return bar_met ? 0 : 1;
 }

@@ -4,7 +4,8 @@
 // impact-aware controller (Alg. 1: bounds, MPC, velocity task, admittance after contact)
 // starts 0.46 m above the dice, against a baseline that slows down to contact (seed Fig. 4).
 // Writes out/impact/{summary.json,table.txt,*.csv,*.png}; exits non-zero when it could not
-// compute its figures.
+// compute its figures or the bar fails: max_limit_ratio <= 1 (issue 9) and a pre-impact velocity
+// above the slow-down baseline's (the headline), `bar_met`.
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -247,6 +248,10 @@ int main(int argc, char** argv) {
     summary["true_beta_Ns_per_m"] = sc.damping_Ns_per_m;
     summary["learning_penetration_data_s"] = learned.penetration_data_s;
     summary["paper_pre_impact_velocity_mps"] = 0.898;
+    summary["bar_max_limit_ratio"] = 1.0;
+    const bool bar_met = ours.max_limit_ratio <= 1.0 &&
+                         ours.pre_impact_velocity_mps > base.pre_impact_velocity_mps;
+    summary["bar_met"] = bar_met;
 
     std::ofstream table(args.out_dir / "table.txt");
     const auto print = [&](const std::string& line) {
@@ -290,6 +295,12 @@ int main(int argc, char** argv) {
     if (!computed) {
       std::cerr << "impact: could not compute the figures (learning ok " << learned.ok
                 << ", contact " << ours.contact << "/" << base.contact << ")\n";
+      return 1;
+    }
+    if (!bar_met) {
+      std::cerr << "impact: bar not met (max_limit_ratio " << ours.max_limit_ratio
+                << ", pre-impact " << ours.pre_impact_velocity_mps << " vs baseline "
+                << base.pre_impact_velocity_mps << " m/s)\n";
       return 1;
     }
   } catch (const std::exception& e) {

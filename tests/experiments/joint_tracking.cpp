@@ -1,6 +1,7 @@
 // Experiment joint-tracking (seed 003 §5.4, issue 5): the U-K robust joint controller against
 // the PID baseline on the simulated M107-class joint, nominal and with model errors, plus the
-// current loop's step response. Writes out/joint-tracking/{summary.json,table.txt,*.csv,*.png}.
+// current loop's step response. Writes out/joint-tracking/{summary.json,table.txt,*.csv,*.png};
+// exits 1 unless issue 5's bars hold (bar_met).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -34,6 +35,10 @@ constexpr double kSineFrequency_Hz = 0.5;
 constexpr double kStepDuration_s = 3.0;
 constexpr double kSineDuration_s = 5.0;
 constexpr double kSampleEvery_s = 0.001;
+// Issue 5's bars.
+constexpr double kBarUkSineRmse_deg = 0.05;
+constexpr double kBarCurrentBandwidth_Hz = 1000.0;
+constexpr double kBarCurrentOvershoot_pct = 5.0;
 
 struct PlantCase {
   std::string name;
@@ -305,7 +310,20 @@ int main(int argc, char** argv) {
   summary["current_loop"] = current_loop_response(args.out_dir);
   print("current loop: bandwidth " + summary["current_loop"]["bandwidth_hz"].dump() +
         " Hz, overshoot " + summary["current_loop"]["overshoot_pct"].dump() + " %");
+  // Issue 5's bars.
+  summary["bar_uk_nominal_sine_rmse_deg"] = kBarUkSineRmse_deg;
+  summary["current_loop"]["bar_bandwidth_hz"] = kBarCurrentBandwidth_Hz;
+  summary["current_loop"]["bar_overshoot_pct"] = kBarCurrentOvershoot_pct;
+  const bool bar_met =
+      uk_beats_pid &&
+      summary["uk_nominal_sine_rmse_deg"].get<double>() <= kBarUkSineRmse_deg &&
+      summary["current_loop"]["bandwidth_hz"].get<double>() >= kBarCurrentBandwidth_Hz &&
+      summary["current_loop"]["overshoot_pct"].get<double>() <= kBarCurrentOvershoot_pct;
+  summary["bar_met"] = bar_met;
+  print(std::string("bar (U-K beats PID on every metric in every case, U-K nominal sine RMSE <= "
+                    "0.05 deg, current loop >= 1 kHz and <= 5 % overshoot): ") +
+        (bar_met ? "met" : "NOT met"));
   std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
   plantar::test::plot(args, "plot_joint_tracking.py");
-  return 0;
+  return bar_met ? 0 : 1;
 }

@@ -3,7 +3,8 @@
 // under fascia phalanx 1..6 at heights 7, 11, 15, 19 mm - simulated by the quasi-static model,
 // seen through the 13 simulated IMUs (noise, mounting errors, bias, Madgwick, Q15), estimated by
 // the posture-to-force estimator. 8 trials per position (each height twice, independent noise).
-// Writes out/softfoot-table3/{summary.json, table.txt, trials.csv, postures.json, *.png}.
+// Writes out/softfoot-table3/{summary.json, table.txt, trials.csv, postures.json, *.png}; exits 1
+// unless the bar holds (bar_met) with no invalid estimate.
 //
 // The paper gives the obstacle support heights, not their heights relative to the fixed obstacles
 // (whose supports it does not give). We put the fixed posts' tops at kFixedTop_m = 13 mm, so the
@@ -39,6 +40,9 @@ constexpr int kRepetitions = 2;               // per height: 8 trials per positi
 constexpr int kCalibrationFrames = 20;        // unloaded foot, for the mounting offsets
 constexpr std::uint64_t kImuSeed = 20191017;  // the paper's acceptance date
 constexpr double kHeading_rad = 0.3;
+// Issue 7's bar: every position identified in >= 95 % of trials, mean |e_T| <= 5 %.
+constexpr double kBarMinDiag_pct = 95.0;
+constexpr double kBarMeanAbsET_pct = 5.0;
 
 // Table III of the paper (actual rows, estimated columns, %).
 constexpr double kPaperConfusion[6][6] = {{100, 0, 0, 0, 0, 0},      {87.5, 0, 0, 0, 0, 12.5},
@@ -372,7 +376,7 @@ int main(int argc, char** argv) {
     std::ofstream table(args.out_dir / "table.txt");
     print_tables(f, table);
     print_tables(f, std::cout);
-    const bool bar = f.min_diag >= 95.0 && f.mean_abs_eT <= 5.0;
+    const bool bar = f.min_diag >= kBarMinDiag_pct && f.mean_abs_eT <= kBarMeanAbsET_pct;
     std::printf(
         "bar (every position >= 95 %%, mean |e_T| <= 5 %%): %s; invalid estimates %d, "
         "trials without exactly heel + phalanx + metacarpus in contact %d\n",
@@ -409,7 +413,9 @@ int main(int argc, char** argv) {
     summary["load_N"] = kLoad_N;
     summary["fixed_post_top_mm"] = kFixedTop_m * 1e3;
     summary["imu_seed"] = kImuSeed;
-    summary["bar_met"] = bar;
+    summary["bar_min_diag_pct"] = kBarMinDiag_pct;  // issue 7: every position >= 95 %
+    summary["bar_mean_abs_eT_pct"] = kBarMeanAbsET_pct;
+    summary["bar_met"] = bar && f.invalid == 0;
     summary["uncalibrated_min_diag_pct"] = raw.min_diag;
     summary["uncalibrated_mean_abs_eT_pct"] = raw.mean_abs_eT;
     summary["stiffness_mismatch_10pct_min_diag_pct"] = off.min_diag;
@@ -418,7 +424,7 @@ int main(int argc, char** argv) {
     std::ofstream(args.out_dir / "postures.json") << postures.dump(1) << '\n';
     write_csv(args.out_dir / "trials.csv", trials);
     plantar::test::plot(args, "plot_softfoot_table3.py");
-    return f.invalid == 0 ? 0 : 1;
+    return bar && f.invalid == 0 ? 0 : 1;
   } catch (const std::exception& e) {
     std::cerr << "softfoot-table3: " << e.what() << '\n';
     return 1;

@@ -3,7 +3,8 @@
 // profile's F^d, Z^d and zero vertical torque; the ankle reference is compared with a rigid
 // sole's (flat on the same footprint). Per footstep: largest ankle correction (position and
 // orientation), peak deflection, contact area; swing ankles by 5th-order interpolation.
-// Writes out/sole-walk/{summary.json,table.txt,*.csv,*.png}.
+// Writes out/sole-walk/{summary.json,table.txt,*.csv,*.png}; exits 1 unless every step's pose
+// meets issue 8's Newton bar (materials.<m>.newton, bar_met).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -228,6 +229,26 @@ void write_peak(const fs::path& path, const MaterialRun& run) {
   }
 }
 
+// Issue 8's Newton bar, checked on every control step's solution against its target:
+// |F - F^d| <= 1e-6 |F^d|, |Z - Z^d| <= 1e-6 m, |Gamma_n| <= 1e-6 N m.
+constexpr double kForceBarRel = 1e-6, kZmpBar_m = 1e-6, kTorqueBar_Nm = 1e-6;
+
+nlohmann::json newton_bar(const MaterialRun& run) {
+  double force_rel = 0, zmp_m = 0, torque_Nm = 0;
+  for (const auto& s : run.samples) {
+    force_rel = std::max(force_rel, (s.solution.total_force_N - s.target.force_N).norm() /
+                                        s.target.force_N.norm());
+    zmp_m = std::max(zmp_m, (s.solution.zmp_m - s.target.zmp_m).norm());
+    torque_Nm = std::max(torque_Nm, std::abs(s.solution.vertical_torque_Nm));
+  }
+  const bool met = !run.samples.empty() && force_rel <= kForceBarRel && zmp_m <= kZmpBar_m &&
+                   torque_Nm <= kTorqueBar_Nm;
+  return {{"max_force_error_rel", force_rel}, {"bar_force_error_rel", kForceBarRel},
+          {"max_zmp_error_m", zmp_m},         {"bar_zmp_error_m", kZmpBar_m},
+          {"max_vertical_torque_Nm", torque_Nm}, {"bar_vertical_torque_Nm", kTorqueBar_Nm},
+          {"bar_met", met}};
+}
+
 nlohmann::json material_summary(const MaterialRun& run, const SoleMaterial& m) {
   nlohmann::json j;
   double corr_mm = 0, corr_deg = 0, defl_mm = 0, area = 0, wall = 0, wall_max = 0, solves = 0;
@@ -250,6 +271,7 @@ nlohmann::json material_summary(const MaterialRun& run, const SoleMaterial& m) {
     solves += s.solution.contact_solves;
   }
   const double n = static_cast<double>(run.samples.size());
+  j["newton"] = newton_bar(run);
   j["max_deflection_mm"] = defl_mm;
   j["max_ankle_correction_mm"] = corr_mm;
   j["max_ankle_correction_deg"] = corr_deg;
@@ -336,8 +358,26 @@ int main(int argc, char** argv) {
             std::to_string(j["mean_contact_solves_per_step"].get<double>()).substr(0, 5) +
             ", condensation cache " + j["cache"].get<std::string>());
     }
+    bool bar_met = true;
+    for (const std::string name : {"foam", "pvc"}) {
+      const auto& nb = summary["materials"][name]["newton"];
+      bar_met = bar_met && nb["bar_met"].get<bool>();
+      std::snprintf(line, sizeof line,
+                    "%s: every step's pose on target (|F-F^d|/|F^d| %.1e <= %.0e, |Z-Z^d| %.1e "
+                    "<= %.0e m, |Gamma_n| %.1e <= %.0e N m): %s",
+                    name.c_str(), nb["max_force_error_rel"].get<double>(), kForceBarRel,
+                    nb["max_zmp_error_m"].get<double>(), kZmpBar_m,
+                    nb["max_vertical_torque_Nm"].get<double>(), kTorqueBar_Nm,
+                    nb["bar_met"].get<bool>() ? "met" : "NOT met");
+      print(line);
+    }
+    summary["bar_met"] = bar_met;
     std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
     plantar::test::plot(args, "plot_sole_walk.py");
+    if (!bar_met) {
+      std::cerr << "sole-walk: the Newton bar was not met\n";
+      return 1;
+    }
   } catch (const std::exception& e) {  // SoleError and its kin: no figures
     std::cerr << "sole-walk: " << e.what() << '\n';
     return 1;

@@ -3,7 +3,8 @@
 // (horizon 1.0 s, re-solved every 1 ms), then again under VMC; then both under the same lateral
 // push. Reports the seed's figures (pitch/roll extremes, within +-3 deg in the seed), the COM
 // tracking error, the foot forces, and whether each controller recovers from the push.
-// Writes out/walking/{summary.json,table.txt,*.csv,*.png}.
+// Writes out/walking/{summary.json,table.txt,*.csv,*.png}; exits 1 unless the bar holds: the MPC
+// walk completes without falling with pitch and roll within the seed's +-3 deg (bar_met).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -24,6 +25,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+constexpr double kSeedTiltBar_deg = 3.0;
 using plantar::LegSide;
 using plantar::gait::StanceMode;
 using plantar::test::Push;
@@ -224,6 +226,10 @@ int main(int argc, char** argv) {
     summary["roll_max_deg"] = mpc.roll_max_deg;
     summary["com_rmse_m"] = mpc.com_rmse_m;
     summary["fallen"] = mpc.fallen;
+    summary["bar_tilt_deg"] = kSeedTiltBar_deg;  // the seed: pitch and roll within +-3 deg
+    const bool bar_met = !mpc.fallen && mpc.pitch_max_deg <= kSeedTiltBar_deg &&
+                         mpc.roll_max_deg <= kSeedTiltBar_deg;
+    summary["bar_met"] = bar_met;
     const auto [peak, mean_single] = foot_forces(mpc);
     summary["foot_fz_peak_N"] = peak;
     summary["foot_fz_mean_single_support_N"] = mean_single;
@@ -242,6 +248,8 @@ int main(int argc, char** argv) {
       j["recovered"] = !run->fallen;
       summary["push"][name] = j;
     }
+    // The push question (issue 10), reported, not part of the bar.
+    summary["push"]["mpc_recovers_where_vmc_fails"] = !mpc_push.fallen && vmc_push.fallen;
     summary["wpg"] = write_wpg(args.out_dir / "wpg.csv", config);
     summary["mpc_knots"] = config.controller.mpc.knots;
     summary["mpc_horizon_s"] = config.controller.mpc.horizon_s;
@@ -252,6 +260,11 @@ int main(int argc, char** argv) {
     if (mpc.fallen) {
       std::cerr << "walking: the MPC walk fell at t = " << mpc.fall_time_s
                 << " s: no walking figures\n";
+      return 1;
+    }
+    if (!bar_met) {
+      std::cerr << "walking: bar not met (pitch " << mpc.pitch_max_deg << ", roll "
+                << mpc.roll_max_deg << " deg; bar " << kSeedTiltBar_deg << ")\n";
       return 1;
     }
   } catch (const std::exception& e) {
