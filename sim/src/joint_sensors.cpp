@@ -15,7 +15,9 @@ JointSensorModel::JointSensorModel(const SensorParams& params, std::uint32_t see
     : params_(params),
       rng_(seed),
       current_noise_(0.0, params.current_noise_sigma_A),
-      motor_encoder_offset_rad_(motor_encoder_offset_rad) {}
+      motor_encoder_offset_rad_(motor_encoder_offset_rad) {
+  validate_encoder_delay(params, "JointSensorModel");
+}
 
 // Rounds to the nearest code of a linear converter over [min, max], saturating at the rails.
 std::uint16_t JointSensorModel::adc(double value, int bits, double min_value,
@@ -44,9 +46,14 @@ JointSensorReadings JointSensorModel::read(const PmsmJointPlant& plant, double b
   r.bus_voltage_counts = adc(bus_V, params_.bus_adc_bits, 0.0, params_.bus_adc_full_scale_V);
   r.temperature_counts = adc(plant.state().winding_C, params_.temperature_adc_bits,
                              params_.temperature_adc_min_C, params_.temperature_adc_max_C);
-  r.motor_encoder_counts = encoder_counts(plant.state().theta_motor_rad + motor_encoder_offset_rad_,
-                                          params_.motor_encoder_bits);
-  r.output_encoder_counts = encoder_counts(plant.output_angle_rad(), params_.output_encoder_bits);
+  encoder_history_.push_back(
+      {plant.state().theta_motor_rad + motor_encoder_offset_rad_, plant.output_angle_rad()});
+  while (encoder_history_.size() > static_cast<std::size_t>(params_.encoder_delay_periods) + 1) {
+    encoder_history_.pop_front();
+  }
+  const EncoderAngles& seen = encoder_history_.front();  // delay periods old once filled
+  r.motor_encoder_counts = encoder_counts(seen.motor_rad, params_.motor_encoder_bits);
+  r.output_encoder_counts = encoder_counts(seen.output_rad, params_.output_encoder_bits);
   r.motor_encoder_valid = !faults_.motor_encoder_disconnected;
   r.output_encoder_valid = !faults_.output_encoder_disconnected;
   if (!r.motor_encoder_valid) {

@@ -1,10 +1,73 @@
 #include "plantar/sim/pmsm_joint_params.hpp"
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "plantar/sim/toml_reader.hpp"
 
 namespace plantar::sim {
+namespace {
+
+// Optional key: its value if present (finite, else ConfigError), the default otherwise.
+double optional_number(const toml::table& root, const TableReader& r, std::string_view key,
+                       double fallback) {
+  return root.at_path(key) ? r.any_finite(key) : fallback;
+}
+
+void check_range(double value, double lo, double hi, const char* key, const std::string& where) {
+  if (!(value >= lo && value <= hi)) {
+    throw ConfigError(where + ": key '" + key + "' = " + std::to_string(value) + " must be in [" +
+                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+}
+
+void read_imperfections(const toml::table& root, const TableReader& r, const std::string& path,
+                        JointImperfections& m) {
+  m.shaft_stiffness_Nm_per_rad = optional_number(root, r, "gear.shaft_stiffness_Nm_per_rad", 0);
+  m.shaft_damping_Nms_per_rad = optional_number(root, r, "gear.shaft_damping_Nms_per_rad", 0);
+  m.backlash_rad = optional_number(root, r, "gear.backlash_rad", 0);
+  m.cogging_torque_Nm = optional_number(root, r, "motor.cogging_torque_Nm", 0);
+  const double periods = optional_number(root, r, "motor.cogging_periods_per_rev", 0);
+  const double delay = optional_number(root, r, "sensors.encoder_delay_periods", 0);
+  for (const auto& [value, key] : {std::pair{periods, "motor.cogging_periods_per_rev"},
+                                   std::pair{delay, "sensors.encoder_delay_periods"}}) {
+    if (value != std::floor(value) || value < 0 || value > 1000) {
+      r.fail(key, "must be a whole number 0..1000");
+    }
+  }
+  m.cogging_periods_per_rev = static_cast<int>(periods);
+  m.torque_ripple_fraction = optional_number(root, r, "motor.torque_ripple_fraction", 0);
+  m.resistance_tempco_per_K = optional_number(root, r, "motor.resistance_tempco_per_K", 0);
+  m.resistance_reference_C = optional_number(root, r, "motor.resistance_reference_C", 25);
+  validate_imperfections(m, path);
+}
+
+}  // namespace
+
+void validate_imperfections(const JointImperfections& m, const std::string& where) {
+  if (m.shaft_stiffness_Nm_per_rad != 0) {
+    check_range(m.shaft_stiffness_Nm_per_rad, 1e2, 1e7, "gear.shaft_stiffness_Nm_per_rad", where);
+  }
+  check_range(m.shaft_damping_Nms_per_rad, 0, 1e3, "gear.shaft_damping_Nms_per_rad", where);
+  check_range(m.backlash_rad, 0, 0.05, "gear.backlash_rad", where);
+  if (m.backlash_rad > 0 && !m.compliant()) {
+    throw ConfigError(where +
+                      ": key 'gear.backlash_rad' needs a compliant shaft "
+                      "(gear.shaft_stiffness_Nm_per_rad > 0): the dead band sits in its spring");
+  }
+  check_range(m.cogging_torque_Nm, 0, 1, "motor.cogging_torque_Nm", where);
+  if (m.cogging_torque_Nm > 0) {
+    check_range(m.cogging_periods_per_rev, 1, 1000, "motor.cogging_periods_per_rev", where);
+  }
+  check_range(m.torque_ripple_fraction, 0, 0.5, "motor.torque_ripple_fraction", where);
+  check_range(m.resistance_tempco_per_K, 0, 0.01, "motor.resistance_tempco_per_K", where);
+  check_range(m.resistance_reference_C, -50, 200, "motor.resistance_reference_C", where);
+}
+
+void validate_encoder_delay(const SensorParams& sensors, const std::string& where) {
+  check_range(sensors.encoder_delay_periods, 0, 100, "sensors.encoder_delay_periods", where);
+}
 
 PmsmJointParams load_pmsm_joint_params(const std::string& path) {
   const toml::table root = parse_config_file(path);
@@ -63,6 +126,10 @@ PmsmJointParams load_pmsm_joint_params(const std::string& path) {
   p.solver.absolute_tolerance_current_A = r.positive("solver.absolute_tolerance_current_A");
   p.solver.absolute_tolerance_angle_rad = r.positive("solver.absolute_tolerance_angle_rad");
   p.solver.absolute_tolerance_speed_rad_s = r.positive("solver.absolute_tolerance_speed_rad_s");
+  read_imperfections(root, r, path, p.imperfections);
+  p.sensors.encoder_delay_periods =
+      static_cast<int>(optional_number(root, r, "sensors.encoder_delay_periods", 0));
+  validate_encoder_delay(p.sensors, path);
   return p;
 }
 

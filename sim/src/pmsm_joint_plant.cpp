@@ -24,6 +24,8 @@ enum Index : sunindextype {
   kThetaM,
   kOmegaM,
   kWinding,
+  kLinkAngle,     // q of the link: follows theta_m / N exactly on a rigid shaft
+  kLinkVelocity,
   kElectricalIn,
   kCopperLoss,
   kFrictionLoss,
@@ -166,6 +168,9 @@ PmsmJointPlant::PmsmJointPlant(const PmsmJointParams& params, const PmsmJointSta
   y[kThetaM] = initial.theta_motor_rad;
   y[kOmegaM] = initial.omega_motor_rad_s;
   y[kWinding] = initial.winding_C;
+  y[kLinkAngle] = initial.theta_motor_rad / params.gear_ratio;
+  y[kLinkVelocity] = initial.omega_motor_rad_s / params.gear_ratio;
+  validate_imperfections(params.imperfections, "PmsmJointParams.imperfections");
 
   const SolverParams& tol = params.solver;
   double* atol = N_VGetArrayPointer(sv.abstol);
@@ -173,6 +178,8 @@ PmsmJointPlant::PmsmJointPlant(const PmsmJointParams& params, const PmsmJointSta
   atol[kThetaM] = tol.absolute_tolerance_angle_rad;
   atol[kOmegaM] = tol.absolute_tolerance_speed_rad_s;
   atol[kWinding] = 1e-6;
+  atol[kLinkAngle] = tol.absolute_tolerance_angle_rad;
+  atol[kLinkVelocity] = tol.absolute_tolerance_speed_rad_s;
   for (sunindextype k = kElectricalIn; k < kStateSize; ++k) {
     atol[k] = 1e-9;  // J
   }
@@ -243,6 +250,7 @@ void PmsmJointPlant::advance(double dt_s) {
 void PmsmJointPlant::derivatives(const double* s, double* ds) const {
   const MotorParams& m = params_.motor;
   const LoadParams& load = params_.load;
+  const JointImperfections& imp = params_.imperfections;
   const double N = params_.gear_ratio;
   const double theta_e = m.pole_pairs * s[kThetaM];
   const double omega_e = m.pole_pairs * s[kOmegaM];
@@ -253,25 +261,44 @@ void PmsmJointPlant::derivatives(const double* s, double* ds) const {
 
   const double i_d = s[kId];
   const double i_q = s[kIq];
-  const double R = m.phase_resistance_ohm;
+  const double R = resistance_ohm(s[kWinding]);
+  // The sixth flux harmonic scales the q-axis back-EMF as it scales the torque (power balance).
+  const double flux_q = m.flux_linkage_Wb * ripple_factor(s[kThetaM]);
   ds[kId] = (v.d_V - R * i_d + omega_e * m.inductance_q_H * i_q) / m.inductance_d_H;
-  ds[kIq] =
-      (v.q_V - R * i_q - omega_e * (m.inductance_d_H * i_d + m.flux_linkage_Wb)) / m.inductance_q_H;
+  ds[kIq] = (v.q_V - R * i_q - omega_e * (m.inductance_d_H * i_d + flux_q)) / m.inductance_q_H;
   if (!bridge_enabled_) {
     ds[kId] = 0.0;  // open windings carry no current (set_bridge_enabled zeroed them)
     ds[kIq] = 0.0;
   }
 
-  const double torque_e = electromagnetic_torque(i_d, i_q);
-  const double q_dot = s[kOmegaM] / N;
-  const double q = s[kThetaM] / N;
+  // Output-side torques on the motor side of the shaft (gear output) and on the link.
+  const double drive_Nm = N * (electromagnetic_torque(i_d, i_q, s[kThetaM]) + cogging_Nm(s[kThetaM]));
+  const double q = imp.compliant() ? s[kLinkAngle] : s[kThetaM] / N;
+  const double q_dot = imp.compliant() ? s[kLinkVelocity] : s[kOmegaM] / N;
   const double friction = load.viscous_Nms_per_rad * q_dot +
                           load.coulomb_Nm * std::tanh(q_dot / load.coulomb_smoothing_rad_s);
   const double gravity = load.gravity_torque_Nm * std::sin(q);
-  const double q_ddot =
-      (N * torque_e - friction - gravity + external_torque_Nm_) / params_.output_inertia_kgm2();
+  const double link_Nm = external_torque_Nm_ - friction - gravity;
+  double gear_ddot = 0;  // d2(theta_m / N)/dt2
+  double q_ddot = 0;
+  if (imp.compliant()) {
+    const double shaft = shaft_torque_Nm(s[kThetaM] / N - q, s[kOmegaM] / N - q_dot);
+    gear_ddot = (drive_Nm - shaft) / (m.rotor_inertia_kgm2 * N * N);
+    q_ddot = (shaft + link_Nm) / load.inertia_kgm2;
+  } else {
+    gear_ddot = q_ddot = (drive_Nm + link_Nm) / params_.output_inertia_kgm2();
+  }
   ds[kThetaM] = rotor_locked_ ? 0.0 : s[kOmegaM];
-  ds[kOmegaM] = rotor_locked_ ? 0.0 : N * q_ddot;
+  ds[kOmegaM] = rotor_locked_ ? 0.0 : N * gear_ddot;
+  if (!imp.compliant() || rotor_locked_) {
+    // Rigid: the link is the gear output (a locked rotor holds a compliant link too: the
+    // blocked-rotor runs need no shaft dynamics).
+    ds[kLinkAngle] = ds[kThetaM] / N;
+    ds[kLinkVelocity] = ds[kOmegaM] / N;
+  } else {
+    ds[kLinkAngle] = q_dot;
+    ds[kLinkVelocity] = q_ddot;
+  }
 
   const double copper_W = 1.5 * R * (i_d * i_d + i_q * i_q);
   const ThermalParams& th = params_.thermal;
@@ -284,10 +311,40 @@ void PmsmJointPlant::derivatives(const double* s, double* ds) const {
   ds[kExternalWork] = external_torque_Nm_ * q_dot_moving;
 }
 
-double PmsmJointPlant::electromagnetic_torque(double i_d_A, double i_q_A) const {
+double PmsmJointPlant::resistance_ohm(double winding_C) const {
+  const JointImperfections& imp = params_.imperfections;
+  return params_.motor.phase_resistance_ohm *
+         (1.0 + imp.resistance_tempco_per_K * (winding_C - imp.resistance_reference_C));
+}
+
+double PmsmJointPlant::ripple_factor(double theta_motor_rad) const {
+  return 1.0 + params_.imperfections.torque_ripple_fraction *
+                   std::sin(6.0 * params_.motor.pole_pairs * theta_motor_rad);
+}
+
+double PmsmJointPlant::cogging_Nm(double theta_motor_rad) const {
+  const JointImperfections& imp = params_.imperfections;
+  return imp.cogging_torque_Nm * std::sin(imp.cogging_periods_per_rev * theta_motor_rad);
+}
+
+// Spring through the backlash dead band, damper only while engaged. deflection = gear output
+// minus link angle.
+double PmsmJointPlant::shaft_torque_Nm(double deflection_rad, double rate_rad_s) const {
+  const JointImperfections& imp = params_.imperfections;
+  const double half_gap = 0.5 * imp.backlash_rad;
+  if (std::abs(deflection_rad) <= half_gap) {
+    return 0.0;
+  }
+  const double wound = deflection_rad - std::copysign(half_gap, deflection_rad);
+  return imp.shaft_stiffness_Nm_per_rad * wound + imp.shaft_damping_Nms_per_rad * rate_rad_s;
+}
+
+double PmsmJointPlant::electromagnetic_torque(double i_d_A, double i_q_A,
+                                              double theta_motor_rad) const {
   const MotorParams& m = params_.motor;
   return 1.5 * m.pole_pairs *
-         (m.flux_linkage_Wb * i_q_A + (m.inductance_d_H - m.inductance_q_H) * i_d_A * i_q_A);
+         (m.flux_linkage_Wb * ripple_factor(theta_motor_rad) * i_q_A +
+          (m.inductance_d_H - m.inductance_q_H) * i_d_A * i_q_A);
 }
 
 PmsmJointState PmsmJointPlant::state() const {
@@ -296,10 +353,16 @@ PmsmJointState PmsmJointPlant::state() const {
 }
 
 double PmsmJointPlant::output_angle_rad() const {
+  if (params_.imperfections.compliant()) {
+    return N_VGetArrayPointer(solver_->y)[kLinkAngle];
+  }
   return state().theta_motor_rad / params_.gear_ratio;
 }
 
 double PmsmJointPlant::output_velocity_rad_s() const {
+  if (params_.imperfections.compliant()) {
+    return N_VGetArrayPointer(solver_->y)[kLinkVelocity];
+  }
   return state().omega_motor_rad_s / params_.gear_ratio;
 }
 
@@ -309,7 +372,7 @@ double PmsmJointPlant::electrical_angle_rad() const {
 
 double PmsmJointPlant::electromagnetic_torque_Nm() const {
   const PmsmJointState s = state();
-  return electromagnetic_torque(s.i_d_A, s.i_q_A);
+  return electromagnetic_torque(s.i_d_A, s.i_q_A, s.theta_motor_rad);
 }
 
 std::array<double, 3> PmsmJointPlant::phase_currents_A() const {

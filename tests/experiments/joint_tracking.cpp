@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <utility>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,8 +17,8 @@
 
 #include "experiment_args.hpp"
 #include "joint_closed_loop.hpp"
-#include "plantar/motor_driver/current_loop.hpp"
-#include "plantar/motor_driver/measurements.hpp"
+#include "joint_tracking_current_loop.hpp"
+#include "joint_tracking_setup.hpp"
 
 namespace {
 
@@ -25,6 +26,13 @@ using plantar::motor_driver::JointController;
 using plantar::motor_driver::JointReference;
 using plantar::motor_driver::NodeControl;
 using plantar::test::ClosedLoop;
+using namespace plantar::test::joint_tracking;
+
+struct ControllerSetup {
+  JointController firmware;
+  plantar::motor_driver::MotorDriverConfig config;
+  bool model_feedforward;
+};
 namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -35,20 +43,15 @@ constexpr double kSineFrequency_Hz = 0.5;
 constexpr double kStepDuration_s = 3.0;
 constexpr double kSineDuration_s = 5.0;
 constexpr double kSampleEvery_s = 0.001;
+constexpr double kSlice_s = 0.1;
 // Issue 5's bars.
 constexpr double kBarUkSineRmse_deg = 0.05;
 constexpr double kBarCurrentBandwidth_Hz = 1000.0;
 constexpr double kBarCurrentOvershoot_pct = 5.0;
 
-struct PlantCase {
-  std::string name;
-  double inertia_scale = 1;   // link inertia
-  double friction_scale = 1;  // viscous and Coulomb
-  double load_scale = 1;      // link mass: inertia and gravity torque
-};
-
 struct Trace {
   std::vector<double> t_s, q_rad, ref_rad;
+  std::string fault;  // the latched fault that ended the run early, empty if none
 };
 
 struct StepMetrics {
@@ -59,21 +62,17 @@ struct SineMetrics {
   double max_deg, rmse_deg;
 };
 
-plantar::sim::PmsmJointParams plant_for(const PlantCase& c) {
-  auto p = ClosedLoop::default_plant();
-  p.load.inertia_kgm2 *= c.inertia_scale * c.load_scale;
-  p.load.viscous_Nms_per_rad *= c.friction_scale;
-  p.load.coulomb_Nm *= c.friction_scale;
-  p.load.gravity_torque_Nm *= c.load_scale;
-  return p;
-}
-
-// Runs one reference on one plant with one controller; samples the plant's true angle.
-Trace run(const PlantCase& plant_case, JointController controller, double duration_s,
+// Runs one reference on one plant with one controller; samples the plant's true (link) angle.
+Trace run(const PlantCase& plant_case, const ControllerSetup& ctrl, double duration_s,
           const std::function<JointReference(double)>& reference,
           const std::function<double(double)>& ideal) {
-  ClosedLoop loop(plantar::motor_driver::kDefaultConfig, plant_for(plant_case));
-  loop.driver.select_controller(controller);
+  auto params = ClosedLoop::default_plant();
+  plantar::sim::PmsmJointState initial;
+  plant_case.apply(params, initial);
+  auto config = ctrl.config;
+  plant_case.hardware(config);
+  ClosedLoop loop(config, params, initial);
+  loop.driver.select_controller(ctrl.firmware);
   loop.run(0.001);
   if (loop.driver.control(NodeControl::kEnable) !=
       plantar::motor_driver::ControlResult::kAccepted) {
@@ -82,9 +81,15 @@ Trace run(const PlantCase& plant_case, JointController controller, double durati
   Trace trace;
   const double t0 = loop.board.time_s();
   double next_sample = 0;
-  loop.run(
-      duration_s, [&](double t) { return reference(t - t0); },
-      [&](double t) {
+  ModelFeedforward feedforward(config);
+  // Run in 0.1 s slices so that a latched fault ends the run where it happened.
+  const auto command = [&](double t) {
+    const JointReference r = reference(t - t0);
+    return ctrl.model_feedforward ? feedforward.command(r) : r;
+  };
+  for (double t = 0; t < duration_s - 1e-9 && loop.driver.status().latched_faults == 0u;
+       t += kSlice_s) {
+    loop.run(std::min(kSlice_s, duration_s - t), command, [&](double t) {
         if (t - t0 >= next_sample) {
           trace.t_s.push_back(t - t0);
           trace.q_rad.push_back(loop.board.plant().output_angle_rad());
@@ -92,10 +97,9 @@ Trace run(const PlantCase& plant_case, JointController controller, double durati
           next_sample += kSampleEvery_s;
         }
       });
+  }
   if (loop.driver.status().latched_faults != 0u) {
-    throw std::runtime_error(
-        "a fault latched during the run: " +
-        std::string(plantar::motor_driver::fault_name(loop.driver.status().first_fault)));
+    trace.fault = plantar::motor_driver::fault_name(loop.driver.status().first_fault);
   }
   return trace;
 }
@@ -136,107 +140,131 @@ SineMetrics sine_metrics(const Trace& tr) {
   return {max_e / kDeg, std::sqrt(sum2 / std::max(1, n)) / kDeg};
 }
 
-void write_csv(const fs::path& path, const Trace& uk, const Trace& pid) {
-  std::ofstream f(path);
-  f << "t_s,ref_deg,uk_deg,pid_deg\n";
-  for (std::size_t k = 0; k < std::min(uk.t_s.size(), pid.t_s.size()); ++k) {
-    f << uk.t_s[k] << ',' << uk.ref_rad[k] / kDeg << ',' << uk.q_rad[k] / kDeg << ','
-      << pid.q_rad[k] / kDeg << '\n';
-  }
-}
-
-// The firmware's current loop (with its measurement path) on the plant with the rotor locked.
-class LockedRotorCurrentLoop {
- public:
-  explicit LockedRotorCurrentLoop(const plantar::motor_driver::MotorDriverConfig& config)
-      : board_(ClosedLoop::default_plant(), {}), measure_(config), loop_(config) {
-    board_.plant().set_rotor_locked(true);
-    board_.set_update_handler([](void* self) { static_cast<LockedRotorCurrentLoop*>(self)->isr(); },
-                              this);
-  }
-  void set_iq_ref(double iq_A) { iq_ref_ = static_cast<float>(iq_A); }
-  void run_periods(long n) { board_.run_periods(n); }
-  double time_s() const { return board_.time_s(); }
-  double iq_A() { return board_.plant().state().i_q_A; }
-
- private:
-  void isr() {
-    plantar::hw::MotorSensorSample sample{};
-    board_.read(sample);
-    sample.motor_encoder_valid = board_.motor_encoder().read(sample.motor_encoder_counts);
-    sample.output_encoder_valid = board_.output_encoder().read(sample.output_encoder_counts);
-    if (!measure_.initialised()) {
-      measure_.initialise(sample);
-    }
-    const auto m = measure_.process(sample);
-    const auto out = loop_.step({{m.current_A[0], m.current_A[1], m.current_A[2]},
-                                 m.bus_V,
-                                 m.electrical_angle_rad,
-                                 m.electrical_speed_rad_s,
-                                 0.0f,
-                                 iq_ref_});
-    board_.apply({{out.duty[0], out.duty[1], out.duty[2]}, true});
-  }
-
-  plantar::hw::sim::SimMotorBoard board_;
-  plantar::motor_driver::MeasurementProcessor measure_;
-  plantar::motor_driver::CurrentLoop loop_;
-  float iq_ref_ = 0.0f;
+struct Metrics {
+  StepMetrics step;
+  SineMetrics sine;
+  Trace step_trace, sine_trace;
+  std::string fault;
 };
 
-// Closed-loop gain |i_q / i_q,ref| at f_Hz from a 1 A sine, by projection over whole cycles.
-double current_loop_gain(double f_Hz) {
-  LockedRotorCurrentLoop loop(plantar::motor_driver::kDefaultConfig);
-  const double w = 2 * kPi * f_Hz;
-  const double amplitude_A = 2.0;
-  const int settle_cycles = 5, measure_cycles = 10;
-  double s = 0, c = 0;
-  const double t0 = loop.time_s();
-  const double t_end = t0 + (settle_cycles + measure_cycles) / f_Hz;
-  while (loop.time_s() < t_end) {
-    const double t = loop.time_s() - t0;
-    loop.set_iq_ref(amplitude_A * std::sin(w * t));
-    loop.run_periods(1);
-    const double tm = loop.time_s() - t0;
-    if (tm > settle_cycles / f_Hz) {
-      s += loop.iq_A() * std::sin(w * tm);
-      c += loop.iq_A() * std::cos(w * tm);
-    }
+const auto kStepRef = [](double) { return JointReference{static_cast<float>(kStep_rad), 0, 0}; };
+const auto kStepIdeal = [](double) { return kStep_rad; };
+constexpr double kW = 2 * kPi * kSineFrequency_Hz;
+const auto kSineRef = [](double t) {
+  return JointReference{static_cast<float>(kSineAmplitude_rad * std::sin(kW * t)),
+                        static_cast<float>(kSineAmplitude_rad * kW * std::cos(kW * t)), 0};
+};
+const auto kSineIdeal = [](double t) { return kSineAmplitude_rad * std::sin(kW * t); };
+
+Metrics measure(const PlantCase& c, const ControllerSetup& ctrl) {
+  Metrics m;
+  m.step_trace = run(c, ctrl, kStepDuration_s, kStepRef, kStepIdeal);
+  m.sine_trace = run(c, ctrl, kSineDuration_s, kSineRef, kSineIdeal);
+  m.step = step_metrics(m.step_trace);
+  m.sine = sine_metrics(m.sine_trace);
+  m.fault = !m.step_trace.fault.empty() ? "step: " + m.step_trace.fault
+            : !m.sine_trace.fault.empty() ? "sine: " + m.sine_trace.fault
+                                           : "";
+  if (!m.fault.empty()) {  // a run that faulted has no figures and loses every comparison
+    m.step = {INFINITY, INFINITY, INFINITY, INFINITY, INFINITY};
+    m.sine = {INFINITY, INFINITY};
   }
-  const double n =
-      (measure_cycles / f_Hz) / (1.0 / plantar::motor_driver::kDefaultConfig.pwm_frequency_Hz);
-  return 2.0 * std::hypot(s, c) / n / amplitude_A;
+  return m;
 }
 
-// A 0 -> 5 A q-axis step (overshoot) and a frequency sweep (the -3 dB bandwidth).
-nlohmann::json current_loop_response(const fs::path& out_dir) {
-  LockedRotorCurrentLoop loop(plantar::motor_driver::kDefaultConfig);
-  loop.run_periods(20);
-  const double step_A = 5.0;
-  loop.set_iq_ref(step_A);
-  const double t0 = loop.time_s();
-  std::ofstream csv(out_dir / "current_step.csv");
-  csv << "t_s,iq_ref_A,iq_A\n";
-  double peak = 0;
-  for (int k = 0; k < 200; ++k) {  // 10 ms
-    loop.run_periods(1);
-    csv << loop.time_s() - t0 << ',' << step_A << ',' << loop.iq_A() << '\n';
-    peak = std::max(peak, loop.iq_A());
+nlohmann::json metrics_json(const Metrics& m) {
+  if (!m.fault.empty()) {
+    return {{"fault", m.fault}};
   }
-  double bandwidth = 0;
-  nlohmann::json sweep = nlohmann::json::array();
-  for (double f = 100; f <= 4000; f *= 1.05) {
-    const double g = current_loop_gain(f);
-    sweep.push_back({{"f_Hz", f}, {"gain", g}});
-    if (bandwidth == 0 && g < 1.0 / std::sqrt(2.0)) {
-      bandwidth = f;
-      break;
+  return {{"rise_s", m.step.rise_s},           {"overshoot_pct", m.step.overshoot_pct},
+          {"settling_s", m.step.settling_s},   {"sse_deg", m.step.sse_deg},
+          {"sine_max_deg", m.sine.max_deg},    {"sine_rmse_deg", m.sine.rmse_deg},
+          {"rise_10_90_s", m.step.rise_10_90_s}};
+}
+
+// The metrics on which a is strictly better than b (both without a fault).
+nlohmann::json better_metrics(const Metrics& a, const Metrics& b) {
+  nlohmann::json out = nlohmann::json::array();
+  if (!a.fault.empty() || !b.fault.empty()) return out;
+  const std::pair<const char*, bool> checks[] = {
+      {"rise_s", a.step.rise_s < b.step.rise_s},
+      {"overshoot_pct", a.step.overshoot_pct < b.step.overshoot_pct},
+      {"settling_s", a.step.settling_s < b.step.settling_s},
+      {"sse_deg", a.step.sse_deg < b.step.sse_deg},
+      {"sine_max_deg", a.sine.max_deg < b.sine.max_deg},
+      {"sine_rmse_deg", a.sine.rmse_deg < b.sine.rmse_deg}};
+  for (const auto& [name, better] : checks) {
+    if (better) out.push_back(name);
+  }
+  return out;
+}
+
+// a beats b: no worse on any of issue 5's six metrics (a run that faulted beats nothing).
+bool beats(const Metrics& a, const Metrics& b) {
+  return a.fault.empty() && a.step.rise_s <= b.step.rise_s && a.step.overshoot_pct <= b.step.overshoot_pct &&
+         a.step.settling_s <= b.step.settling_s && a.step.sse_deg <= b.step.sse_deg &&
+         a.sine.max_deg <= b.sine.max_deg && a.sine.rmse_deg <= b.sine.rmse_deg;
+}
+
+// The fair PID's tuning, on the nominal plant only (the information the U-K design had): a grid
+// around the PD with the U-K's boundary-layer poles (uk_equivalent_pd) - stiffness kp x s with
+// kd x sqrt(s) (same damping ratio), s in {0.5, 1, 2}; damping kd x d, d in {0.7, 1, 1.4};
+// integral ki = kp x {0, 5, 20} /s; derivative filter T_f in {0.5, 2} ms. Cost: nominal sine
+// RMSE + step steady-state error (both deg), among the candidates with step overshoot <= 1 %
+// and no fault. Every candidate is written to summary.json (fair_pid_search).
+constexpr double kTuneMaxOvershoot_pct = 1.0;
+
+PidGains tune_fair_pid(const PlantCase& nominal, nlohmann::json& log) {
+  const auto& base_config = plantar::motor_driver::kDefaultConfig;
+  const PidGains pd = uk_equivalent_pd(base_config);
+  PidGains best = pd;
+  double best_cost = INFINITY;
+  for (const double stiff : {0.5, 1.0, 2.0}) {
+    for (const double damp : {0.7, 1.0, 1.4}) {
+      for (const double integral_per_s : {0.0, 5.0, 20.0}) {
+        for (const double filter_s : {0.0005, 0.002}) {
+          const double kp = pd.kp_Nm_per_rad * stiff;
+          const PidGains g{kp, kp * integral_per_s, pd.kd_Nms_per_rad * std::sqrt(stiff) * damp,
+                           filter_s};
+          nlohmann::json row = {{"kp", g.kp_Nm_per_rad}, {"ki", g.ki_Nm_per_rad_s},
+                                {"kd", g.kd_Nms_per_rad}, {"derivative_filter_s", filter_s}};
+          const Metrics m =
+              measure(nominal, {JointController::kPid, with_pid(base_config, g), true});
+          const double cost = m.sine.rmse_deg + m.step.sse_deg;
+          const bool admissible = m.fault.empty() && m.step.overshoot_pct <= kTuneMaxOvershoot_pct;
+          row["admissible"] = admissible;
+          if (m.fault.empty()) {
+            row["cost_deg"] = cost;
+            row["overshoot_pct"] = m.step.overshoot_pct;
+          } else {
+            row["fault"] = m.fault;
+          }
+          if (admissible && cost < best_cost) {
+            best_cost = cost;
+            best = g;
+          }
+          log.push_back(row);
+        }
+      }
     }
   }
-  return {{"bandwidth_hz", bandwidth},
-          {"overshoot_pct", std::max(0.0, (peak - step_A) / step_A * 100.0)},
-          {"step_A", step_A},
-          {"sweep", sweep}};
+  if (!std::isfinite(best_cost)) {
+    throw std::runtime_error("fair PID search: no admissible candidate");
+  }
+  return best;
+}
+
+void write_csv(const fs::path& path, const Metrics (&m)[3], bool step) {
+  std::ofstream f(path);
+  f << "t_s,ref_deg,uk_deg,pid_old_deg,pid_fair_deg\n";
+  const Trace* tr[3];
+  for (int k = 0; k < 3; ++k) tr[k] = step ? &m[k].step_trace : &m[k].sine_trace;
+  const std::size_t n = std::min({tr[0]->t_s.size(), tr[1]->t_s.size(), tr[2]->t_s.size()});
+  for (std::size_t i = 0; i < n; ++i) {
+    f << tr[0]->t_s[i] << ',' << tr[0]->ref_rad[i] / kDeg;
+    for (int k = 0; k < 3; ++k) f << ',' << tr[k]->q_rad[i] / kDeg;
+    f << '\n';
+  }
 }
 
 }  // namespace
@@ -244,86 +272,103 @@ nlohmann::json current_loop_response(const fs::path& out_dir) {
 int main(int argc, char** argv) {
   const plantar::test::ExperimentArgs args = plantar::test::parse_experiment_args(argc, argv);
   fs::create_directories(args.out_dir);
-  const std::vector<PlantCase> cases = {{"nominal"},
-                                        {"inertia_plus30", 1.3, 1.0, 1.0},
-                                        {"friction_plus50", 1.0, 1.5, 1.0},
-                                        {"load_plus30", 1.0, 1.0, 1.3},
-                                        {"load_minus30", 1.0, 1.0, 0.7}};
-  const auto step_ref = [](double) { return JointReference{static_cast<float>(kStep_rad), 0, 0}; };
-  const auto step_ideal = [](double) { return kStep_rad; };
-  const double w = 2 * kPi * kSineFrequency_Hz;
-  const auto sine_ref = [w](double t) {
-    return JointReference{static_cast<float>(kSineAmplitude_rad * std::sin(w * t)),
-                          static_cast<float>(kSineAmplitude_rad * w * std::cos(w * t)), 0};
-  };
-  const auto sine_ideal = [w](double t) { return kSineAmplitude_rad * std::sin(w * t); };
-
-  nlohmann::json summary;
-  std::ofstream table(args.out_dir / "table.txt");
-  const auto print = [&](const std::string& line) {
-    std::cout << line << '\n';
-    table << line << '\n';
-  };
-  print("Seed 003 joint table, U-K robust vs PID (simulated M107-class joint, same torque limit)");
-  print(
-      "case             ctrl  rise[s]  overshoot[%]  settling[s]  sse[deg]  sine max[deg]  sine "
-      "RMSE[deg]");
-  bool uk_beats_pid = true;
-  int done = 0;
-  for (const auto& c : cases) {
-    nlohmann::json row;
-    StepMetrics sm[2];
-    SineMetrics nm[2];
-    Trace step_traces[2], sine_traces[2];
-    for (int k = 0; k < 2; ++k) {
-      const JointController ctrl = k == 0 ? JointController::kUk : JointController::kPid;
-      step_traces[k] = run(c, ctrl, kStepDuration_s, step_ref, step_ideal);
-      sine_traces[k] = run(c, ctrl, kSineDuration_s, sine_ref, sine_ideal);
-      sm[k] = step_metrics(step_traces[k]);
-      nm[k] = sine_metrics(sine_traces[k]);
-      const char* name = k == 0 ? "uk" : "pid";
-      summary["cases"][c.name][name] = {{"rise_s", sm[k].rise_s},
-                                        {"overshoot_pct", sm[k].overshoot_pct},
-                                        {"settling_s", sm[k].settling_s},
-                                        {"sse_deg", sm[k].sse_deg},
-                                        {"sine_max_deg", nm[k].max_deg},
-                                        {"sine_rmse_deg", nm[k].rmse_deg},
-                                        {"rise_10_90_s", sm[k].rise_10_90_s}};
-      char line[200];
-      std::snprintf(line, sizeof line, "%-16s %-4s  %7.3f  %12.3f  %11.3f  %8.4f  %13.4f  %14.4f",
-                    c.name.c_str(), name, sm[k].rise_s, sm[k].overshoot_pct, sm[k].settling_s,
-                    sm[k].sse_deg, nm[k].max_deg, nm[k].rmse_deg);
-      print(line);
-      std::cerr << "[" << ++done << "/" << 2 * cases.size() << "] " << c.name << " " << name
-                << "\n";
+  try {
+    const std::vector<PlantCase> cases = plant_cases();
+    nlohmann::json summary;
+    std::cerr << "fair PID search on the nominal plant...\n";
+    const PidGains fair = tune_fair_pid(cases.front(), summary["fair_pid_search"]);
+    const auto& defaults = plantar::motor_driver::kDefaultConfig;
+    const PidGains equivalent = uk_equivalent_pd(defaults);
+    summary["fair_pid"] = {{"kp_Nm_per_rad", fair.kp_Nm_per_rad},
+                           {"ki_Nm_per_rad_s", fair.ki_Nm_per_rad_s},
+                           {"kd_Nms_per_rad", fair.kd_Nms_per_rad},
+                           {"derivative_filter_s", fair.derivative_filter_s},
+                           {"uk_equivalent_kp_Nm_per_rad", equivalent.kp_Nm_per_rad},
+                           {"uk_equivalent_kd_Nms_per_rad", equivalent.kd_Nms_per_rad},
+                           {"feedforward", "nominal J a_ref + viscous + Coulomb + gravity at the reference"}};
+    const ControllerSetup setups[3] = {{JointController::kUk, defaults, false},
+                                       {JointController::kPid, defaults, false},
+                                       {JointController::kPid, with_pid(defaults, fair), true}};
+    std::ofstream table(args.out_dir / "table.txt");
+    const auto print = [&](const std::string& line) {
+      std::cout << line << '\n';
+      table << line << '\n';
+    };
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "fair PID (searched on the nominal plant): kp %.0f N m/rad, ki %.0f N m/(rad s), "
+                  "kd %.1f N m s/rad, T_f %.1f ms, with the model feedforward; U-K's PD: kp %.0f, "
+                  "kd %.1f; old PID: kp %.0f, ki %.0f, kd %.0f, no model feedforward",
+                  fair.kp_Nm_per_rad, fair.ki_Nm_per_rad_s, fair.kd_Nms_per_rad,
+                  fair.derivative_filter_s * 1e3, equivalent.kp_Nm_per_rad,
+                  equivalent.kd_Nms_per_rad, defaults.pid_kp_Nm_per_rad,
+                  defaults.pid_ki_Nm_per_rad_s, defaults.pid_kd_Nms_per_rad);
+    print(line);
+    print("case                  ctrl      rise[s]  overshoot[%]  settling[s]  sse[deg]  "
+          "sine max[deg]  sine RMSE[deg]");
+    bool beats_fair_issue5 = true, beats_old_issue5 = true;
+    int done = 0;
+    for (const auto& c : cases) {
+      Metrics m[3];
+      for (int k = 0; k < 3; ++k) {
+        const auto ctrl = static_cast<Controller>(k);
+        m[k] = measure(c, setups[k]);
+        summary["cases"][c.name][controller_name(ctrl)] = metrics_json(m[k]);
+        std::snprintf(line, sizeof line, "%-21s %-8s  %7.3f  %12.3f  %11.3f  %8.4f  %13.4f  %14.4f",
+                      c.name.c_str(), controller_name(ctrl), m[k].step.rise_s,
+                      m[k].step.overshoot_pct, m[k].step.settling_s, m[k].step.sse_deg,
+                      m[k].sine.max_deg, m[k].sine.rmse_deg);
+        print(m[k].fault.empty() ? std::string(line)
+                                 : c.name + "  " + controller_name(ctrl) + "  FAULT (" +
+                                       m[k].fault + "): no figures");
+        std::cerr << "[" << ++done << "/" << 3 * cases.size() << "] " << c.name << "\n";
+      }
+      const bool vs_old = beats(m[0], m[1]), vs_fair = beats(m[0], m[2]);
+      auto& row = summary["cases"][c.name];
+      row["issue5_case"] = c.issue5;
+      row["uk_beats_pid_old"] = vs_old;
+      row["uk_beats_pid_fair"] = vs_fair;
+      row["uk_better_than_pid_fair_on"] = better_metrics(m[0], m[2]);
+      row["pid_fair_better_than_uk_on"] = better_metrics(m[2], m[0]);
+      if (m[0].fault.empty() && m[2].fault.empty()) {
+        row["uk_sine_rmse_over_pid_fair"] = m[0].sine.rmse_deg / m[2].sine.rmse_deg;
+      }
+      if (c.issue5) {
+        beats_old_issue5 = beats_old_issue5 && vs_old;
+        beats_fair_issue5 = beats_fair_issue5 && vs_fair;
+      }
+      print(std::string("  U-K beats old PID: ") + (vs_old ? "yes" : "NO") +
+            ", beats fair PID: " + (vs_fair ? "yes" : "NO") + "; U-K better than fair PID on " +
+            row["uk_better_than_pid_fair_on"].dump());
+      write_csv(args.out_dir / ("step_" + c.name + ".csv"), m, true);
+      write_csv(args.out_dir / ("sine_" + c.name + ".csv"), m, false);
     }
-    const bool beats = sm[0].rise_s <= sm[1].rise_s && sm[0].overshoot_pct <= sm[1].overshoot_pct &&
-                       sm[0].settling_s <= sm[1].settling_s && sm[0].sse_deg <= sm[1].sse_deg &&
-                       nm[0].max_deg <= nm[1].max_deg && nm[0].rmse_deg <= nm[1].rmse_deg;
-    summary["cases"][c.name]["uk_beats_pid"] = beats;
-    uk_beats_pid = uk_beats_pid && beats;
-    write_csv(args.out_dir / ("step_" + c.name + ".csv"), step_traces[0], step_traces[1]);
-    write_csv(args.out_dir / ("sine_" + c.name + ".csv"), sine_traces[0], sine_traces[1]);
+    summary["uk_beats_pid_old_everywhere"] = beats_old_issue5;
+    summary["uk_beats_pid_everywhere"] = beats_fair_issue5;  // issue 5's claim, against the fair PID
+    summary["uk_nominal_sine_rmse_deg"] = summary["cases"]["nominal"]["uk"]["sine_rmse_deg"];
+    summary["current_loop"] = current_loop_response(args.out_dir);
+    print("current loop: bandwidth " + summary["current_loop"]["bandwidth_hz"].dump() +
+          " Hz, overshoot " + summary["current_loop"]["overshoot_pct"].dump() + " %");
+    // Issue 5's bars; "PID" is the fair one (issue 5 asked for comparable nominal bandwidth).
+    summary["bar_uk_nominal_sine_rmse_deg"] = kBarUkSineRmse_deg;
+    summary["current_loop"]["bar_bandwidth_hz"] = kBarCurrentBandwidth_Hz;
+    summary["current_loop"]["bar_overshoot_pct"] = kBarCurrentOvershoot_pct;
+    const bool bar_met =
+        beats_fair_issue5 &&
+        summary["uk_nominal_sine_rmse_deg"].get<double>() <= kBarUkSineRmse_deg &&
+        summary["current_loop"]["bandwidth_hz"].get<double>() >= kBarCurrentBandwidth_Hz &&
+        summary["current_loop"]["overshoot_pct"].get<double>() <= kBarCurrentOvershoot_pct;
+    summary["bar_met"] = bar_met;
+    print(std::string("bar (U-K beats the fair PID on every metric in issue 5's five cases, U-K "
+                      "nominal sine RMSE <= 0.05 deg, current loop >= 1 kHz and <= 5 % "
+                      "overshoot): ") +
+          (bar_met ? "met" : "NOT met") + "; against the old PID: " +
+          (beats_old_issue5 ? "beats it everywhere" : "not everywhere"));
+    std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
+    plantar::test::plot(args, "plot_joint_tracking.py");
+    return bar_met ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "joint-tracking: " << e.what() << '\n';
+    return 1;
   }
-  summary["uk_beats_pid_everywhere"] = uk_beats_pid;
-  summary["uk_nominal_sine_rmse_deg"] = summary["cases"]["nominal"]["uk"]["sine_rmse_deg"];
-  summary["current_loop"] = current_loop_response(args.out_dir);
-  print("current loop: bandwidth " + summary["current_loop"]["bandwidth_hz"].dump() +
-        " Hz, overshoot " + summary["current_loop"]["overshoot_pct"].dump() + " %");
-  // Issue 5's bars.
-  summary["bar_uk_nominal_sine_rmse_deg"] = kBarUkSineRmse_deg;
-  summary["current_loop"]["bar_bandwidth_hz"] = kBarCurrentBandwidth_Hz;
-  summary["current_loop"]["bar_overshoot_pct"] = kBarCurrentOvershoot_pct;
-  const bool bar_met =
-      uk_beats_pid &&
-      summary["uk_nominal_sine_rmse_deg"].get<double>() <= kBarUkSineRmse_deg &&
-      summary["current_loop"]["bandwidth_hz"].get<double>() >= kBarCurrentBandwidth_Hz &&
-      summary["current_loop"]["overshoot_pct"].get<double>() <= kBarCurrentOvershoot_pct;
-  summary["bar_met"] = bar_met;
-  print(std::string("bar (U-K beats PID on every metric in every case, U-K nominal sine RMSE <= "
-                    "0.05 deg, current loop >= 1 kHz and <= 5 % overshoot): ") +
-        (bar_met ? "met" : "NOT met"));
-  std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
-  plantar::test::plot(args, "plot_joint_tracking.py");
-  return bar_met ? 0 : 1;
 }

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Plots of experiment joint-tracking: step and sine responses per case, and the current step."""
+"""Plots of experiment joint-tracking: step and sine responses per case (U-K, old PID, fair PID),
+and the current step."""
 import csv
 import pathlib
 import sys
@@ -10,9 +11,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+CONTROLLERS = (("uk_deg", "U-K"), ("pid_old_deg", "old PID"), ("pid_fair_deg", "fair PID"))
+
+
 def read(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
+    if not rows:  # a case where every controller faulted at once
+        return {k: [] for k in ("t_s", "ref_deg", "uk_deg", "pid_old_deg", "pid_fair_deg")}
     return {k: [float(r[k]) for r in rows] for k in rows[0]}
 
 
@@ -26,14 +32,13 @@ def main():
             ax = axes[row][col]
             if kind == "step":
                 ax.plot(d["t_s"], d["ref_deg"], "k--", lw=1, label="target")
-                ax.plot(d["t_s"], d["uk_deg"], label="U-K")
-                ax.plot(d["t_s"], d["pid_deg"], label="PID")
+                for key, label in CONTROLLERS:
+                    ax.plot(d["t_s"], d[key], label=label)
                 ax.set_ylabel(f"{case}\nangle [deg]")
             else:
-                uk = [a - b for a, b in zip(d["uk_deg"], d["ref_deg"])]
-                pid = [a - b for a, b in zip(d["pid_deg"], d["ref_deg"])]
-                ax.plot(d["t_s"], uk, label="U-K error")
-                ax.plot(d["t_s"], pid, label="PID error")
+                for key, label in CONTROLLERS:
+                    err = [a - b for a, b in zip(d[key], d["ref_deg"])]
+                    ax.plot(d["t_s"], err, label=label + " error")
                 ax.set_ylabel("sine error [deg]")
             ax.grid(True, alpha=0.3)
             if row == 0:

@@ -6,3 +6,6 @@ plantar_add_host_test(NAME sim_softfoot_simulator SOURCES test_softfoot_simulato
                       LIBS plantar::sim LABELS unit)
 plantar_add_host_test(NAME sim_softfoot_imu SOURCES test_softfoot_imu.cpp LIBS plantar::sim
                       LABELS unit)
+# Issue 26: the joint plant's optional imperfections against closed forms, and their range checks.
+plantar_add_host_test(NAME sim_joint_imperfections SOURCES test_joint_imperfections.cpp
+                      LIBS plantar::sim LABELS unit)

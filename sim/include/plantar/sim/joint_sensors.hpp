@@ -1,9 +1,11 @@
 // Sensor models of the joint module: phase-current ADC (quantisation, Gaussian noise, offsets),
 // bus-voltage and temperature ADCs, motor and output absolute encoders (quantisation, mounting
-// offset), with fault injection (disconnected encoder, current offsets).
+// offset, optional delay of whole PWM periods), with fault injection (disconnected encoder, current
+// offsets).
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <random>
 
 #include "plantar/sim/pmsm_joint_plant.hpp"
@@ -45,6 +47,10 @@ class JointSensorModel {
   std::normal_distribution<double> current_noise_;
   double motor_encoder_offset_rad_;
   JointSensorFaults faults_;
+  struct EncoderAngles {
+    double motor_rad, output_rad;
+  };
+  std::deque<EncoderAngles> encoder_history_;  // newest last; delay + 1 entries
 };
 
 }  // namespace plantar::sim

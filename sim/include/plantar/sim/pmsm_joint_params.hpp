@@ -54,6 +54,9 @@ struct SensorParams {
   int temperature_adc_bits = 0;
   double temperature_adc_min_C = 0;
   double temperature_adc_max_C = 0;
+  // Optional (issue 26): both encoders read the angles of this many PWM periods ago (the joint
+  // loop runs every rate_divider periods). Key sensors.encoder_delay_periods, 0..100.
+  int encoder_delay_periods = 0;
 };
 
 // cvode-bdf: CVODE, variable-order BDF with Newton and a dense direct solver, restarted at
@@ -74,6 +77,27 @@ struct SolverParams {
   double absolute_tolerance_speed_rad_s = 0;
 };
 
+// Effects the controllers' nominal model lacks (issue 26). Every one is off at its default (0),
+// which is the ideal joint the rest of the file describes; each is an optional key of the TOML
+// file, range-checked by validate_imperfections() (the encoder delay: SensorParams).
+struct JointImperfections {
+  // Gear output and link joined by a torsional spring-damper (0 = rigid shaft); the damper acts
+  // only while the teeth are engaged. The motor encoder then no longer sees the link angle.
+  double shaft_stiffness_Nm_per_rad = 0;    // gear.shaft_stiffness_Nm_per_rad, 0 or 1e2..1e7
+  double shaft_damping_Nms_per_rad = 0;     // gear.shaft_damping_Nms_per_rad, 0..1e3
+  double backlash_rad = 0;                  // gear.backlash_rad, total dead band 0..0.05
+  // Motor-side cogging torque A sin(n theta_m) (a conservative, position-only torque).
+  double cogging_torque_Nm = 0;             // motor.cogging_torque_Nm, 0..1
+  int cogging_periods_per_rev = 0;          // motor.cogging_periods_per_rev, 1..1000 if A > 0
+  // Sixth-harmonic flux linkage: torque and q-axis back-EMF scale by (1 + r sin 6 theta_e).
+  double torque_ripple_fraction = 0;        // motor.torque_ripple_fraction, 0..0.5
+  // R(T) = R_ref (1 + alpha (T_winding - T_ref)) (copper: 0.00393 /K).
+  double resistance_tempco_per_K = 0;       // motor.resistance_tempco_per_K, 0..0.01
+  double resistance_reference_C = 25;       // motor.resistance_reference_C, -50..200
+
+  bool compliant() const { return shaft_stiffness_Nm_per_rad > 0; }
+};
+
 struct PmsmJointParams {
   MotorParams motor;
   double gear_ratio = 0;
@@ -83,6 +107,7 @@ struct PmsmJointParams {
   SensorParams sensors;
   double phase_current_limit_A = 0;
   SolverParams solver;
+  JointImperfections imperfections;
 
   // Motor inertia reflected to the output plus the link: J_m N^2 + J_load.
   double output_inertia_kgm2() const {
@@ -90,8 +115,13 @@ struct PmsmJointParams {
   }
 };
 
-// Reads and validates every key (all are required; values must be finite and physical).
+// Reads and validates every key (all are required but the imperfections', whose default is 0 =
+// off; values must be finite and physical).
 PmsmJointParams load_pmsm_joint_params(const std::string& path);
+
+// Throws ConfigError naming the key (and `where`) of the first imperfection out of its range.
+void validate_imperfections(const JointImperfections& imperfections, const std::string& where);
+void validate_encoder_delay(const SensorParams& sensors, const std::string& where);
 
 // The repository's default file (config/joint_m107.toml), located at build time.
 std::string default_joint_config_path();

@@ -1,7 +1,11 @@
 // SUNDIALS (CVODE) model of one joint: PMSM dq electrical dynamics with back-EMF and cross-
 // coupling, an averaged three-phase inverter driven by duties and the bus voltage (optional dead
 // time), a rigid gear, output friction (viscous + smooth Coulomb), a gravity-loaded link and the
-// winding's first-order thermal model.
+// winding's first-order thermal model. Optional effects the controllers' nominal model lacks
+// (JointImperfections, all off by default): a compliant shaft with backlash between gear and
+// link, cogging, sixth-harmonic torque ripple, winding resistance rising with temperature.
+// The energy balance below holds with them off (the tests check it there); with a compliant
+// shaft the spring's energy is not in potential_energy_J().
 //
 // Conventions: amplitude-invariant Clarke/Park, theta_e = p * theta_m (the plant's true
 // electrical angle; encoder offsets are the firmware's business), output angle q = theta_m / N.
@@ -63,7 +67,7 @@ class PmsmJointPlant {
   PmsmJointState state() const;
   const EnergyLedger& energy() const { return energy_; }
 
-  double output_angle_rad() const;
+  double output_angle_rad() const;  // the link's (after the shaft when it is compliant)
   double output_velocity_rad_s() const;
   double electrical_angle_rad() const;       // p * theta_m, unwrapped
   double electromagnetic_torque_Nm() const;  // motor side
@@ -83,7 +87,11 @@ class PmsmJointPlant {
 
   // Right-hand side of the state equations (layout in pmsm_joint_plant.cpp).
   void derivatives(const double* state, double* state_dot) const;
-  double electromagnetic_torque(double i_d_A, double i_q_A) const;
+  double electromagnetic_torque(double i_d_A, double i_q_A, double theta_motor_rad) const;
+  double resistance_ohm(double winding_C) const;
+  double ripple_factor(double theta_motor_rad) const;
+  double cogging_Nm(double theta_motor_rad) const;  // motor side
+  double shaft_torque_Nm(double deflection_rad, double rate_rad_s) const;
 
   PmsmJointParams params_;
   std::unique_ptr<Solver> solver_;
