@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <utility>
 #include <cmath>
 #include <cstdio>
@@ -254,15 +255,20 @@ PidGains tune_fair_pid(const PlantCase& nominal, nlohmann::json& log) {
   return best;
 }
 
-void write_csv(const fs::path& path, const Metrics (&m)[3], bool step) {
+void write_csv(const fs::path& path, const Metrics (&m)[kControllers], bool step) {
   std::ofstream f(path);
-  f << "t_s,ref_deg,uk_deg,pid_old_deg,pid_fair_deg\n";
-  const Trace* tr[3];
-  for (int k = 0; k < 3; ++k) tr[k] = step ? &m[k].step_trace : &m[k].sine_trace;
-  const std::size_t n = std::min({tr[0]->t_s.size(), tr[1]->t_s.size(), tr[2]->t_s.size()});
+  f << "t_s,ref_deg";
+  const Trace* tr[kControllers];
+  std::size_t n = SIZE_MAX;
+  for (int k = 0; k < kControllers; ++k) {
+    tr[k] = step ? &m[k].step_trace : &m[k].sine_trace;
+    n = std::min(n, tr[k]->t_s.size());
+    f << ',' << controller_name(static_cast<Controller>(k)) << "_deg";
+  }
+  f << '\n';
   for (std::size_t i = 0; i < n; ++i) {
     f << tr[0]->t_s[i] << ',' << tr[0]->ref_rad[i] / kDeg;
-    for (int k = 0; k < 3; ++k) f << ',' << tr[k]->q_rad[i] / kDeg;
+    for (int k = 0; k < kControllers; ++k) f << ',' << tr[k]->q_rad[i] / kDeg;
     f << '\n';
   }
 }
@@ -285,10 +291,13 @@ int main(int argc, char** argv) {
                            {"derivative_filter_s", fair.derivative_filter_s},
                            {"uk_equivalent_kp_Nm_per_rad", equivalent.kp_Nm_per_rad},
                            {"uk_equivalent_kd_Nms_per_rad", equivalent.kd_Nms_per_rad},
+                           {"same_poles_ki_Nm_per_rad_s", same_poles_pid(defaults).ki_Nm_per_rad_s},
                            {"feedforward", "nominal J a_ref + viscous + Coulomb + gravity at the reference"}};
-    const ControllerSetup setups[3] = {{JointController::kUk, defaults, false},
-                                       {JointController::kPid, defaults, false},
-                                       {JointController::kPid, with_pid(defaults, fair), true}};
+    const ControllerSetup setups[kControllers] = {
+        {JointController::kUk, defaults, false},
+        {JointController::kPid, defaults, false},
+        {JointController::kPid, with_pid(defaults, fair), true},
+        {JointController::kPid, with_pid(defaults, same_poles_pid(defaults)), true}};
     std::ofstream table(args.out_dir / "table.txt");
     const auto print = [&](const std::string& line) {
       std::cout << line << '\n';
@@ -304,30 +313,31 @@ int main(int argc, char** argv) {
                   equivalent.kd_Nms_per_rad, defaults.pid_kp_Nm_per_rad,
                   defaults.pid_ki_Nm_per_rad_s, defaults.pid_kd_Nms_per_rad);
     print(line);
-    print("case                  ctrl      rise[s]  overshoot[%]  settling[s]  sse[deg]  "
+    print("case                  ctrl            rise[s]  overshoot[%]  settling[s]  sse[deg]  "
           "sine max[deg]  sine RMSE[deg]");
     bool beats_fair_issue5 = true, beats_old_issue5 = true;
     int done = 0;
     for (const auto& c : cases) {
-      Metrics m[3];
-      for (int k = 0; k < 3; ++k) {
+      Metrics m[kControllers];
+      for (int k = 0; k < kControllers; ++k) {
         const auto ctrl = static_cast<Controller>(k);
         m[k] = measure(c, setups[k]);
         summary["cases"][c.name][controller_name(ctrl)] = metrics_json(m[k]);
-        std::snprintf(line, sizeof line, "%-21s %-8s  %7.3f  %12.3f  %11.3f  %8.4f  %13.4f  %14.4f",
+        std::snprintf(line, sizeof line, "%-21s %-14s  %7.3f  %12.3f  %11.3f  %8.4f  %13.4f  %14.4f",
                       c.name.c_str(), controller_name(ctrl), m[k].step.rise_s,
                       m[k].step.overshoot_pct, m[k].step.settling_s, m[k].step.sse_deg,
                       m[k].sine.max_deg, m[k].sine.rmse_deg);
         print(m[k].fault.empty() ? std::string(line)
                                  : c.name + "  " + controller_name(ctrl) + "  FAULT (" +
                                        m[k].fault + "): no figures");
-        std::cerr << "[" << ++done << "/" << 3 * cases.size() << "] " << c.name << "\n";
+        std::cerr << "[" << ++done << "/" << kControllers * cases.size() << "] " << c.name << "\n";
       }
       const bool vs_old = beats(m[0], m[1]), vs_fair = beats(m[0], m[2]);
       auto& row = summary["cases"][c.name];
       row["issue5_case"] = c.issue5;
       row["uk_beats_pid_old"] = vs_old;
       row["uk_beats_pid_fair"] = vs_fair;
+      row["uk_beats_pid_same_poles"] = beats(m[0], m[3]);
       row["uk_better_than_pid_fair_on"] = better_metrics(m[0], m[2]);
       row["pid_fair_better_than_uk_on"] = better_metrics(m[2], m[0]);
       if (m[0].fault.empty() && m[2].fault.empty()) {
@@ -338,7 +348,8 @@ int main(int argc, char** argv) {
         beats_fair_issue5 = beats_fair_issue5 && vs_fair;
       }
       print(std::string("  U-K beats old PID: ") + (vs_old ? "yes" : "NO") +
-            ", beats fair PID: " + (vs_fair ? "yes" : "NO") + "; U-K better than fair PID on " +
+            ", beats fair PID: " + (vs_fair ? "yes" : "NO") + ", beats same-poles PID: " +
+            (beats(m[0], m[3]) ? "yes" : "NO") + "; U-K better than fair PID on " +
             row["uk_better_than_pid_fair_on"].dump());
       write_csv(args.out_dir / ("step_" + c.name + ".csv"), m, true);
       write_csv(args.out_dir / ("sine_" + c.name + ".csv"), m, false);

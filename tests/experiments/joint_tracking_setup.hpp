@@ -96,10 +96,14 @@ inline std::vector<PlantCase> plant_cases() {
            coarse_encoders}};
 }
 
-enum class Controller { kUk, kPidOld, kPidFair };
+// kPidSamePoles: the fair PID's other reading ("the same closed-loop bandwidth as U-K"): the
+// U-K's boundary-layer PD plus a slow integral, with the same model feedforward, not searched.
+enum class Controller { kUk, kPidOld, kPidFair, kPidSamePoles };
+inline constexpr int kControllers = 4;
 
 inline const char* controller_name(Controller c) {
-  return c == Controller::kUk ? "uk" : c == Controller::kPidOld ? "pid_old" : "pid_fair";
+  constexpr const char* names[kControllers] = {"uk", "pid_old", "pid_fair", "pid_same_poles"};
+  return names[static_cast<int>(c)];
 }
 
 struct PidGains {
@@ -113,6 +117,14 @@ inline PidGains uk_equivalent_pd(const MotorDriverConfig& c) {
   const double kappa = c.uk_kappa_per_s + c.uk_rho_rad_s2 * c.uk_rho_rad_s2 / c.uk_epsilon;
   const double k = c.uk_constraint_rate_per_s;
   return {c.nominal_inertia_kgm2 * kappa * k, 0.0, c.nominal_inertia_kgm2 * (k + kappa), 0.0};
+}
+
+// ki = 5 kp /s: the integral's zero at 5 rad/s, well below the error poles (40 and 149 rad/s).
+inline PidGains same_poles_pid(const MotorDriverConfig& c) {
+  PidGains g = uk_equivalent_pd(c);
+  g.ki_Nm_per_rad_s = 5.0 * g.kp_Nm_per_rad;
+  g.derivative_filter_s = 0.0005;
+  return g;
 }
 
 inline MotorDriverConfig with_pid(MotorDriverConfig c, const PidGains& g) {

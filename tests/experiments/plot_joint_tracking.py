@@ -11,14 +11,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-CONTROLLERS = (("uk_deg", "U-K"), ("pid_old_deg", "old PID"), ("pid_fair_deg", "fair PID"))
+CONTROLLERS = (("uk_deg", "U-K"), ("pid_old_deg", "old PID"), ("pid_fair_deg", "fair PID"),
+               ("pid_same_poles_deg", "PID, U-K's poles"))
 
 
 def read(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:  # a case where every controller faulted at once
-        return {k: [] for k in ("t_s", "ref_deg", "uk_deg", "pid_old_deg", "pid_fair_deg")}
+        return {k: [] for k in ("t_s", "ref_deg") + tuple(c for c, _ in CONTROLLERS)}
     return {k: [float(r[k]) for r in rows] for k in rows[0]}
 
 
