@@ -3,9 +3,12 @@
 // penetration and five impacts (0.15-0.35 m/s) with noisy force data (seed Fig. 3); then the
 // impact-aware controller (Alg. 1: bounds, MPC, velocity task, admittance after contact)
 // starts 0.46 m above the dice, against a baseline that slows down to contact (seed Fig. 4).
+// Then (issue 26) the same learning and runs on plants that disagree with the RLS's massless
+// Kelvin-Voigt model: Hunt-Crossley and stiffening laws, the dice's mass, a 2 or 5 ms force-sensor
+// delay, and all together (summary.json `cases`; the top-level keys are the KV case's).
 // Writes out/impact/{summary.json,table.txt,*.csv,*.png}; exits non-zero when it could not
 // compute its figures or the bar fails: max_limit_ratio <= 1 (issue 9) and a pre-impact velocity
-// above the slow-down baseline's (the headline), `bar_met`.
+// above the slow-down baseline's (the headline), both on issue 9's KV plant, `bar_met`.
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -36,6 +39,31 @@ test::SoftObject soft_object(const test::ImpactScenario& sc, const Eigen::Vector
           static_cast<unsigned>(sc.seed)};
 }
 
+// Issue 26's plants that disagree with the RLS's massless Kelvin-Voigt model. Hunt-Crossley and
+// the stiffening foam equal the KV law at z_r = 0.06 m / for small z (the 60 N hold sits at
+// 0.06 m); the face mass is the dice's (impact.toml); the delays span a wrist sensor's filter.
+struct MismatchCase {
+  std::string name;
+  sim::ContactMismatch mismatch;
+  bool kv_law;  // the RLS's law: its alpha/beta errors against the truth are meaningful
+};
+
+std::vector<MismatchCase> mismatch_cases(const test::ImpactScenario& sc) {
+  sim::ContactMismatch hc, stiff, mass, d2, d5, all;
+  hc.law = sim::ContactLaw::kHuntCrossley;
+  stiff.law = sim::ContactLaw::kStiffening;
+  mass.object_mass_kg = sc.dice_mass_kg;
+  d2.force_sensor_delay_s = 0.002;
+  d5.force_sensor_delay_s = 0.005;
+  all = hc;
+  all.object_mass_kg = sc.dice_mass_kg;
+  all.force_sensor_delay_s = 0.005;
+  return {{"kelvin_voigt", {}, true},       {"hunt_crossley", hc, false},
+          {"stiffening", stiff, false},     {"object_mass", mass, true},
+          {"sensor_delay_2ms", d2, true},   {"sensor_delay_5ms", d5, true},
+          {"hc_mass_delay_5ms", all, false}};
+}
+
 mpc::ImpactControllerConfig learning_config(const test::ImpactScenario& sc) {
   mpc::ImpactControllerConfig c = sc.controller;
   c.prior_stiffness_N_per_m = sc.learning.prior_stiffness_N_per_m;
@@ -54,12 +82,14 @@ struct LearningResult {
 };
 
 LearningResult learn_material(const sim::PandaParams& params, const test::ImpactScenario& sc,
-                              const Eigen::Vector3d& surface, const fs::path& out_dir) {
+                              const Eigen::Vector3d& surface, const sim::ContactMismatch& mismatch,
+                              const fs::path& csv_path) {
   const sim::PandaDynamics model = params.dynamics();
   const test::LearningPlan& lp = sc.learning;
   const Eigen::Vector3d start = surface + Eigen::Vector3d(0, 0, lp.start_gap_m);
-  ImpactLoop loop(params, soft_object(sc, surface), learning_config(sc), pose_at(model, start));
-  std::ofstream csv(out_dir / "learning.csv");
+  ImpactLoop loop(params, soft_object(sc, surface), learning_config(sc), pose_at(model, start),
+                  mismatch);
+  std::ofstream csv(csv_path);
   csv << "t_s,z_m,zdot_mps,force_meas_N,in_contact,alpha_hat,beta_hat\n";
   const double dt = sc.controller.dt_s;
   const double d_adm = sc.controller.admittance_damping_Ns_per_m;
@@ -140,6 +170,8 @@ struct RunResult {
   double peak_force_N = 0, final_force_N = 0, max_limit_ratio = 0, max_penetration_m = 0;
   bool contact = false;
   int fallbacks = 0, saturated = 0;
+  // The learned KV model against the true contact force over the run's contact samples.
+  double rls_force_rms_error_N = 0, rls_force_max_error_N = 0;
 };
 
 void write_plan(std::ofstream& csv, const std::string& label, double t0, const mpc::MpcPlan& plan,
@@ -153,8 +185,8 @@ void write_plan(std::ofstream& csv, const std::string& label, double t0, const m
 
 RunResult run_impact(const sim::PandaParams& params, const test::ImpactScenario& sc,
                      const LearningResult& learned, mpc::ApproachMode mode,
-                     const Eigen::Vector3d& surface, const fs::path& csv_path,
-                     std::ofstream* plans) {
+                     const Eigen::Vector3d& surface, const sim::ContactMismatch& mismatch,
+                     const fs::path& csv_path, std::ofstream* plans) {
   mpc::ImpactControllerConfig config = sc.controller;
   config.approach = mode;
   config.baseline = sc.baseline;
@@ -162,7 +194,9 @@ RunResult run_impact(const sim::PandaParams& params, const test::ImpactScenario&
   config.prior_stiffness_N_per_m = learned.rls.estimate()(0);
   config.prior_damping_Ns_per_m = learned.rls.estimate()(1);
   ImpactLoop loop(params, soft_object(sc, surface), config,
-                  pose_at(params.dynamics(), sc.start_tool_m));
+                  pose_at(params.dynamics(), sc.start_tool_m), mismatch);
+  double err2 = 0;
+  int contact_samples = 0;
   loop.controller().set_learning_state(learned.rls);
   std::ofstream csv(csv_path);
   csv << "t_s,v_mps,v_bound_mps,v_ref_mps,force_N,force_meas_N,z_m,m_eff_kg,ratio_qd,ratio_qdd,"
@@ -197,6 +231,14 @@ RunResult run_impact(const sim::PandaParams& params, const test::ImpactScenario&
     r.peak_force_N = std::max(r.peak_force_N, f);
     r.max_penetration_m = std::max(r.max_penetration_m, loop.plant().penetration_m());
     r.final_force_N = f;
+    if (loop.plant().penetration_m() > 0) {
+      const auto& est = learned.rls.estimate();
+      const double e = est(0) * loop.plant().penetration_m() +
+                       est(1) * loop.plant().penetration_rate_mps() - f;
+      err2 += e * e;
+      ++contact_samples;
+      r.rls_force_max_error_N = std::max(r.rls_force_max_error_N, std::abs(e));
+    }
     const Eigen::Vector3d& ratios = loop.last_ratios();
     csv << t << ',' << o.normal_velocity_mps << ',' << o.velocity_bound_mps << ','
         << o.velocity_reference_mps << ',' << f << ',' << loop.measured_force_N() << ','
@@ -205,7 +247,63 @@ RunResult run_impact(const sim::PandaParams& params, const test::ImpactScenario&
         << mpc::to_string(o.bounds_status) << ',' << mpc::to_string(o.mpc_status) << '\n';
   }
   r.max_limit_ratio = loop.max_limit_ratio();
+  r.rls_force_rms_error_N = std::sqrt(err2 / std::max(1, contact_samples));
   return r;
+}
+
+struct CaseResult {
+  LearningResult learned;
+  RunResult ours, base;
+};
+
+CaseResult run_case(const sim::PandaParams& params, const test::ImpactScenario& sc,
+                    const Eigen::Vector3d& surface, const MismatchCase& c, const fs::path& out,
+                    bool nominal) {
+  CaseResult r;
+  const std::string suffix = nominal ? "" : "_" + c.name;
+  r.learned = learn_material(params, sc, surface, c.mismatch, out / ("learning" + suffix + ".csv"));
+  std::ofstream plans;
+  if (nominal) {
+    plans.open(out / "plans.csv");
+    plans << "label,t_s,zdot_mps,z_m,force_N\n";
+  }
+  r.ours = run_impact(params, sc, r.learned, mpc::ApproachMode::kMpcBound, surface, c.mismatch,
+                      out / ("impact_mpc" + suffix + ".csv"), nominal ? &plans : nullptr);
+  r.base = run_impact(params, sc, r.learned, mpc::ApproachMode::kSlowDown, surface, c.mismatch,
+                      out / ("impact_baseline" + suffix + ".csv"), nullptr);
+  return r;
+}
+
+bool computed(const CaseResult& r) {
+  return r.learned.ok && r.ours.contact && r.base.contact &&
+         std::isfinite(r.ours.pre_impact_velocity_mps) && std::isfinite(r.ours.max_limit_ratio);
+}
+
+// Per mismatch case: the headline figures and whether issue 9's claims survive.
+nlohmann::json case_json(const CaseResult& r, const MismatchCase& c,
+                         const test::ImpactScenario& sc) {
+  nlohmann::json j = {{"pre_impact_velocity_mps", r.ours.pre_impact_velocity_mps},
+                      {"max_limit_ratio", r.ours.max_limit_ratio},
+                      {"peak_force_N", r.ours.peak_force_N},
+                      {"final_force_N", r.ours.final_force_N},
+                      {"max_penetration_m", r.ours.max_penetration_m},
+                      {"baseline_pre_impact_velocity_mps", r.base.pre_impact_velocity_mps},
+                      {"baseline_max_limit_ratio", r.base.max_limit_ratio},
+                      {"fallback_cycles", r.ours.fallbacks},
+                      {"rls_alpha_N_per_m", r.learned.rls.estimate()(0)},
+                      {"rls_beta_Ns_per_m", r.learned.rls.estimate()(1)},
+                      {"rls_force_rms_error_N", r.ours.rls_force_rms_error_N},
+                      {"rls_force_max_error_N", r.ours.rls_force_max_error_N},
+                      {"computed", computed(r)},
+                      {"limits_respected", r.ours.max_limit_ratio <= 1.0},
+                      {"penetration_within_bound", r.ours.max_penetration_m <= sc.max_penetration_m},
+                      {"faster_than_baseline",
+                       r.ours.pre_impact_velocity_mps > r.base.pre_impact_velocity_mps}};
+  if (c.kv_law) {
+    j["rls_alpha_err_pct"] = r.learned.alpha_err_pct;
+    j["rls_beta_err_pct"] = r.learned.beta_err_pct;
+  }
+  return j;
 }
 
 }  // namespace
@@ -217,16 +315,17 @@ int main(int argc, char** argv) {
     const sim::PandaParams params = sim::load_panda_params(sim::default_panda_config_path());
     const test::ImpactScenario sc = test::load_impact_scenario(PLANTAR_CONFIG_DIR "/impact.toml");
     const Eigen::Vector3d surface = sc.start_tool_m - Eigen::Vector3d(0, 0, sc.drop_to_contact_m);
-
-    const LearningResult learned = learn_material(params, sc, surface, args.out_dir);
-    std::ofstream plans(args.out_dir / "plans.csv");
-    plans << "label,t_s,zdot_mps,z_m,force_N\n";
-    const RunResult ours = run_impact(params, sc, learned, mpc::ApproachMode::kMpcBound, surface,
-                                      args.out_dir / "impact_mpc.csv", &plans);
-    const RunResult base = run_impact(params, sc, learned, mpc::ApproachMode::kSlowDown, surface,
-                                      args.out_dir / "impact_baseline.csv", nullptr);
-
+    const std::vector<MismatchCase> cases = mismatch_cases(sc);
     nlohmann::json summary;
+    std::vector<CaseResult> results;
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      std::cerr << "impact: " << cases[k].name << "...\n";
+      results.push_back(run_case(params, sc, surface, cases[k], args.out_dir, k == 0));
+      summary["cases"][cases[k].name] = case_json(results.back(), cases[k], sc);
+    }
+    const LearningResult& learned = results.front().learned;
+    const RunResult& ours = results.front().ours;
+    const RunResult& base = results.front().base;
     summary["pre_impact_velocity_mps"] = ours.pre_impact_velocity_mps;
     summary["max_limit_ratio"] = ours.max_limit_ratio;
     summary["peak_force_N"] = ours.peak_force_N;
@@ -286,14 +385,32 @@ int main(int argc, char** argv) {
                   learned.rls.estimate()(1), sc.damping_Ns_per_m, learned.beta_err_pct,
                   learned.penetration_data_s);
     print(line);
+    print("");
+    print("Issue 26: the same run on plants that disagree with the RLS's massless KV model");
+    print("case                pre-impact  baseline  max|.|/lim  peak F  max pen.  alpha^     "
+          "beta^   KV fit rms/max  limits  pen.  faster");
+    print("                       [m/s]     [m/s]                [N]     [m]     [N/m]   [N s/m]"
+          "       [N]");
+    for (const auto& c : cases) {
+      const auto& j = summary["cases"][c.name];
+      std::snprintf(line, sizeof line,
+                    "%-18s  %9.3f  %8.3f  %10.3f  %6.1f  %8.3f  %8.1f  %7.2f  %6.1f / %5.1f  %-6s  "
+                    "%-4s  %s",
+                    c.name.c_str(), j["pre_impact_velocity_mps"].get<double>(),
+                    j["baseline_pre_impact_velocity_mps"].get<double>(),
+                    j["max_limit_ratio"].get<double>(), j["peak_force_N"].get<double>(),
+                    j["max_penetration_m"].get<double>(), j["rls_alpha_N_per_m"].get<double>(),
+                    j["rls_beta_Ns_per_m"].get<double>(), j["rls_force_rms_error_N"].get<double>(),
+                    j["rls_force_max_error_N"].get<double>(),
+                    j["limits_respected"].get<bool>() ? "ok" : "EXCEED",
+                    j["penetration_within_bound"].get<bool>() ? "ok" : "OVER",
+                    j["faster_than_baseline"].get<bool>() ? "yes" : "NO");
+      print(line);
+    }
     std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
-    plans.close();
     test::plot(args, "plot_impact.py");
-    const bool computed = learned.ok && ours.contact && base.contact &&
-                          std::isfinite(ours.pre_impact_velocity_mps) &&
-                          std::isfinite(ours.max_limit_ratio);
-    if (!computed) {
-      std::cerr << "impact: could not compute the figures (learning ok " << learned.ok
+    if (!computed(results.front())) {
+      std::cerr << "impact: could not compute the nominal figures (learning ok " << learned.ok
                 << ", contact " << ours.contact << "/" << base.contact << ")\n";
       return 1;
     }

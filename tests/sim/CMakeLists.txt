@@ -9,3 +9,6 @@ plantar_add_host_test(NAME sim_softfoot_imu SOURCES test_softfoot_imu.cpp LIBS p
 # Issue 26: the joint plant's optional imperfections against closed forms, and their range checks.
 plantar_add_host_test(NAME sim_joint_imperfections SOURCES test_joint_imperfections.cpp
                       LIBS plantar::sim LABELS unit)
+# Issue 26: the Panda contact plant's mismatch options (laws, object mass, sensor delay).
+plantar_add_host_test(NAME sim_panda_contact_mismatch SOURCES test_panda_contact_mismatch.cpp
+                      LIBS plantar::sim LABELS unit)

@@ -1,6 +1,6 @@
 // The seed-002 closed loop for tests and the impact experiment: the simulated Panda with a soft
-// object, the impact controller, and a noisy force sensor, stepped at the control rate; plus the
-// ArmState (M, h, J, J_dot q_dot) of a configuration and a pose-IK helper.
+// object, the impact controller, and a noisy (optionally delayed) force sensor, stepped at the
+// control rate; plus the ArmState (M, h, J, J_dot q_dot) of a configuration and a pose-IK helper.
 #pragma once
 
 #include <algorithm>
@@ -46,10 +46,12 @@ struct SoftObject {
 
 class ImpactLoop {
  public:
+  // mismatch (issue 26): other contact laws, the object's mass, a force-sensor delay.
   ImpactLoop(const sim::PandaParams& params, const SoftObject& object,
-             const mpc::ImpactControllerConfig& config, const sim::PandaVector& q0)
+             const mpc::ImpactControllerConfig& config, const sim::PandaVector& q0,
+             const sim::ContactMismatch& mismatch = {})
       : limits_(params.limits),
-        plant_(params, plant_object(object), q0, sim::PandaVector::Zero()),
+        plant_(params, plant_object(object, mismatch), q0, sim::PandaVector::Zero()),
         controller_(params.dynamics(), params.limits, config, q0,
                     params.dynamics().chain().forward(q0)),
         rng_(object.seed),
@@ -58,7 +60,7 @@ class ImpactLoop {
 
   // One control cycle; velocity: an external reference along n (nullopt: the controller's own).
   const mpc::ControllerOutput& cycle(std::optional<double> velocity = std::nullopt) {
-    measured_force_N_ = plant_.contact_force_N() + noise_(rng_);
+    measured_force_N_ = plant_.sensed_force_N() + noise_(rng_);
     const mpc::ControllerOutput& out =
         velocity
             ? controller_.step_with_velocity(plant_.q(), plant_.qd(), measured_force_N_, *velocity)
@@ -77,11 +79,13 @@ class ImpactLoop {
   const Eigen::Vector3d& last_ratios() const { return last_ratios_; }
 
  private:
-  static sim::SoftObjectParams plant_object(const SoftObject& o) {
+  static sim::SoftObjectParams plant_object(const SoftObject& o,
+                                            const sim::ContactMismatch& mismatch) {
     sim::SoftObjectParams p;
     p.stiffness_N_per_m = o.stiffness_N_per_m;
     p.damping_Ns_per_m = o.damping_Ns_per_m;
     p.surface_point_m = o.surface_point_m;
+    p.mismatch = mismatch;
     return p;
   }
 
