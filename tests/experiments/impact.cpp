@@ -172,6 +172,9 @@ struct RunResult {
   int fallbacks = 0, saturated = 0;
   // The learned KV model against the true contact force over the run's contact samples.
   double rls_force_rms_error_N = 0, rls_force_max_error_N = 0;
+  // Where the largest ratio happens: up to 10 ms after touch (the impact) and later (in contact).
+  double impact_limit_ratio = 0, post_impact_limit_ratio = 0;
+  Eigen::Vector3d max_ratios = Eigen::Vector3d::Zero();  // qd, qdd, tau over the run
 };
 
 void write_plan(std::ofstream& csv, const std::string& label, double t0, const mpc::MpcPlan& plan,
@@ -240,6 +243,10 @@ RunResult run_impact(const sim::PandaParams& params, const test::ImpactScenario&
       r.rls_force_max_error_N = std::max(r.rls_force_max_error_N, std::abs(e));
     }
     const Eigen::Vector3d& ratios = loop.last_ratios();
+    r.max_ratios = r.max_ratios.cwiseMax(ratios);
+    const bool after_impact = r.contact && t > r.contact_time_s + 0.01;
+    (after_impact ? r.post_impact_limit_ratio : r.impact_limit_ratio) =
+        std::max(after_impact ? r.post_impact_limit_ratio : r.impact_limit_ratio, ratios.maxCoeff());
     csv << t << ',' << o.normal_velocity_mps << ',' << o.velocity_bound_mps << ','
         << o.velocity_reference_mps << ',' << f << ',' << loop.measured_force_N() << ','
         << loop.plant().penetration_m() << ',' << o.effective_mass_kg << ',' << ratios(0) << ','
@@ -284,6 +291,10 @@ nlohmann::json case_json(const CaseResult& r, const MismatchCase& c,
                          const test::ImpactScenario& sc) {
   nlohmann::json j = {{"pre_impact_velocity_mps", r.ours.pre_impact_velocity_mps},
                       {"max_limit_ratio", r.ours.max_limit_ratio},
+                      {"limit_ratio_until_10ms_after_touch", r.ours.impact_limit_ratio},
+                      {"limit_ratio_later_in_contact", r.ours.post_impact_limit_ratio},
+                      {"max_ratio_qd_qdd_tau", {r.ours.max_ratios(0), r.ours.max_ratios(1),
+                                                r.ours.max_ratios(2)}},
                       {"peak_force_N", r.ours.peak_force_N},
                       {"final_force_N", r.ours.final_force_N},
                       {"max_penetration_m", r.ours.max_penetration_m},
