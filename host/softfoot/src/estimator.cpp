@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/QR>
+
 namespace plantar::softfoot {
 namespace {
 
@@ -74,42 +76,6 @@ SoftFootEstimator::SoftFootEstimator(const SoftFootModel& model,
                   {0.5, 0.5},
                   -1.0};
     entry = pair.centre_b_m;
-  }
-}
-
-void SoftFootEstimator::calibrate(std::span<const ImuFrame> frames, const BodyAngles& reference) {
-  for (const double a : reference) {
-    if (!std::isfinite(a)) {
-      throw std::invalid_argument("SoftFootEstimator::calibrate: non-finite reference angle");
-    }
-  }
-  std::array<double, kImuCount> sum{};
-  int used = 0;
-  for (const ImuFrame& frame : frames) {
-    std::array<double, kImuCount> err{};
-    bool usable = true;
-    for (int i = 0; i < kImuCount && usable; ++i) {
-      const Quaterniond& q = frame.orientation[i];
-      usable = frame.valid[i] && finite(q) &&
-               std::abs(q.norm() - 1.0) <= settings_.max_quaternion_norm_error;
-      if (usable) {
-        const ImuPlaneAngle a = imu_sagittal_angle(q.normalized());
-        err[i] =
-            wrap(a.angle_rad - reference[model_.imus[i].body] - model_.imus[i].mounting_angle_rad);
-      }
-    }
-    if (usable) {
-      for (int i = 0; i < kImuCount; ++i) {
-        sum[i] += err[i];
-      }
-      ++used;
-    }
-  }
-  if (used == 0) {
-    throw std::invalid_argument("SoftFootEstimator::calibrate: no frame with every IMU usable");
-  }
-  for (int i = 0; i < kImuCount; ++i) {
-    offsets_[i] = sum[i] / used;
   }
 }
 
@@ -242,30 +208,28 @@ void SoftFootEstimator::fill_outputs(const StaticsVector& f, const BodyAngles& a
   out.poses = poses;
 }
 
-SoftFootEstimate SoftFootEstimator::estimate(const ImuFrame& frame) {
-  BodyAngles angles{};
+bool SoftFootEstimator::prepare(const ImuFrame& frame, BodyAngles& angles, Poses& poses,
+                                double& correction, SoftFootEstimate& out) {
   EstimateStatus status = EstimateStatus::kValid;
   int bad_imu = -1;
   if (!body_angles(frame, angles, status, bad_imu)) {
-    return invalid(status, bad_imu, frame.time_s);
+    out = invalid(status, bad_imu, frame.time_s);
+    return false;
   }
-  double correction = 0;
   if (!refine(angles, correction)) {
-    return invalid(EstimateStatus::kClosureFailed, -1, frame.time_s);
+    out = invalid(EstimateStatus::kClosureFailed, -1, frame.time_s);
+    return false;
   }
-  const Poses poses = poses_from_angles(model_, angles);
+  poses = poses_from_angles(model_, angles);
   assemble_statics(model_, poses, references_, settings_.length_scale_m, system_);
-  const bool factored = lu_.factor(system_.a);
-  const double rcond = lu_.rcond();
-  if (!factored || !(rcond >= settings_.min_rcond)) {
-    SoftFootEstimate e = invalid(EstimateStatus::kIllConditioned, -1, frame.time_s);
-    e.rcond = std::isfinite(rcond) ? rcond : 0.0;
-    e.closure_correction_rad = correction;
-    return e;
-  }
-  const StaticsVector f = lu_.solve(system_.b);
+  return true;
+}
+
+SoftFootEstimate SoftFootEstimator::accept(const StaticsVector& f, const BodyAngles& angles,
+                                           const Poses& poses, double rcond, double correction,
+                                           double time_s) {
   if (!f.allFinite()) {
-    return invalid(EstimateStatus::kNonFinite, -1, frame.time_s);
+    return invalid(EstimateStatus::kNonFinite, -1, time_s);
   }
   SoftFootEstimate e;
   e.valid = true;
@@ -276,8 +240,60 @@ SoftFootEstimate SoftFootEstimator::estimate(const ImuFrame& frame) {
   e.closure_correction_rad = correction;
   last_ = e.forces;
   has_last_ = true;
-  last_time_s_ = frame.time_s;
+  last_time_s_ = time_s;
   since_valid_ = 0;
+  return e;
+}
+
+SoftFootEstimate SoftFootEstimator::estimate(const ImuFrame& frame) {
+  BodyAngles angles{};
+  Poses poses{};
+  double correction = 0;
+  SoftFootEstimate e;
+  if (!prepare(frame, angles, poses, correction, e)) {
+    return e;
+  }
+  const bool factored = lu_.factor(system_.a);
+  const double rcond = lu_.rcond();
+  if (!factored || !(rcond >= settings_.min_rcond)) {
+    e = invalid(EstimateStatus::kIllConditioned, -1, frame.time_s);
+    e.rcond = std::isfinite(rcond) ? rcond : 0.0;
+    e.closure_correction_rad = correction;
+    return e;
+  }
+  return accept(lu_.solve(system_.b), angles, poses, rcond, correction, frame.time_s);
+}
+
+SoftFootEstimate SoftFootEstimator::estimate_with_known_load(const ImuFrame& frame,
+                                                             double load_N) {
+  if (!std::isfinite(load_N)) {
+    return invalid(EstimateStatus::kNonFinite, -1, frame.time_s);
+  }
+  BodyAngles angles{};
+  Poses poses{};
+  double correction = 0;
+  SoftFootEstimate e;
+  if (!prepare(frame, angles, poses, correction, e)) {
+    return e;
+  }
+  // W moves to the right-hand side; the other 35 unknowns by least squares.
+  constexpr int n = kUnknownCount - 1;
+  Eigen::Matrix<double, kUnknownCount, n> a;
+  a << system_.a.leftCols<kLoadUnknown>(), system_.a.rightCols<n - kLoadUnknown>();
+  const StaticsVector b = system_.b - system_.a.col(kLoadUnknown) * load_N;
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, kUnknownCount, n>> qr(a);
+  const auto r_diag = qr.matrixR().diagonal().cwiseAbs();
+  const double rcond = r_diag.maxCoeff() > 0 ? r_diag.minCoeff() / r_diag.maxCoeff() : 0.0;
+  if (!(rcond >= settings_.min_rcond)) {
+    e = invalid(EstimateStatus::kIllConditioned, -1, frame.time_s);
+    e.rcond = std::isfinite(rcond) ? rcond : 0.0;
+    return e;
+  }
+  const Eigen::Matrix<double, n, 1> x = qr.solve(b);
+  StaticsVector f;
+  f << x.head<kLoadUnknown>(), load_N, x.tail<n - kLoadUnknown>();
+  e = accept(f, angles, poses, rcond, correction, frame.time_s);
+  e.load_residual_N = (a * x - b).norm();
   return e;
 }
 

@@ -22,7 +22,10 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
+#include <stdexcept>
+#include <string>
 
 #include "plantar/common/softfoot_model.hpp"
 #include "plantar/softfoot/statics.hpp"
@@ -51,6 +54,34 @@ struct SoftFootEstimatorSettings {
   int closure_iterations = 6;
   double closure_tolerance_m = 1e-12;
   double length_scale_m = 0.1;  // moment rows are divided by it
+  // Mounting calibration (issue 26): the IMUs are mounted within +-2 deg (config/softfoot.toml
+  // imu.mounting_error_max_deg); an offset beyond this says the foot is not in the reference
+  // (unloaded) posture, or an IMU is loose.
+  double max_mounting_offset_rad = 4.0 * 3.14159265358979323846 / 180.0;
+  // Each IMU's angle may wander this much over the calibration frames (at rest: noise only).
+  double max_calibration_spread_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  // A load measured by other means (ankle torque, load cell) above this refuses the calibration.
+  double max_calibration_load_N = 0.5;
+};
+
+// Why calibrate() refused (the offsets are then unchanged).
+enum class CalibrationRefusal : std::uint8_t {
+  kNoUsableFrame,  // no frame with every IMU valid
+  kLoaded,         // the measured load says the foot is not unloaded
+  kMoving,         // an IMU's angle spread over the frames: the foot is not at rest
+  kNotReference,   // an offset beyond max_mounting_offset_rad: not the reference posture
+};
+
+class CalibrationRefused : public std::invalid_argument {
+ public:
+  CalibrationRefused(CalibrationRefusal reason, int imu, const std::string& what)
+      : std::invalid_argument(what), reason_(reason), imu_(imu) {}
+  CalibrationRefusal reason() const { return reason_; }
+  int imu() const { return imu_; }  // the offending IMU, -1 if none
+
+ private:
+  CalibrationRefusal reason_;
+  int imu_;
 };
 
 struct SoftFootForces {
@@ -77,6 +108,7 @@ struct SoftFootEstimate {
   std::uint32_t samples_since_valid = 0;
   double rcond = 0;                   // of this sample's A (0 if not reached)
   double closure_correction_rad = 0;  // largest refinement change of an angle
+  double load_residual_N = 0;         // estimate_with_known_load(): |A f - b| (rows in newtons)
 };
 
 class SoftFootEstimator {
@@ -86,12 +118,22 @@ class SoftFootEstimator {
 
   // Mounting offsets from frames taken with the foot at rest in a known posture (e.g. unloaded
   // on a jig): offset_i = mean(measured_i - reference angle of its body - nominal mounting).
-  // Throws std::invalid_argument (offsets unchanged) if no frame has every IMU usable or a
-  // reference angle is not finite.
-  void calibrate(std::span<const ImuFrame> frames, const BodyAngles& reference);
+  // Throws std::invalid_argument (offsets unchanged) if a reference angle is not finite, and
+  // CalibrationRefused (a std::invalid_argument, offsets unchanged) with the reason when no frame
+  // has every IMU usable, measured_load_N (if finite) exceeds max_calibration_load_N, an IMU
+  // moved over the frames, or an offset exceeds max_mounting_offset_rad (calibration.cpp).
+  void calibrate(std::span<const ImuFrame> frames, const BodyAngles& reference,
+                 double measured_load_N = std::numeric_limits<double>::quiet_NaN());
   const std::array<double, kImuCount>& mounting_offsets_rad() const { return offsets_; }
+  // A stored calibration (calibration_store.hpp): every offset finite and within
+  // max_mounting_offset_rad, else std::invalid_argument naming the IMU (offsets unchanged).
+  void set_mounting_offsets(const std::array<double, kImuCount>& offsets_rad);
 
   SoftFootEstimate estimate(const ImuFrame& frame);
+  // Seed 001's eq. 1 as written: the load W is known (e.g. from the leg), not solved for. The
+  // 36 balances then over-determine the 35 other unknowns: least squares (column-pivoting QR);
+  // rcond is the QR's |R_min / R_max|; the balance residual is in load_residual_N.
+  SoftFootEstimate estimate_with_known_load(const ImuFrame& frame, double load_N);
 
   // The sagittal body angles of a frame (step 1), before refinement; false if an IMU is unusable.
   bool body_angles(const ImuFrame& frame, BodyAngles& out, EstimateStatus& status,
@@ -108,6 +150,11 @@ class SoftFootEstimator {
   };
   bool refine(BodyAngles& angles, double& correction) const;
   SoftFootEstimate invalid(EstimateStatus status, int bad_imu, double time_s);
+  // Steps 1-2 and the assembly of A, b: false (with `out` the invalid estimate) on bad input.
+  bool prepare(const ImuFrame& frame, BodyAngles& angles, Poses& poses, double& correction,
+               SoftFootEstimate& out);
+  SoftFootEstimate accept(const StaticsVector& f, const BodyAngles& angles, const Poses& poses,
+                          double rcond, double correction, double time_s);
   void fill_outputs(const StaticsVector& f, const BodyAngles& angles, const Poses& poses,
                     SoftFootForces& out) const;
 
