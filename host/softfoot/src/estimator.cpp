@@ -246,22 +246,7 @@ SoftFootEstimate SoftFootEstimator::accept(const StaticsVector& f, const BodyAng
 }
 
 SoftFootEstimate SoftFootEstimator::estimate(const ImuFrame& frame) {
-  BodyAngles angles{};
-  Poses poses{};
-  double correction = 0;
-  SoftFootEstimate e;
-  if (!prepare(frame, angles, poses, correction, e)) {
-    return e;
-  }
-  const bool factored = lu_.factor(system_.a);
-  const double rcond = lu_.rcond();
-  if (!factored || !(rcond >= settings_.min_rcond)) {
-    e = invalid(EstimateStatus::kIllConditioned, -1, frame.time_s);
-    e.rcond = std::isfinite(rcond) ? rcond : 0.0;
-    e.closure_correction_rad = correction;
-    return e;
-  }
-  return accept(lu_.solve(system_.b), angles, poses, rcond, correction, frame.time_s);
+  return solve(frame, false, 0.0);
 }
 
 SoftFootEstimate SoftFootEstimator::estimate_with_known_load(const ImuFrame& frame,
@@ -269,12 +254,27 @@ SoftFootEstimate SoftFootEstimator::estimate_with_known_load(const ImuFrame& fra
   if (!std::isfinite(load_N)) {
     return invalid(EstimateStatus::kNonFinite, -1, frame.time_s);
   }
+  return solve(frame, true, load_N);
+}
+
+SoftFootEstimate SoftFootEstimator::solve(const ImuFrame& frame, bool load_known, double load_N) {
   BodyAngles angles{};
   Poses poses{};
   double correction = 0;
   SoftFootEstimate e;
   if (!prepare(frame, angles, poses, correction, e)) {
     return e;
+  }
+  if (!load_known) {
+    const bool factored = lu_.factor(system_.a);
+    const double rcond = lu_.rcond();
+    if (!factored || !(rcond >= settings_.min_rcond)) {
+      e = invalid(EstimateStatus::kIllConditioned, -1, frame.time_s);
+      e.rcond = std::isfinite(rcond) ? rcond : 0.0;
+      e.closure_correction_rad = correction;
+      return e;
+    }
+    return accept(lu_.solve(system_.b), angles, poses, rcond, correction, frame.time_s);
   }
   // W moves to the right-hand side; the other 35 unknowns by least squares.
   constexpr int n = kUnknownCount - 1;
@@ -287,6 +287,7 @@ SoftFootEstimate SoftFootEstimator::estimate_with_known_load(const ImuFrame& fra
   if (!(rcond >= settings_.min_rcond)) {
     e = invalid(EstimateStatus::kIllConditioned, -1, frame.time_s);
     e.rcond = std::isfinite(rcond) ? rcond : 0.0;
+    e.closure_correction_rad = correction;
     return e;
   }
   const Eigen::Matrix<double, n, 1> x = qr.solve(b);

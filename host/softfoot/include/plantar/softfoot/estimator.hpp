@@ -153,6 +153,7 @@ class SoftFootEstimator {
   // Steps 1-2 and the assembly of A, b: false (with `out` the invalid estimate) on bad input.
   bool prepare(const ImuFrame& frame, BodyAngles& angles, Poses& poses, double& correction,
                SoftFootEstimate& out);
+  SoftFootEstimate solve(const ImuFrame& frame, bool load_known, double load_N);
   SoftFootEstimate accept(const StaticsVector& f, const BodyAngles& angles, const Poses& poses,
                           double rcond, double correction, double time_s);
   void fill_outputs(const StaticsVector& f, const BodyAngles& angles, const Poses& poses,
