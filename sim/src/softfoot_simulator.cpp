@@ -97,7 +97,8 @@ int post_under(const Terrain& terrain, double x_m) {
 PadState pad_state(const SoftFootParams& p, const Terrain& terrain, const Poses& poses, int k) {
   const softfoot::Pad& pad = p.model.pads[k];
   PadState s;
-  s.centre_m = softfoot::world_point(poses[pad.body], pad.centre_m);
+  s.centre_m = softfoot::world_point(poses[pad.body],
+                                     pad.centre_m + Vec2{p.contact_offset_x_m[k], 0.0});
   s.post = post_under(terrain, s.centre_m.x());
   if (s.post >= 0) {
     s.penetration_m = terrain[s.post].top_m - (s.centre_m.y() - pad.radius_m);
@@ -454,6 +455,14 @@ std::vector<double> solve_unloaded(Problem& pb, double tension_N) {
 // The rest length follows from the zero-load posture under the pretension, found with the
 // tension held constant; the elastic tendon then holds that posture and tension.
 SoftFootSimulator::SoftFootSimulator(const SoftFootParams& params) : params_(params) {
+  for (int k = 0; k < softfoot::kPadCount; ++k) {
+    if (!(std::abs(params.contact_offset_x_m[k]) <= 0.01)) {
+      throw std::invalid_argument("SoftFootSimulator: SoftFootParams.contact_offset_x_m[" +
+                                  std::to_string(k) + "] = " +
+                                  std::to_string(params.contact_offset_x_m[k]) +
+                                  " must be within +-0.01 m");
+    }
+  }
   const Terrain none;
   Problem pb = unloaded_problem(params_, none);
   std::vector<double> z = solve_unloaded(pb, params_.zero_load_tendon_tension_N);

@@ -56,7 +56,7 @@ target_compile_definitions(experiment_impact PRIVATE
                            PLANTAR_PLOT_PYTHON="${PLANTAR_PLOT_PYTHON}"
                            PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
 # SoftFoot posture-to-force, seed 001 Table III / Fig. 6-7 (issue 7).
-plantar_add_experiment(NAME softfoot-table3 SOURCES softfoot_table3.cpp TIMEOUT 300
+plantar_add_experiment(NAME softfoot-table3 SOURCES softfoot_table3.cpp softfoot_effects.cpp TIMEOUT 300
                        LIBS plantar::softfoot plantar::sim plantar::test_support
                             nlohmann_json::nlohmann_json)
 target_compile_definitions(experiment_softfoot-table3 PRIVATE

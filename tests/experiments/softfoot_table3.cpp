@@ -19,6 +19,7 @@
 #include <fstream>
 #include <iostream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -26,111 +27,16 @@
 #include "plantar/sim/softfoot_imu.hpp"
 #include "plantar/sim/softfoot_simulator.hpp"
 #include "plantar/softfoot/estimator.hpp"
+#include "softfoot_effects.hpp"
+#include "softfoot_trials.hpp"
 
 namespace {
+
+using namespace plantar::test::softfoot_table3;
 
 using namespace plantar;
 namespace fs = std::filesystem;
 using softfoot::kFasciaPhalanges;
-
-constexpr double kLoad_N = 12.0;
-constexpr double kFixedTop_m = 0.013;
-constexpr std::array<double, 4> kHeights_mm = {7, 11, 15, 19};
-constexpr int kRepetitions = 2;               // per height: 8 trials per position
-constexpr int kCalibrationFrames = 20;        // unloaded foot, for the mounting offsets
-constexpr std::uint64_t kImuSeed = 20191017;  // the paper's acceptance date
-constexpr double kHeading_rad = 0.3;
-// Issue 7's bar: every position identified in >= 95 % of trials, mean |e_T| <= 5 %.
-constexpr double kBarMinDiag_pct = 95.0;
-constexpr double kBarMeanAbsET_pct = 5.0;
-
-// Table III of the paper (actual rows, estimated columns, %).
-constexpr double kPaperConfusion[6][6] = {{100, 0, 0, 0, 0, 0},      {87.5, 0, 0, 0, 0, 12.5},
-                                          {0, 0, 100, 0, 0, 0},      {0, 0, 0, 87.5, 0, 12.5},
-                                          {0, 0, 0, 12.5, 12.5, 75}, {0, 0, 0, 0, 0, 100}};
-
-// The bodies the paper scores (eq. 13-14): the obstacle phalanx, metacarpus, heel.
-struct Scored {
-  double phalanx, metacarpus, heel;
-  double sum() const { return phalanx + metacarpus + heel; }
-};
-
-struct Trial {
-  int position = 0;  // 1..6
-  double height_mm = 0;
-  int repetition = 0;
-  bool valid = false;
-  std::string status;
-  int identified = 0;
-  Scored truth{}, estimate{};
-  double e_p = 0, e_m = 0, e_h = 0, e_T = 0;  // eq. 13-14
-  double load_N = 0, tendon_true_N = 0, tendon_N = 0, rcond = 0;
-  bool three_contacts = false;
-};
-
-sim::Terrain terrain(const softfoot::SoftFootModel& m, int phalanx, double top_m) {
-  return {{m.pads[softfoot::kHeelPad].centre_m.x(), 0.015, kFixedTop_m},
-          {m.pads[softfoot::kMetacarpusPad].centre_m.x(), 0.015, kFixedTop_m},
-          {m.pads[phalanx].centre_m.x(), 0.009, top_m}};
-}
-
-Scored scored(const std::array<double, softfoot::kPadCount>& pads, int phalanx) {
-  return {pads[phalanx], pads[softfoot::kMetacarpusPad], pads[softfoot::kHeelPad]};
-}
-
-std::array<double, softfoot::kPadCount> pad_forces(const sim::SoftFootEquilibrium& eq) {
-  std::array<double, softfoot::kPadCount> f{};
-  for (int k = 0; k < softfoot::kPadCount; ++k) {
-    f[k] = eq.pads[k].force_N;
-  }
-  return f;
-}
-
-bool exactly_three_contacts(const sim::SoftFootEquilibrium& eq, int phalanx) {
-  for (int k = 0; k < softfoot::kPadCount; ++k) {
-    const bool expected = k == softfoot::kHeelPad || k == softfoot::kMetacarpusPad || k == phalanx;
-    if (eq.pads[k].touching != expected) {
-      return false;
-    }
-  }
-  return true;
-}
-
-Trial score(int position, double height_mm, int rep, const sim::SoftFootEquilibrium& eq,
-            const softfoot::SoftFootEstimate& e) {
-  Trial t;
-  t.position = position;
-  t.height_mm = height_mm;
-  t.repetition = rep;
-  t.valid = e.valid;
-  t.status = softfoot::status_name(e.status);
-  t.identified = e.forces.contact_phalanx;
-  t.truth = scored(pad_forces(eq), position);
-  t.estimate = scored(e.forces.contact_N, position);
-  t.e_p = (t.estimate.phalanx - t.truth.phalanx) / t.truth.phalanx;
-  t.e_m = (t.estimate.metacarpus - t.truth.metacarpus) / t.truth.metacarpus;
-  t.e_h = (t.estimate.heel - t.truth.heel) / t.truth.heel;
-  t.e_T = (t.estimate.sum() - t.truth.sum()) / t.truth.sum();
-  t.load_N = e.forces.load_N;
-  t.tendon_true_N = eq.tendon_tension_N;
-  t.tendon_N = e.forces.tendon_N;
-  t.rcond = e.rcond;
-  t.three_contacts = exactly_three_contacts(eq, position);
-  return t;
-}
-
-// The model with each pin and ligament stiffness scaled by a factor drawn in 1 ± spread.
-softfoot::SoftFootModel stiffness_mismatched(softfoot::SoftFootModel m, double spread) {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> factor(1.0 - spread, 1.0 + spread);
-  for (auto& pin : m.pins) {
-    pin.stiffness_Nm_per_rad *= factor(rng);
-  }
-  for (auto& pair : m.pairs) {
-    pair.stiffness_Nm_per_rad *= factor(rng);
-  }
-  return m;
-}
 
 // A body outline for the posture plot: the design points of a chain, placed by the poses.
 nlohmann::json polyline(const softfoot::Poses& poses,
@@ -199,46 +105,6 @@ nlohmann::json posture_json(const softfoot::SoftFootModel& m, const softfoot::Po
   }
   j["pads"] = pads;
   return j;
-}
-
-struct Figures {
-  double confusion[6][6] = {};
-  double min_diag = 100;
-  double mean_abs_eT = 0;
-  // Fig. 7: mean over the repetitions, [height][position].
-  double e_p[4][6] = {}, e_m[4][6] = {}, e_h[4][6] = {}, e_T[4][6] = {};
-  int invalid = 0;
-  int not_three_contacts = 0;
-};
-
-Figures figures(const std::vector<Trial>& trials) {
-  Figures f;
-  std::array<int, 6> per_position{};
-  for (const Trial& t : trials) {
-    ++per_position[t.position - 1];
-    f.invalid += t.valid ? 0 : 1;
-    f.not_three_contacts += t.three_contacts ? 0 : 1;
-    if (t.identified >= 1 && t.identified <= kFasciaPhalanges) {
-      f.confusion[t.position - 1][t.identified - 1] += 1;
-    }
-    f.mean_abs_eT += std::abs(t.e_T) * 100.0 / static_cast<double>(trials.size());
-    int h = 0;
-    while (kHeights_mm[h] != t.height_mm) {
-      ++h;
-    }
-    const int p = t.position - 1;
-    f.e_p[h][p] += 100.0 * t.e_p / kRepetitions;
-    f.e_m[h][p] += 100.0 * t.e_m / kRepetitions;
-    f.e_h[h][p] += 100.0 * t.e_h / kRepetitions;
-    f.e_T[h][p] += 100.0 * t.e_T / kRepetitions;
-  }
-  for (int a = 0; a < 6; ++a) {
-    for (int e = 0; e < 6; ++e) {
-      f.confusion[a][e] *= 100.0 / per_position[a];
-    }
-    f.min_diag = std::min(f.min_diag, f.confusion[a][a]);
-  }
-  return f;
 }
 
 nlohmann::json matrix_json(const double (&m)[4][6]) {
@@ -420,6 +286,12 @@ int main(int argc, char** argv) {
     summary["uncalibrated_mean_abs_eT_pct"] = raw.mean_abs_eT;
     summary["stiffness_mismatch_10pct_min_diag_pct"] = off.min_diag;
     summary["stiffness_mismatch_10pct_mean_abs_eT_pct"] = off.mean_abs_eT;
+    std::ostringstream effects_table;
+    summary["effects"] = run_effect_cases(
+        sim::load_softfoot_params(sim::default_softfoot_config_path()), unloaded.angles(),
+        effects_table);
+    std::cout << effects_table.str();
+    table << effects_table.str();
     std::ofstream(args.out_dir / "summary.json") << summary.dump(2) << '\n';
     std::ofstream(args.out_dir / "postures.json") << postures.dump(1) << '\n';
     write_csv(args.out_dir / "trials.csv", trials);

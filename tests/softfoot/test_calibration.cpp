@@ -152,4 +152,32 @@ TEST(KnownLoad, EquationOneAsWrittenRecoversTheSimulatorsForces) {
   EXPECT_FALSE(estimator.estimate_with_known_load(frame, NAN).valid);
 }
 
+// The simulator's off-centre contact (issue 26): each touching pad's force acts at its centre
+// moved along its body's x axis, and the vertical forces still carry the load.
+TEST(OffCentreContact, PadForcesActAtTheShiftedPointAndCarryTheLoad) {
+  sim::SoftFootParams p = sim::load_softfoot_params(sim::default_softfoot_config_path());
+  p.contact_offset_x_m.fill(0.003);
+  const sim::SoftFootSimulator shifted(p);
+  const auto& m = model();
+  const sim::Terrain t = {{m.pads[softfoot::kHeelPad].centre_m.x(), 0.015, 0.013},
+                          {m.pads[softfoot::kMetacarpusPad].centre_m.x(), 0.015, 0.013},
+                          {m.pads[softfoot::kFirstFasciaPad + 2].centre_m.x(), 0.009, 0.011}};
+  const sim::SoftFootEquilibrium eq = shifted.solve(t, 12.0);
+  double total = 0;
+  for (int k = 0; k < softfoot::kPadCount; ++k) {
+    const softfoot::Vec2 expected = softfoot::world_point(
+        eq.poses[m.pads[k].body], m.pads[k].centre_m + softfoot::Vec2{0.003, 0.0});
+    EXPECT_NEAR((eq.pads[k].centre_m - expected).norm(), 0.0, 1e-12) << k;
+    total += eq.pads[k].force_N;
+  }
+  EXPECT_NEAR(total, 12.0, 1e-6);  // vertical balance of the whole foot
+  p.contact_offset_x_m[2] = 0.02;
+  try {
+    const sim::SoftFootSimulator bad(p);
+    FAIL() << "accepted a 20 mm offset";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("contact_offset_x_m[2]"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace

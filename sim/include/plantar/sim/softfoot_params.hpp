@@ -4,6 +4,7 @@
 // that holds them.
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "plantar/common/softfoot_model.hpp"
@@ -49,6 +50,9 @@ struct SoftFootParams {
   // The tendon's pretension in the zero-load posture; SoftFootSimulator derives the rest length
   // model.tendon_rest_length_m from it.
   double zero_load_tendon_tension_N = 0;
+  // Issue 26 (not in the TOML file; 0 = the model's H-3): each pad touches at its centre shifted
+  // by this along its body's x axis, |offset| <= 10 mm, checked by SoftFootSimulator.
+  std::array<double, softfoot::kPadCount> contact_offset_x_m{};
 };
 
 // Reads and validates every key (all are required). Throws ConfigError.

@@ -12,7 +12,8 @@
 // are the joint forces. Pads are compliant (rubber, SoftFootContactParams) and frictionless, so
 // the contact set needs no active-set iteration and each pad force is vertical through the pad
 // centre: H-1 and H-2 of the paper hold exactly in the simulation, which makes it a fair ground
-// truth for the estimator (whose model assumes them).
+// truth for the estimator (whose model assumes them). SoftFootParams.contact_offset_x_m (issue 26)
+// moves each pad's contact point along its body, off the centre the estimator assumes (H-3).
 //
 // The load path (seed 001 §III): W pushes down on the ankle pin, about which the foot is free to
 // pitch; a vertical guide (seed 001 §V) holds the ankle's x, its horizontal reaction is zero at
@@ -42,8 +43,9 @@ struct PadState {
   bool touching = false;
   int post = -1;             // the post under the pad (-1: none)
   double penetration_m = 0;  // > 0 when touching
-  double force_N = 0;        // vertical, through the pad centre
-  softfoot::Vec2 centre_m = softfoot::Vec2::Zero();
+  double force_N = 0;        // vertical, through the contact point (centre_m)
+  softfoot::Vec2 centre_m = softfoot::Vec2::Zero();  // contact point: the pad centre unless
+                                                     // params.contact_offset_x_m shifts it
 };
 
 struct SoftFootEquilibrium {

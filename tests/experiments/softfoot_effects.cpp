@@ -1,0 +1,183 @@
+#include "softfoot_effects.hpp"
+
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "plantar/sim/softfoot_imu.hpp"
+#include "plantar/sim/softfoot_simulator.hpp"
+#include "softfoot_trials.hpp"
+
+namespace plantar::test::softfoot_table3 {
+namespace {
+
+struct EffectCase {
+  std::string name;
+  std::string what;
+  std::function<void(sim::SoftFootParams&)> truth;  // how the simulated foot differs
+  bool known_load = false;                          // eq. 1 as written
+  bool calibrate_loaded = false;                    // calibrate on a loaded posture, forced
+};
+
+// Every design point of the simulated foot moved by an independent uniform +-1 mm per
+// coordinate (a rolling pair's two centres together, which keeps its 2R): manufacturing
+// tolerances the estimator's nominal model does not know.
+void tolerances_1mm(sim::SoftFootParams& p) {
+  std::mt19937_64 rng(26);
+  std::uniform_real_distribution<double> d(-0.001, 0.001);
+  const auto jitter = [&] { return softfoot::Vec2{d(rng), d(rng)}; };
+  auto& m = p.model;
+  for (auto& pin : m.pins) pin.point_m += jitter();
+  for (auto& pair : m.pairs) {
+    const softfoot::Vec2 j = jitter();
+    pair.centre_a_m += j;
+    pair.centre_b_m += j;
+  }
+  for (auto& pad : m.pads) pad.centre_m += jitter();
+  for (auto& route : m.tendon_route) route.point_m += jitter();
+  m.load_point_m += jitter();
+}
+
+std::vector<EffectCase> effect_cases() {
+  const auto offset = [](double dx_m) {
+    return [dx_m](sim::SoftFootParams& p) { p.contact_offset_x_m.fill(dx_m); };
+  };
+  return {
+      {"nominal", "the paper's run again (H-1..H-3 hold in the simulation)",
+       [](sim::SoftFootParams&) {}},
+      {"eq1_known_load", "seed 001 eq. 1 as written: W = 12 N given, least squares",
+       [](sim::SoftFootParams&) {}, true},
+      {"tolerances_1mm", "every design point of the real foot off by up to +-1 mm",
+       tolerances_1mm},
+      {"contact_off_centre_toe_1mm", "every pad touches 1 mm toe-wards of its centre (H-3)",
+       offset(0.001)},
+      {"contact_off_centre_heel_1mm", "every pad touches 1 mm heel-wards of its centre (H-3)",
+       offset(-0.001)},
+      {"contact_off_centre_toe_3mm", "every pad touches 3 mm toe-wards of its centre (H-3)",
+       offset(0.003)},
+      {"contact_off_centre_heel_3mm", "every pad touches 3 mm heel-wards of its centre (H-3)",
+       offset(-0.003)},
+      {"calibrated_on_loaded_foot",
+       "the mounting calibration taken on a loaded posture (refused; forced here to show why)",
+       [](sim::SoftFootParams&) {}, false, true},
+  };
+}
+
+nlohmann::json run_case(const sim::SoftFootParams& nominal, const softfoot::BodyAngles& reference,
+                        const EffectCase& c) {
+  sim::SoftFootParams truth = nominal;
+  c.truth(truth);
+  const sim::SoftFootSimulator sim(truth);
+  const auto& model = nominal.model;  // the estimator's, and where the posts are placed
+  sim::SoftFootImuSimulator imus(sim.params(), kImuSeed, kHeading_rad);
+  const softfoot::BodyAngles unloaded = sim.zero_load().angles();
+  imus.start_up(unloaded);
+  // The loaded posture a careless calibration would use: phalanx 3 on the 11 mm post.
+  const softfoot::BodyAngles at_rest =
+      c.calibrate_loaded ? sim.solve(terrain(model, softfoot::kFirstFasciaPad + 2, 0.011), kLoad_N)
+                               .angles()
+                         : unloaded;
+  std::vector<softfoot::ImuFrame> calibration;
+  for (int i = 0; i < kCalibrationFrames; ++i) calibration.push_back(imus.measure(at_rest, i));
+  nlohmann::json j = {{"what", c.what}};
+  // A refused calibration is reported, then forced (tolerance check off) to show what accepting
+  // it would have cost: the figures are then the forced calibration's ("forced_calibration").
+  softfoot::SoftFootEstimatorSettings forced;
+  forced.max_mounting_offset_rad = 1.0;
+  softfoot::SoftFootEstimator checked(model), careless(model, forced);
+  softfoot::SoftFootEstimator* estimator = &checked;
+  try {
+    checked.calibrate(calibration, reference);
+    j["calibration"] = "accepted";
+  } catch (const softfoot::CalibrationRefused& e) {
+    j["calibration"] = std::string("refused: ") + e.what();
+    careless.calibrate(calibration, reference);
+    estimator = &careless;
+  }
+  j["forced_calibration"] = estimator == &careless;
+  std::vector<Trial> trials;
+  double time_s = kCalibrationFrames;
+  nlohmann::json unsolved = nlohmann::json::array();  // postures the simulated foot cannot take
+  for (int position = 1; position <= kFasciaPhalanges; ++position) {
+    for (const double height_mm : kHeights_mm) {
+      sim::SoftFootEquilibrium eq;
+      try {
+        eq = sim.solve(terrain(model, position, height_mm * 1e-3), kLoad_N);
+      } catch (const std::runtime_error& e) {
+        unsolved.push_back({{"position", position}, {"height_mm", height_mm}, {"why", e.what()}});
+        continue;
+      }
+      for (int rep = 0; rep < kRepetitions; ++rep) {
+        const softfoot::ImuFrame frame = imus.measure(eq.angles(), time_s += 1.0);
+        trials.push_back(score(position, height_mm, rep, eq,
+                               c.known_load ? estimator->estimate_with_known_load(frame, kLoad_N)
+                                            : estimator->estimate(frame)));
+      }
+    }
+  }
+  j["unsolved_postures"] = unsolved;
+  if (trials.empty()) {
+    j["error"] = "the simulated foot took none of the postures";
+    return j;
+  }
+  const Figures f = figures(trials);
+  j["min_diag_pct"] = f.min_diag;
+  j["mean_abs_eT_pct"] = f.mean_abs_eT;
+  j["invalid_estimates"] = f.invalid;
+  j["trials_not_three_contacts"] = f.not_three_contacts;
+  j["diagonal_pct"] = nlohmann::json::array();
+  for (int a = 0; a < 6; ++a) j["diagonal_pct"].push_back(f.confusion[a][a]);
+  j["trials"] = trials.size();
+  j["issue7_bar_holds"] = f.min_diag >= kBarMinDiag_pct && f.mean_abs_eT <= kBarMeanAbsET_pct &&
+                          f.invalid == 0 && unsolved.empty();
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json run_effect_cases(const sim::SoftFootParams& nominal,
+                                const softfoot::BodyAngles& nominal_unloaded, std::ostream& table) {
+  nlohmann::json out;
+  table << "\nIssue 26: Table III when the simulated foot breaks the estimator's hypotheses\n"
+        << "case                          min diag [%]  mean |e_T| [%]  invalid  diagonal 1..6 "
+           "[%]                     issue 7 bar\n";
+  for (const EffectCase& c : effect_cases()) {
+    nlohmann::json j;
+    try {
+      j = run_case(nominal, nominal_unloaded, c);
+    } catch (const std::exception& e) {  // e.g. a forced calibration beyond the tolerance
+      j = {{"what", c.what}, {"error", e.what()}};
+    }
+    char line[320];
+    if (j.contains("min_diag_pct")) {
+      std::string diag;
+      for (const auto& d : j["diagonal_pct"]) {
+        char v[16];
+        std::snprintf(v, sizeof v, " %5.1f", d.get<double>());
+        diag += v;
+      }
+      std::snprintf(line, sizeof line, "%-29s %12.1f  %14.2f  %7d  %-38s %s", c.name.c_str(),
+                    j["min_diag_pct"].get<double>(), j["mean_abs_eT_pct"].get<double>(),
+                    j["invalid_estimates"].get<int>(), diag.c_str(),
+                    j["issue7_bar_holds"].get<bool>() ? "holds" : "FAILS");
+      table << line << '\n';
+      if (!j["unsolved_postures"].empty()) {
+        table << "    " << j["unsolved_postures"].size()
+              << " of 24 postures have no simulated equilibrium (their trials are missing)\n";
+      }
+    } else {
+      table << c.name << ": no figures (" << (j.contains("error") ? j["error"] : j["calibration"])
+            << ")\n";
+    }
+    if (j.contains("calibration") && j["calibration"] != "accepted") {
+      table << "    calibration " << j["calibration"].get<std::string>()
+            << "\n    (the figures above: with that calibration forced)\n";
+    }
+    out[c.name] = j;
+  }
+  return out;
+}
+
+}  // namespace plantar::test::softfoot_table3
