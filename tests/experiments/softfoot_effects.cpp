@@ -2,8 +2,10 @@
 
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "plantar/sim/softfoot_imu.hpp"
@@ -19,6 +21,7 @@ struct EffectCase {
   std::function<void(sim::SoftFootParams&)> truth;  // how the simulated foot differs
   bool known_load = false;                          // eq. 1 as written
   bool calibrate_loaded = false;                    // calibrate on a loaded posture, forced
+  std::optional<sim::SoftFootTouchdown> touchdown;  // IMUs in motion: frames after a touchdown
 };
 
 // Every design point of the simulated foot moved by an independent uniform +-1 mm per
@@ -40,28 +43,47 @@ void tolerances_1mm(sim::SoftFootParams& p) {
   m.load_point_m += jitter();
 }
 
+sim::SoftFootTouchdown touchdown(double after_s) {
+  sim::SoftFootTouchdown td;
+  td.measure_after_s = after_s;
+  return td;
+}
+
 std::vector<EffectCase> effect_cases() {
   const auto offset = [](double dx_m) {
     return [dx_m](sim::SoftFootParams& p) { p.contact_offset_x_m.fill(dx_m); };
   };
+  const auto make = [](std::string name, std::string what,
+                       std::function<void(sim::SoftFootParams&)> truth, bool known_load = false,
+                       bool calibrate_loaded = false,
+                       std::optional<sim::SoftFootTouchdown> td = std::nullopt) {
+    return EffectCase{std::move(name), std::move(what), std::move(truth), known_load,
+                      calibrate_loaded, td};
+  };
   return {
-      {"nominal", "the paper's run again (H-1..H-3 hold in the simulation)",
-       [](sim::SoftFootParams&) {}},
-      {"eq1_known_load", "seed 001 eq. 1 as written: W = 12 N given, least squares",
-       [](sim::SoftFootParams&) {}, true},
-      {"tolerances_1mm", "every design point of the real foot off by up to +-1 mm",
-       tolerances_1mm},
-      {"contact_off_centre_toe_1mm", "every pad touches 1 mm toe-wards of its centre (H-3)",
-       offset(0.001)},
-      {"contact_off_centre_heel_1mm", "every pad touches 1 mm heel-wards of its centre (H-3)",
-       offset(-0.001)},
-      {"contact_off_centre_toe_3mm", "every pad touches 3 mm toe-wards of its centre (H-3)",
-       offset(0.003)},
-      {"contact_off_centre_heel_3mm", "every pad touches 3 mm heel-wards of its centre (H-3)",
-       offset(-0.003)},
-      {"calibrated_on_loaded_foot",
-       "the mounting calibration taken on a loaded posture (refused; forced here to show why)",
-       [](sim::SoftFootParams&) {}, false, true},
+      make("nominal", "the paper's run again (H-1..H-3 hold in the simulation)",
+           [](sim::SoftFootParams&) {}),
+      make("eq1_known_load", "seed 001 eq. 1 as written: W = 12 N given, least squares",
+           [](sim::SoftFootParams&) {}, true),
+      make("tolerances_1mm", "every design point of the real foot off by up to +-1 mm",
+           tolerances_1mm),
+      make("contact_off_centre_toe_1mm", "every pad touches 1 mm toe-wards of its centre (H-3)",
+           offset(0.001)),
+      make("contact_off_centre_heel_1mm", "every pad touches 1 mm heel-wards of its centre (H-3)",
+           offset(-0.001)),
+      make("contact_off_centre_toe_3mm", "every pad touches 3 mm toe-wards of its centre (H-3)",
+           offset(0.003)),
+      make("contact_off_centre_heel_3mm", "every pad touches 3 mm heel-wards of its centre (H-3)",
+           offset(-0.003)),
+      make("imus_100ms_after_touchdown",
+           "frames 100 ms after touchdown from the unloaded posture: 20 ms transition, 2 deg 30 Hz "
+           "ringing and a 2 g vertical shock decaying in 30 ms",
+           [](sim::SoftFootParams&) {}, false, false, touchdown(0.1)),
+      make("imus_30ms_after_touchdown", "as above, 30 ms after touchdown (still ringing)",
+           [](sim::SoftFootParams&) {}, false, false, touchdown(0.03)),
+      make("calibrated_on_loaded_foot",
+           "the mounting calibration taken on a loaded posture (refused; forced here to show why)",
+           [](sim::SoftFootParams&) {}, false, true),
   };
 }
 
@@ -110,7 +132,10 @@ nlohmann::json run_case(const sim::SoftFootParams& nominal, const softfoot::Body
         continue;
       }
       for (int rep = 0; rep < kRepetitions; ++rep) {
-        const softfoot::ImuFrame frame = imus.measure(eq.angles(), time_s += 1.0);
+        time_s += 1.0;
+        const softfoot::ImuFrame frame =
+            c.touchdown ? imus.measure_touchdown(unloaded, eq.angles(), time_s, *c.touchdown)
+                        : imus.measure(eq.angles(), time_s);
         trials.push_back(score(position, height_mm, rep, eq,
                                c.known_load ? estimator->estimate_with_known_load(frame, kLoad_N)
                                             : estimator->estimate(frame)));

@@ -180,4 +180,32 @@ TEST(OffCentreContact, PadForcesActAtTheShiftedPointAndCarryTheLoad) {
   }
 }
 
+// IMUs in motion: without ringing or shock, the filters follow a slow posture change on their
+// gyros and end where the foot ends (within the static measurement's accuracy).
+TEST(Touchdown, WithoutRingingTheFramesEndOnTheNewPosture) {
+  sim::SoftFootImuSimulator imus(simulator().params(), 5, 0.1);
+  const softfoot::BodyAngles before = simulator().zero_load().angles(), after = loaded().angles();
+  imus.start_up(before);
+  sim::SoftFootTouchdown calm;
+  calm.ringing_amplitude_rad = 0;
+  calm.vertical_accel_peak_m_s2 = 0;
+  calm.transition_s = 0.05;
+  calm.measure_after_s = 0.3;
+  const softfoot::ImuFrame moved = imus.measure_touchdown(before, after, 0, calm);
+  const softfoot::ImuFrame still = imus.measure(after, 1);
+  for (int i = 0; i < softfoot::kImuCount; ++i) {
+    const double a = softfoot::imu_sagittal_angle(moved.orientation[i]).angle_rad;
+    const double b = softfoot::imu_sagittal_angle(still.orientation[i]).angle_rad;
+    EXPECT_NEAR(a, b, 0.3 * kDeg) << "IMU " << i;
+  }
+  sim::SoftFootTouchdown bad;
+  bad.ringing_decay_s = -1;
+  try {
+    imus.measure_touchdown(before, after, 0, bad);
+    FAIL() << "accepted a negative decay";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ringing_decay_s"), std::string::npos);
+  }
+}
+
 }  // namespace

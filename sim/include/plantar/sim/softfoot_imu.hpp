@@ -28,6 +28,19 @@ struct SoftFootImuDevice {
   Eigen::Vector3d board_bias_estimate_rad_s = Eigen::Vector3d::Zero();  // after start_up()
 };
 
+// A touchdown (issue 26: IMUs in motion): the foot goes from one posture to another in a
+// smoothstep over transition_s, every body then rings about the new posture (a damped sine added
+// to its angle, a phase of its own per body, starting from zero), and the sole's impact adds a decaying vertical acceleration; the frame is taken
+// measure_after_s after the touchdown starts, the filters having converged on the first posture.
+struct SoftFootTouchdown {
+  double transition_s = 0.02;
+  double ringing_amplitude_rad = 0.035;  // 2 deg
+  double ringing_frequency_Hz = 30.0;
+  double ringing_decay_s = 0.03;
+  double vertical_accel_peak_m_s2 = 20.0;  // ~2 g at impact, decaying with ringing_decay_s
+  double measure_after_s = 0.1;
+};
+
 class SoftFootImuSimulator {
  public:
   // Draws every device's mounting error and gyro bias from `seed`.
@@ -40,6 +53,13 @@ class SoftFootImuSimulator {
   // A static measurement: the foot at rest in `angles` for imu.settle_time_s, each Madgwick filter
   // started from its first accelerometer sample; the last orientations, quantised to Q15.
   softfoot::ImuFrame measure(const softfoot::BodyAngles& angles, double time_s);
+
+  // IMUs in motion: the foot at rest in `before`, then a touchdown into `after` (see
+  // SoftFootTouchdown); the frame measure_after_s into it. Throws std::invalid_argument for a
+  // negative or non-finite touchdown field (naming it).
+  softfoot::ImuFrame measure_touchdown(const softfoot::BodyAngles& before,
+                                       const softfoot::BodyAngles& after, double time_s,
+                                       const SoftFootTouchdown& touchdown);
 
   // The exact orientations of ideal IMUs (no noise, no mounting error, not quantised).
   static softfoot::ImuFrame ideal_frame(const softfoot::SoftFootModel& model,
@@ -55,6 +75,9 @@ class SoftFootImuSimulator {
   };
   Quaterniond true_orientation(const softfoot::BodyAngles& angles, int imu) const;
   Sample sample_at_rest(const Quaterniond& orientation, int imu);
+  // Body rate omega (IMU frame) and the IMU's linear acceleration (earth frame) added.
+  Sample sample(const Quaterniond& orientation, const Eigen::Vector3d& omega_rad_s,
+                const Eigen::Vector3d& accel_world_m_s2, int imu);
 
   SoftFootParams params_;
   double heading_rad_;
