@@ -292,6 +292,11 @@ int main(int argc, char** argv) {
                            {"uk_equivalent_kp_Nm_per_rad", equivalent.kp_Nm_per_rad},
                            {"uk_equivalent_kd_Nms_per_rad", equivalent.kd_Nms_per_rad},
                            {"same_poles_ki_Nm_per_rad_s", same_poles_pid(defaults).ki_Nm_per_rad_s},
+                           // The search's best on the grid's stiffest edge (2x the U-K's PD) would
+                           // say a wider grid might find a still stiffer optimum.
+                           {"stiffness_at_grid_edge",
+                            std::abs(fair.kp_Nm_per_rad - 2.0 * equivalent.kp_Nm_per_rad) <
+                                1e-6 * equivalent.kp_Nm_per_rad},
                            {"feedforward", "nominal J a_ref + viscous + Coulomb + gravity at the reference"}};
     const ControllerSetup setups[kControllers] = {
         {JointController::kUk, defaults, false},
