@@ -43,6 +43,8 @@ struct Problem {
   bool hold_height = false;  // zero-load: the foot is also held at its design height and pitch
   double hold_y_m = 0;
   double fixed_tension_N = -1;  // >= 0: a constant tendon tension instead of the elastic law
+  // Pad friction (issue 26): where each stuck pad's contact point is anchored (NaN: free).
+  const std::array<double, kPadCount>* anchors_x_m = nullptr;
   int size() const { return hold_height ? kUnknownsHeld : kUnknownsLoaded; }
 };
 
@@ -79,6 +81,19 @@ double pad_energy_J(const SoftFootContactParams& c, double d) {
     return k * d * d * d / (6.0 * d0);
   }
   return k * (0.5 * d * d - 0.5 * d0 * d + d0 * d0 / 6.0);
+}
+
+// Pad friction (issue 26, H-1 broken): a stuck pad's contact point is held to its anchor by a
+// tangential spring that saturates smoothly at the Coulomb limit, f_t = -mu f_n tanh(k_t d /
+// (mu f_n)), d = x - anchor; the anchor follows a sliding pad (update_anchors) so the force
+// remembers the loading path, as stick-slip friction does.
+double friction_force_N(const SoftFootParams& p, const PadState& s, double anchor_x_m) {
+  const double limit = p.pad_friction_coefficient * s.force_N;
+  if (!std::isfinite(anchor_x_m) || !(limit > 1e-9)) {
+    return 0.0;
+  }
+  return -limit * std::tanh(p.pad_tangential_stiffness_N_per_m * (s.centre_m.x() - anchor_x_m) /
+                            limit);
 }
 
 // The highest post top under x (-1 if none).
@@ -150,7 +165,9 @@ void energy_gradient(const Problem& pb, const Poses& poses, double* grad) {
   for (int k = 0; k < kPadCount; ++k) {
     const PadState s = pad_state(*pb.params, *pb.terrain, poses, k);
     if (s.force_N > 0) {
-      add_force(grad, poses, m.pads[k].body, s.centre_m, Vec2{0.0, s.force_N});
+      const double anchor = pb.anchors_x_m != nullptr ? (*pb.anchors_x_m)[k] : NAN;
+      add_force(grad, poses, m.pads[k].body, s.centre_m,
+                Vec2{friction_force_N(*pb.params, s, anchor), s.force_N});
     }
   }
 }
@@ -321,6 +338,9 @@ SoftFootEquilibrium equilibrium_from(const Problem& pb, const std::vector<double
   eq.poses = poses_of(z.data());
   for (int k = 0; k < kPadCount; ++k) {
     eq.pads[k] = pad_state(p, *pb.terrain, eq.poses, k);
+    if (pb.anchors_x_m != nullptr && eq.pads[k].force_N > 0) {
+      eq.pads[k].tangential_force_N = friction_force_N(p, eq.pads[k], (*pb.anchors_x_m)[k]);
+    }
   }
   for (int i = 0; i < kPinCount; ++i) {
     eq.pin_force_N[i] = -Vec2{z[kPinRows + 2 * i], z[kPinRows + 2 * i + 1]};
@@ -404,9 +424,11 @@ Poses rest_on_terrain(const SoftFootParams& p, const Terrain& terrain, const Pos
 
 // Continuation: raises the parameter that set_value(pb, v) sets from 0 to target in `steps`
 // steps, each solved by Newton from the previous solution; a failed step is halved.
-template <typename SetValue>
+// before_step(z) runs on the last solution before each step (friction's anchors follow it, so the
+// solved equilibrium is the one for the anchors it used).
+template <typename SetValue, typename BeforeStep = void (*)(const std::vector<double>&)>
 void ramp(Problem& pb, std::vector<double>& z, double target, int steps, SetValue set_value,
-          int& iterations) {
+          int& iterations, BeforeStep before_step = [](const std::vector<double>&) {}) {
   KinsolRun run(pb.size());
   double reached = 0;
   double step = target / steps;
@@ -414,6 +436,7 @@ void ramp(Problem& pb, std::vector<double>& z, double target, int steps, SetValu
   int halvings = 0;
   while (reached < target) {
     const double next = std::min(target, reached + step);
+    before_step(z);
     set_value(pb, next);
     std::vector<double> trial = z;
     if (run.solve(pb, trial, iterations)) {
@@ -455,6 +478,17 @@ std::vector<double> solve_unloaded(Problem& pb, double tension_N) {
 // The rest length follows from the zero-load posture under the pretension, found with the
 // tension held constant; the elastic tendon then holds that posture and tension.
 SoftFootSimulator::SoftFootSimulator(const SoftFootParams& params) : params_(params) {
+  if (!(params.pad_friction_coefficient >= 0 && params.pad_friction_coefficient <= 2)) {
+    throw std::invalid_argument("SoftFootSimulator: SoftFootParams.pad_friction_coefficient = " +
+                                std::to_string(params.pad_friction_coefficient) +
+                                " must be in [0, 2]");
+  }
+  if (!(params.pad_tangential_stiffness_N_per_m >= 1e2 &&
+        params.pad_tangential_stiffness_N_per_m <= 1e7)) {
+    throw std::invalid_argument(
+        "SoftFootSimulator: SoftFootParams.pad_tangential_stiffness_N_per_m = " +
+        std::to_string(params.pad_tangential_stiffness_N_per_m) + " must be in [1e2, 1e7]");
+  }
   for (int k = 0; k < softfoot::kPadCount; ++k) {
     if (!(std::abs(params.contact_offset_x_m[k]) <= 0.01)) {
       throw std::invalid_argument("SoftFootSimulator: SoftFootParams.contact_offset_x_m[" +
@@ -525,12 +559,33 @@ SoftFootEquilibrium SoftFootSimulator::solve(const Terrain& terrain, double load
     z[kPairRows + 2 * i + 1] = -f.y();
   }
   int iterations = free.newton_iterations;
+  // Pad friction: a pad sticks where it first touches; a pad pushed past the Coulomb limit slides,
+  // its anchor following to the limit (return mapping before every continuation step).
+  std::array<double, kPadCount> anchors;
+  anchors.fill(NAN);
+  if (params_.pad_friction_coefficient > 0) pb.anchors_x_m = &anchors;
+  const auto update_anchors = [&](const std::vector<double>& state) {
+    if (pb.anchors_x_m == nullptr) return;
+    const Poses poses = poses_of(state.data());
+    for (int k = 0; k < kPadCount; ++k) {
+      const PadState s = pad_state(params_, *pb.terrain, poses, k);
+      if (s.force_N <= 0) {
+        anchors[k] = NAN;  // lifted off: free again
+      } else if (!std::isfinite(anchors[k])) {
+        anchors[k] = s.centre_m.x();
+      } else {
+        const double slip_m =
+            params_.pad_friction_coefficient * s.force_N / params_.pad_tangential_stiffness_N_per_m;
+        anchors[k] = std::clamp(anchors[k], s.centre_m.x() - slip_m, s.centre_m.x() + slip_m);
+      }
+    }
+  };
   ramp(
       pb, z, load_N, params_.solver.load_steps, [](Problem& p, double w) { p.load_N = w; },
-      iterations);
+      iterations, update_anchors);
   ramp(
       pb, z, 1.0, params_.solver.load_steps, [&](Problem&, double s) { raise_posts(s); },
-      iterations);
+      iterations, update_anchors);
   pb.terrain = &terrain;
   return equilibrium_from(pb, z, iterations);
 }

@@ -1,5 +1,7 @@
 #include "softfoot_effects.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <optional>
@@ -50,6 +52,9 @@ sim::SoftFootTouchdown touchdown(double after_s) {
 }
 
 std::vector<EffectCase> effect_cases() {
+  const auto friction = [](double mu) {
+    return [mu](sim::SoftFootParams& p) { p.pad_friction_coefficient = mu; };
+  };
   const auto offset = [](double dx_m) {
     return [dx_m](sim::SoftFootParams& p) { p.contact_offset_x_m.fill(dx_m); };
   };
@@ -75,6 +80,10 @@ std::vector<EffectCase> effect_cases() {
            offset(0.003)),
       make("contact_off_centre_heel_3mm", "every pad touches 3 mm heel-wards of its centre (H-3)",
            offset(-0.003)),
+      make("pad_friction_mu_0.3", "pads stick and slip on the posts, mu = 0.3 (H-1)",
+           friction(0.3)),
+      make("pad_friction_mu_1.0", "pads stick and slip on the posts, mu = 1.0 (H-1)",
+           friction(1.0)),
       make("imus_100ms_after_touchdown",
            "frames 100 ms after touchdown from the unloaded posture: 20 ms transition, 2 deg 30 Hz "
            "ringing and a 2 g vertical shock decaying in 30 ms",
@@ -122,6 +131,7 @@ nlohmann::json run_case(const sim::SoftFootParams& nominal, const softfoot::Body
   std::vector<Trial> trials;
   double time_s = kCalibrationFrames;
   nlohmann::json unsolved = nlohmann::json::array();  // postures the simulated foot cannot take
+  double max_tangential_N = 0;  // the largest pad friction force over the postures
   for (int position = 1; position <= kFasciaPhalanges; ++position) {
     for (const double height_mm : kHeights_mm) {
       sim::SoftFootEquilibrium eq;
@@ -130,6 +140,9 @@ nlohmann::json run_case(const sim::SoftFootParams& nominal, const softfoot::Body
       } catch (const std::runtime_error& e) {
         unsolved.push_back({{"position", position}, {"height_mm", height_mm}, {"why", e.what()}});
         continue;
+      }
+      for (const auto& pad : eq.pads) {
+        max_tangential_N = std::max(max_tangential_N, std::abs(pad.tangential_force_N));
       }
       for (int rep = 0; rep < kRepetitions; ++rep) {
         time_s += 1.0;
@@ -143,6 +156,7 @@ nlohmann::json run_case(const sim::SoftFootParams& nominal, const softfoot::Body
     }
   }
   j["unsolved_postures"] = unsolved;
+  j["max_pad_friction_N"] = max_tangential_N;
   if (trials.empty()) {
     j["error"] = "the simulated foot took none of the postures";
     return j;

@@ -2,6 +2,7 @@
 // written (W known): against the quasi-static simulator's postures and its 13 simulated IMUs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -27,15 +28,17 @@ const sim::SoftFootSimulator& simulator() {
 }
 const softfoot::SoftFootModel& model() { return simulator().params().model; }
 
+// The experiment's terrain: heel and metacarpus on 13 mm posts, one under fascia phalanx i (0..5).
+sim::Terrain terrain_under(int phalanx, double top_m) {
+  const auto& m = model();
+  return {{m.pads[softfoot::kHeelPad].centre_m.x(), 0.015, 0.013},
+          {m.pads[softfoot::kMetacarpusPad].centre_m.x(), 0.015, 0.013},
+          {m.pads[softfoot::kFirstFasciaPad + phalanx].centre_m.x(), 0.009, top_m}};
+}
+
 // The experiment's loaded posture: obstacle under phalanx 3 at 11 mm, 12 N.
 const sim::SoftFootEquilibrium& loaded() {
-  static const sim::SoftFootEquilibrium eq = [] {
-    const auto& m = model();
-    const sim::Terrain t = {{m.pads[softfoot::kHeelPad].centre_m.x(), 0.015, 0.013},
-                            {m.pads[softfoot::kMetacarpusPad].centre_m.x(), 0.015, 0.013},
-                            {m.pads[softfoot::kFirstFasciaPad + 2].centre_m.x(), 0.009, 0.011}};
-    return simulator().solve(t, 12.0);
-  }();
+  static const sim::SoftFootEquilibrium eq = simulator().solve(terrain_under(2, 0.011), 12.0);
   return eq;
 }
 
@@ -159,10 +162,7 @@ TEST(OffCentreContact, PadForcesActAtTheShiftedPointAndCarryTheLoad) {
   p.contact_offset_x_m.fill(0.003);
   const sim::SoftFootSimulator shifted(p);
   const auto& m = model();
-  const sim::Terrain t = {{m.pads[softfoot::kHeelPad].centre_m.x(), 0.015, 0.013},
-                          {m.pads[softfoot::kMetacarpusPad].centre_m.x(), 0.015, 0.013},
-                          {m.pads[softfoot::kFirstFasciaPad + 2].centre_m.x(), 0.009, 0.011}};
-  const sim::SoftFootEquilibrium eq = shifted.solve(t, 12.0);
+  const sim::SoftFootEquilibrium eq = shifted.solve(terrain_under(2, 0.011), 12.0);
   double total = 0;
   for (int k = 0; k < softfoot::kPadCount; ++k) {
     const softfoot::Vec2 expected = softfoot::world_point(
@@ -177,6 +177,30 @@ TEST(OffCentreContact, PadForcesActAtTheShiftedPointAndCarryTheLoad) {
     FAIL() << "accepted a 20 mm offset";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("contact_offset_x_m[2]"), std::string::npos) << e.what();
+  }
+}
+
+// Pad friction: each pad's friction stays within mu f_n, and the foot's horizontal balance closes
+// through the guide (its multiplier is computed apart from the pad forces).
+TEST(PadFriction, FrictionIsBoundedAndBalancedByTheGuide) {
+  sim::SoftFootParams p = sim::load_softfoot_params(sim::default_softfoot_config_path());
+  p.pad_friction_coefficient = 1.0;
+  const sim::SoftFootSimulator rough(p);
+  const sim::SoftFootEquilibrium eq = rough.solve(terrain_under(1, 0.019), 12.0);
+  double horizontal = eq.guide_force_x_N, largest = 0;
+  for (const auto& pad : eq.pads) {
+    EXPECT_LE(std::abs(pad.tangential_force_N), 1.0 * pad.force_N + 1e-9);
+    horizontal += pad.tangential_force_N;
+    largest = std::max(largest, std::abs(pad.tangential_force_N));
+  }
+  EXPECT_GT(largest, 0.1);  // friction really acts
+  EXPECT_NEAR(horizontal, 0.0, 1e-6);
+  p.pad_friction_coefficient = -0.1;
+  try {
+    const sim::SoftFootSimulator bad(p);
+    FAIL() << "accepted mu < 0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pad_friction_coefficient"), std::string::npos);
   }
 }
 

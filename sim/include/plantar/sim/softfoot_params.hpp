@@ -53,6 +53,10 @@ struct SoftFootParams {
   // Issue 26 (not in the TOML file; 0 = the model's H-3): each pad touches at its centre shifted
   // by this along its body's x axis, |offset| <= 10 mm, checked by SoftFootSimulator.
   std::array<double, softfoot::kPadCount> contact_offset_x_m{};
+  // Issue 26 (not in the TOML file; 0 = frictionless, H-1): Coulomb friction of the pads on the
+  // posts, 0..2, through a tangential stick stiffness 1e2..1e7 N/m (checked by the simulator).
+  double pad_friction_coefficient = 0;
+  double pad_tangential_stiffness_N_per_m = 2e4;
 };
 
 // Reads and validates every key (all are required). Throws ConfigError.

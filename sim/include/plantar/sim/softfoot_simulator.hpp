@@ -13,7 +13,8 @@
 // the contact set needs no active-set iteration and each pad force is vertical through the pad
 // centre: H-1 and H-2 of the paper hold exactly in the simulation, which makes it a fair ground
 // truth for the estimator (whose model assumes them). SoftFootParams.contact_offset_x_m (issue 26)
-// moves each pad's contact point along its body, off the centre the estimator assumes (H-3).
+// moves each pad's contact point along its body, off the centre the estimator assumes (H-3);
+// SoftFootParams.pad_friction_coefficient gives the pads stick-slip friction on the posts (H-1).
 //
 // The load path (seed 001 §III): W pushes down on the ankle pin, about which the foot is free to
 // pitch; a vertical guide (seed 001 §V) holds the ankle's x, its horizontal reaction is zero at
@@ -44,6 +45,7 @@ struct PadState {
   int post = -1;             // the post under the pad (-1: none)
   double penetration_m = 0;  // > 0 when touching
   double force_N = 0;        // vertical, through the contact point (centre_m)
+  double tangential_force_N = 0;  // horizontal, on the pad: friction (0 when frictionless)
   softfoot::Vec2 centre_m = softfoot::Vec2::Zero();  // contact point: the pad centre unless
                                                      // params.contact_offset_x_m shifts it
 };
