@@ -45,6 +45,8 @@ struct Problem {
   double fixed_tension_N = -1;  // >= 0: a constant tendon tension instead of the elastic law
   // Pad friction (issue 26): where each stuck pad's contact point is anchored (NaN: free).
   const std::array<double, kPadCount>* anchors_x_m = nullptr;
+  // Joint friction (issue 26): the relative angle each pin, then each pair, is stuck at (NaN: none).
+  const std::array<double, kPinCount + kPairCount>* joint_anchors_rad = nullptr;
   int size() const { return hold_height ? kUnknownsHeld : kUnknownsLoaded; }
 };
 
@@ -94,6 +96,23 @@ double friction_force_N(const SoftFootParams& p, const PadState& s, double ancho
   }
   return -limit * std::tanh(p.pad_tangential_stiffness_N_per_m * (s.centre_m.x() - anchor_x_m) /
                             limit);
+}
+
+// Joint friction (issue 26, hysteresis in the pins and Rolamite pairs): the same saturating stick
+// law on a joint's relative angle, t = -tau_f tanh(k (theta - anchor) / tau_f).
+double joint_friction_Nm(const SoftFootParams& p, double theta_rad, double anchor_rad) {
+  const double limit = p.joint_friction_torque_Nm;
+  if (!std::isfinite(anchor_rad) || !(limit > 0)) {
+    return 0.0;
+  }
+  return -limit * std::tanh(p.joint_friction_stiffness_Nm_per_rad * (theta_rad - anchor_rad) / limit);
+}
+
+// The relative angle of joint j: pins 0..kPinCount-1, then the pairs.
+double joint_angle_rad(const softfoot::SoftFootModel& m, const Poses& poses, int j) {
+  return j < kPinCount ? softfoot::relative_angle_rad(poses, m.pins[j].body_a, m.pins[j].body_b)
+                       : softfoot::relative_angle_rad(poses, m.pairs[j - kPinCount].body_a,
+                                                      m.pairs[j - kPinCount].body_b);
 }
 
 // The highest post top under x (-1 if none).
@@ -149,6 +168,16 @@ void energy_gradient(const Problem& pb, const Poses& poses, double* grad) {
     add_spring(grad, pair.body_a, pair.body_b,
                softfoot::pair_spring_torque_Nm(
                    pair, softfoot::relative_angle_rad(poses, pair.body_a, pair.body_b)));
+  }
+  if (pb.joint_anchors_rad != nullptr) {
+    for (int j = 0; j < kPinCount + kPairCount; ++j) {
+      const int a = j < kPinCount ? m.pins[j].body_a : m.pairs[j - kPinCount].body_a;
+      const int b = j < kPinCount ? m.pins[j].body_b : m.pairs[j - kPinCount].body_b;
+      // A spring torque enters as +dU/dtheta: friction opposes, so it enters with its sign flipped.
+      add_spring(grad, a, b,
+                 -joint_friction_Nm(*pb.params, joint_angle_rad(m, poses, j),
+                                    (*pb.joint_anchors_rad)[j]));
+    }
   }
   // The leg's ankle spring acts between the guided leg (fixed orientation) and p.
   grad[pose_unknown(m.load_body, 2)] +=
@@ -483,6 +512,17 @@ SoftFootSimulator::SoftFootSimulator(const SoftFootParams& params) : params_(par
                                 std::to_string(params.pad_friction_coefficient) +
                                 " must be in [0, 2]");
   }
+  if (!(params.joint_friction_torque_Nm >= 0 && params.joint_friction_torque_Nm <= 1)) {
+    throw std::invalid_argument("SoftFootSimulator: SoftFootParams.joint_friction_torque_Nm = " +
+                                std::to_string(params.joint_friction_torque_Nm) +
+                                " must be in [0, 1]");
+  }
+  if (!(params.joint_friction_stiffness_Nm_per_rad >= 1e-2 &&
+        params.joint_friction_stiffness_Nm_per_rad <= 1e4)) {
+    throw std::invalid_argument(
+        "SoftFootSimulator: SoftFootParams.joint_friction_stiffness_Nm_per_rad = " +
+        std::to_string(params.joint_friction_stiffness_Nm_per_rad) + " must be in [1e-2, 1e4]");
+  }
   if (!(params.pad_tangential_stiffness_N_per_m >= 1e2 &&
         params.pad_tangential_stiffness_N_per_m <= 1e7)) {
     throw std::invalid_argument(
@@ -564,9 +604,22 @@ SoftFootEquilibrium SoftFootSimulator::solve(const Terrain& terrain, double load
   std::array<double, kPadCount> anchors;
   anchors.fill(NAN);
   if (params_.pad_friction_coefficient > 0) pb.anchors_x_m = &anchors;
+  std::array<double, kPinCount + kPairCount> joint_anchors;
+  joint_anchors.fill(NAN);
+  if (params_.joint_friction_torque_Nm > 0) pb.joint_anchors_rad = &joint_anchors;
   const auto update_anchors = [&](const std::vector<double>& state) {
-    if (pb.anchors_x_m == nullptr) return;
     const Poses poses = poses_of(state.data());
+    if (pb.joint_anchors_rad != nullptr) {
+      const double slip_rad =
+          params_.joint_friction_torque_Nm / params_.joint_friction_stiffness_Nm_per_rad;
+      for (int j = 0; j < kPinCount + kPairCount; ++j) {
+        const double theta = joint_angle_rad(params_.model, poses, j);
+        joint_anchors[j] = std::isfinite(joint_anchors[j])
+                               ? std::clamp(joint_anchors[j], theta - slip_rad, theta + slip_rad)
+                               : theta;
+      }
+    }
+    if (pb.anchors_x_m == nullptr) return;
     for (int k = 0; k < kPadCount; ++k) {
       const PadState s = pad_state(params_, *pb.terrain, poses, k);
       if (s.force_N <= 0) {

@@ -55,6 +55,9 @@ std::vector<EffectCase> effect_cases() {
   const auto friction = [](double mu) {
     return [mu](sim::SoftFootParams& p) { p.pad_friction_coefficient = mu; };
   };
+  const auto joint_friction = [](double torque_Nm) {
+    return [torque_Nm](sim::SoftFootParams& p) { p.joint_friction_torque_Nm = torque_Nm; };
+  };
   const auto offset = [](double dx_m) {
     return [dx_m](sim::SoftFootParams& p) { p.contact_offset_x_m.fill(dx_m); };
   };
@@ -84,6 +87,12 @@ std::vector<EffectCase> effect_cases() {
            friction(0.3)),
       make("pad_friction_mu_1.0", "pads stick and slip on the posts, mu = 1.0 (H-1)",
            friction(1.0)),
+      make("joint_friction_2mNm",
+           "2 mN m of dry friction in every pin and Rolamite pair (hysteresis; the ligaments "
+           "carry ~10 mN m)",
+           joint_friction(0.002)),
+      make("joint_friction_10mNm", "10 mN m of dry friction in every pin and Rolamite pair",
+           joint_friction(0.01)),
       make("imus_100ms_after_touchdown",
            "frames 100 ms after touchdown from the unloaded posture: 20 ms transition, 2 deg 30 Hz "
            "ringing and a 2 g vertical shock decaying in 30 ms",

@@ -204,6 +204,29 @@ TEST(PadFriction, FrictionIsBoundedAndBalancedByTheGuide) {
   }
 }
 
+// Joint friction: the foot still carries exactly its load, the posture keeps a memory of the
+// loading path (it differs from the frictionless one), and a bad torque names its field.
+TEST(JointFriction, TheLoadIsCarriedAndThePostureChanges) {
+  sim::SoftFootParams p = sim::load_softfoot_params(sim::default_softfoot_config_path());
+  p.joint_friction_torque_Nm = 0.005;
+  const sim::SoftFootSimulator sticky(p);
+  const sim::SoftFootEquilibrium eq = sticky.solve(terrain_under(2, 0.011), 12.0);
+  double total = 0, moved = 0;
+  for (const auto& pad : eq.pads) total += pad.force_N;
+  for (int b = 0; b < softfoot::kBodyCount; ++b) {
+    moved = std::max(moved, std::abs(eq.poses[b].angle_rad - loaded().poses[b].angle_rad));
+  }
+  EXPECT_NEAR(total, 12.0, 1e-6);
+  EXPECT_GT(moved, 1e-3);  // > 0.06 deg somewhere
+  p.joint_friction_torque_Nm = 2.0;
+  try {
+    const sim::SoftFootSimulator bad(p);
+    FAIL() << "accepted 2 N m";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("joint_friction_torque_Nm"), std::string::npos);
+  }
+}
+
 // IMUs in motion: without ringing or shock, the filters follow a slow posture change on their
 // gyros and end where the foot ends (within the static measurement's accuracy).
 TEST(Touchdown, WithoutRingingTheFramesEndOnTheNewPosture) {

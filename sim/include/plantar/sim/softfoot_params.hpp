@@ -57,6 +57,10 @@ struct SoftFootParams {
   // posts, 0..2, through a tangential stick stiffness 1e2..1e7 N/m (checked by the simulator).
   double pad_friction_coefficient = 0;
   double pad_tangential_stiffness_N_per_m = 2e4;
+  // Issue 26: dry friction in the pins and Rolamite pairs (hysteresis of the joints), a torque
+  // 0..1 N m reached through a stick stiffness 1e-2..1e4 N m/rad; 0 = frictionless joints.
+  double joint_friction_torque_Nm = 0;
+  double joint_friction_stiffness_Nm_per_rad = 50;
 };
 
 // Reads and validates every key (all are required). Throws ConfigError.
