@@ -23,3 +23,6 @@ endif()
 add_test(NAME unit.plantard_bad_usage
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plantard_bad_usage.sh $<TARGET_FILE:plantard>)
 set_tests_properties(unit.plantard_bad_usage PROPERTIES LABELS unit TIMEOUT 30)
+# Issue 26: the SoftFoot mounting calibration kept on disk across a restart.
+plantar_add_host_test(NAME plantard_foot_calibration_file SOURCES test_foot_calibration_file.cpp
+                      LIBS plantar::plantard plantar::sim LABELS unit)

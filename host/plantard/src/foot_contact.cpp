@@ -1,12 +1,33 @@
 #include "plantar/plantard/foot_contact.hpp"
 
+#include <filesystem>
 #include <stdexcept>
+
+#include "plantar/softfoot/calibration_store.hpp"
 
 namespace plantar::plantard {
 
 FootContactTracker::FootContactTracker(const softfoot::SoftFootConfig& config,
                                        const SoftFootSchedule& schedule)
     : config_(config), schedule_(schedule), estimator_(config.model) {}
+
+bool FootContactTracker::use_calibration_file(const std::string& path) {
+  calibration_file_ = path;
+  if (!std::filesystem::exists(path)) {
+    note_ = "no stored calibration in " + path + ": waiting for the unloaded foot";
+    return false;
+  }
+  try {
+    estimator_.set_mounting_offsets(softfoot::load_mounting_calibration(path));
+  } catch (const std::exception& e) {
+    note_ = std::string("stored calibration not used (") + e.what() +
+            "): waiting for the unloaded foot";
+    return false;
+  }
+  phase_ = FootPhase::kEstimating;
+  note_.clear();
+  return true;
+}
 
 std::optional<softfoot::SoftFootEstimate> FootContactTracker::on_message(const can::ImuQuatA& m,
                                                                          double) {
@@ -76,6 +97,13 @@ void FootContactTracker::calibration_step(const softfoot::ImuFrame& frame, doubl
   phase_ = FootPhase::kEstimating;
   next_estimate_s_ = time_s;
   note_.clear();
+  if (!calibration_file_.empty()) {
+    try {
+      softfoot::save_mounting_calibration(calibration_file_, estimator_.mounting_offsets_rad());
+    } catch (const softfoot::CalibrationFileError& e) {
+      note_ = std::string("calibrated, but not stored: ") + e.what();
+    }
+  }
 }
 
 void FootContactTracker::restart_calibration(const std::string& why) {

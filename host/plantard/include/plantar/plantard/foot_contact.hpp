@@ -31,6 +31,12 @@ class FootContactTracker {
   std::optional<softfoot::SoftFootEstimate> on_message(const can::ImuQuatB& m, double time_s);
   std::optional<softfoot::SoftFootEstimate> on_message(const can::ImuQuatC& m, double time_s);
 
+  // A mounting calibration kept on disk (issue 26, softfoot/calibration_store.hpp): if `path`
+  // holds a usable one the tracker estimates at once, without an unloaded foot; every calibration
+  // it makes from then on is saved there. False (still waiting for the unloaded foot, with
+  // calibration_note() saying why) if the file is missing or unusable.
+  bool use_calibration_file(const std::string& path);
+
   FootPhase phase() const { return phase_; }
   // Why the calibration has not happened yet, or failed last (empty when calibrated).
   const std::string& calibration_note() const { return note_; }
@@ -51,6 +57,7 @@ class FootContactTracker {
   std::vector<softfoot::ImuFrame> calibration_frames_;
   double next_estimate_s_ = 0;
   std::string note_ = "waiting for every IMU to be valid";
+  std::string calibration_file_;  // empty: calibrations are not stored
 };
 
 }  // namespace plantar::plantard
