@@ -124,9 +124,10 @@ nlohmann::json run_case(const sim::SoftFootParams& nominal, const softfoot::Body
   nlohmann::json j = {{"what", c.what}};
   // A refused calibration is reported, then forced (tolerance check off) to show what accepting
   // it would have cost: the figures are then the forced calibration's ("forced_calibration").
-  softfoot::SoftFootEstimatorSettings forced;
+  softfoot::SoftFootEstimatorSettings strict, forced;
+  strict.max_calibration_spread_rad = 0.5 * 3.14159265358979323846 / 180.0;  // a still foot
   forced.max_mounting_offset_rad = 1.0;
-  softfoot::SoftFootEstimator checked(model), careless(model, forced);
+  softfoot::SoftFootEstimator checked(model, strict), careless(model, forced);
   softfoot::SoftFootEstimator* estimator = &checked;
   try {
     checked.calibrate(calibration, reference);

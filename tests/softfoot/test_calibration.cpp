@@ -93,13 +93,17 @@ TEST_F(Calibration, AMovingFootIsRefused) {
   softfoot::BodyAngles tilted = unloaded;
   for (double& a : tilted) a += 2.0 * kDeg;  // the whole foot pitched by 2 deg mid-calibration
   for (const auto& f : frames_at(imus, tilted, 4)) frames.push_back(f);
-  softfoot::SoftFootEstimator estimator(model());
+  softfoot::SoftFootEstimatorSettings strict;
+  strict.max_calibration_spread_rad = 0.5 * kDeg;
+  softfoot::SoftFootEstimator estimator(model(), strict);
   try {
     estimator.calibrate(frames, unloaded);
     FAIL() << "not refused";
   } catch (const CalibrationRefused& e) {
     EXPECT_EQ(e.reason(), CalibrationRefusal::kMoving) << e.what();
   }
+  softfoot::SoftFootEstimator lenient(model());  // the default does not check the spread
+  EXPECT_NO_THROW(lenient.calibrate(frames, unloaded));
 }
 
 TEST_F(Calibration, AStoredCalibrationMakesARestartEstimateAsBefore) {
