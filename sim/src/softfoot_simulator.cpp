@@ -43,6 +43,10 @@ struct Problem {
   bool hold_height = false;  // zero-load: the foot is also held at its design height and pitch
   double hold_y_m = 0;
   double fixed_tension_N = -1;  // >= 0: a constant tendon tension instead of the elastic law
+  // Pad friction (issue 26): where each stuck pad's contact point is anchored (NaN: free).
+  const std::array<double, kPadCount>* anchors_x_m = nullptr;
+  // Joint friction (issue 26): the relative angle each pin, then each pair, is stuck at (NaN: none).
+  const std::array<double, kPinCount + kPairCount>* joint_anchors_rad = nullptr;
   int size() const { return hold_height ? kUnknownsHeld : kUnknownsLoaded; }
 };
 
@@ -81,6 +85,36 @@ double pad_energy_J(const SoftFootContactParams& c, double d) {
   return k * (0.5 * d * d - 0.5 * d0 * d + d0 * d0 / 6.0);
 }
 
+// Pad friction (issue 26, H-1 broken): a stuck pad's contact point is held to its anchor by a
+// tangential spring that saturates smoothly at the Coulomb limit, f_t = -mu f_n tanh(k_t d /
+// (mu f_n)), d = x - anchor; the anchor follows a sliding pad (update_anchors) so the force
+// remembers the loading path, as stick-slip friction does.
+double friction_force_N(const SoftFootParams& p, const PadState& s, double anchor_x_m) {
+  const double limit = p.pad_friction_coefficient * s.force_N;
+  if (!std::isfinite(anchor_x_m) || !(limit > 1e-9)) {
+    return 0.0;
+  }
+  return -limit * std::tanh(p.pad_tangential_stiffness_N_per_m * (s.centre_m.x() - anchor_x_m) /
+                            limit);
+}
+
+// Joint friction (issue 26, hysteresis in the pins and Rolamite pairs): the same saturating stick
+// law on a joint's relative angle, t = -tau_f tanh(k (theta - anchor) / tau_f).
+double joint_friction_Nm(const SoftFootParams& p, double theta_rad, double anchor_rad) {
+  const double limit = p.joint_friction_torque_Nm;
+  if (!std::isfinite(anchor_rad) || !(limit > 0)) {
+    return 0.0;
+  }
+  return -limit * std::tanh(p.joint_friction_stiffness_Nm_per_rad * (theta_rad - anchor_rad) / limit);
+}
+
+// The relative angle of joint j: pins 0..kPinCount-1, then the pairs.
+double joint_angle_rad(const softfoot::SoftFootModel& m, const Poses& poses, int j) {
+  return j < kPinCount ? softfoot::relative_angle_rad(poses, m.pins[j].body_a, m.pins[j].body_b)
+                       : softfoot::relative_angle_rad(poses, m.pairs[j - kPinCount].body_a,
+                                                      m.pairs[j - kPinCount].body_b);
+}
+
 // The highest post top under x (-1 if none).
 int post_under(const Terrain& terrain, double x_m) {
   int best = -1;
@@ -97,7 +131,8 @@ int post_under(const Terrain& terrain, double x_m) {
 PadState pad_state(const SoftFootParams& p, const Terrain& terrain, const Poses& poses, int k) {
   const softfoot::Pad& pad = p.model.pads[k];
   PadState s;
-  s.centre_m = softfoot::world_point(poses[pad.body], pad.centre_m);
+  s.centre_m = softfoot::world_point(poses[pad.body],
+                                     pad.centre_m + Vec2{p.contact_offset_x_m[k], 0.0});
   s.post = post_under(terrain, s.centre_m.x());
   if (s.post >= 0) {
     s.penetration_m = terrain[s.post].top_m - (s.centre_m.y() - pad.radius_m);
@@ -134,6 +169,16 @@ void energy_gradient(const Problem& pb, const Poses& poses, double* grad) {
                softfoot::pair_spring_torque_Nm(
                    pair, softfoot::relative_angle_rad(poses, pair.body_a, pair.body_b)));
   }
+  if (pb.joint_anchors_rad != nullptr) {
+    for (int j = 0; j < kPinCount + kPairCount; ++j) {
+      const int a = j < kPinCount ? m.pins[j].body_a : m.pairs[j - kPinCount].body_a;
+      const int b = j < kPinCount ? m.pins[j].body_b : m.pairs[j - kPinCount].body_b;
+      // A spring torque enters as +dU/dtheta: friction opposes, so it enters with its sign flipped.
+      add_spring(grad, a, b,
+                 -joint_friction_Nm(*pb.params, joint_angle_rad(m, poses, j),
+                                    (*pb.joint_anchors_rad)[j]));
+    }
+  }
   // The leg's ankle spring acts between the guided leg (fixed orientation) and p.
   grad[pose_unknown(m.load_body, 2)] +=
       softfoot::leg_ankle_torque_Nm(m, poses[m.load_body].angle_rad);
@@ -149,7 +194,9 @@ void energy_gradient(const Problem& pb, const Poses& poses, double* grad) {
   for (int k = 0; k < kPadCount; ++k) {
     const PadState s = pad_state(*pb.params, *pb.terrain, poses, k);
     if (s.force_N > 0) {
-      add_force(grad, poses, m.pads[k].body, s.centre_m, Vec2{0.0, s.force_N});
+      const double anchor = pb.anchors_x_m != nullptr ? (*pb.anchors_x_m)[k] : NAN;
+      add_force(grad, poses, m.pads[k].body, s.centre_m,
+                Vec2{friction_force_N(*pb.params, s, anchor), s.force_N});
     }
   }
 }
@@ -320,6 +367,9 @@ SoftFootEquilibrium equilibrium_from(const Problem& pb, const std::vector<double
   eq.poses = poses_of(z.data());
   for (int k = 0; k < kPadCount; ++k) {
     eq.pads[k] = pad_state(p, *pb.terrain, eq.poses, k);
+    if (pb.anchors_x_m != nullptr && eq.pads[k].force_N > 0) {
+      eq.pads[k].tangential_force_N = friction_force_N(p, eq.pads[k], (*pb.anchors_x_m)[k]);
+    }
   }
   for (int i = 0; i < kPinCount; ++i) {
     eq.pin_force_N[i] = -Vec2{z[kPinRows + 2 * i], z[kPinRows + 2 * i + 1]};
@@ -403,9 +453,11 @@ Poses rest_on_terrain(const SoftFootParams& p, const Terrain& terrain, const Pos
 
 // Continuation: raises the parameter that set_value(pb, v) sets from 0 to target in `steps`
 // steps, each solved by Newton from the previous solution; a failed step is halved.
-template <typename SetValue>
+// before_step(z) runs on the last solution before each step (friction's anchors follow it, so the
+// solved equilibrium is the one for the anchors it used).
+template <typename SetValue, typename BeforeStep = void (*)(const std::vector<double>&)>
 void ramp(Problem& pb, std::vector<double>& z, double target, int steps, SetValue set_value,
-          int& iterations) {
+          int& iterations, BeforeStep before_step = [](const std::vector<double>&) {}) {
   KinsolRun run(pb.size());
   double reached = 0;
   double step = target / steps;
@@ -413,6 +465,7 @@ void ramp(Problem& pb, std::vector<double>& z, double target, int steps, SetValu
   int halvings = 0;
   while (reached < target) {
     const double next = std::min(target, reached + step);
+    before_step(z);
     set_value(pb, next);
     std::vector<double> trial = z;
     if (run.solve(pb, trial, iterations)) {
@@ -454,6 +507,36 @@ std::vector<double> solve_unloaded(Problem& pb, double tension_N) {
 // The rest length follows from the zero-load posture under the pretension, found with the
 // tension held constant; the elastic tendon then holds that posture and tension.
 SoftFootSimulator::SoftFootSimulator(const SoftFootParams& params) : params_(params) {
+  if (!(params.pad_friction_coefficient >= 0 && params.pad_friction_coefficient <= 2)) {
+    throw std::invalid_argument("SoftFootSimulator: SoftFootParams.pad_friction_coefficient = " +
+                                std::to_string(params.pad_friction_coefficient) +
+                                " must be in [0, 2]");
+  }
+  if (!(params.joint_friction_torque_Nm >= 0 && params.joint_friction_torque_Nm <= 1)) {
+    throw std::invalid_argument("SoftFootSimulator: SoftFootParams.joint_friction_torque_Nm = " +
+                                std::to_string(params.joint_friction_torque_Nm) +
+                                " must be in [0, 1]");
+  }
+  if (!(params.joint_friction_stiffness_Nm_per_rad >= 1e-2 &&
+        params.joint_friction_stiffness_Nm_per_rad <= 1e4)) {
+    throw std::invalid_argument(
+        "SoftFootSimulator: SoftFootParams.joint_friction_stiffness_Nm_per_rad = " +
+        std::to_string(params.joint_friction_stiffness_Nm_per_rad) + " must be in [1e-2, 1e4]");
+  }
+  if (!(params.pad_tangential_stiffness_N_per_m >= 1e2 &&
+        params.pad_tangential_stiffness_N_per_m <= 1e7)) {
+    throw std::invalid_argument(
+        "SoftFootSimulator: SoftFootParams.pad_tangential_stiffness_N_per_m = " +
+        std::to_string(params.pad_tangential_stiffness_N_per_m) + " must be in [1e2, 1e7]");
+  }
+  for (int k = 0; k < softfoot::kPadCount; ++k) {
+    if (!(std::abs(params.contact_offset_x_m[k]) <= 0.01)) {
+      throw std::invalid_argument("SoftFootSimulator: SoftFootParams.contact_offset_x_m[" +
+                                  std::to_string(k) + "] = " +
+                                  std::to_string(params.contact_offset_x_m[k]) +
+                                  " must be within +-0.01 m");
+    }
+  }
   const Terrain none;
   Problem pb = unloaded_problem(params_, none);
   std::vector<double> z = solve_unloaded(pb, params_.zero_load_tendon_tension_N);
@@ -516,12 +599,46 @@ SoftFootEquilibrium SoftFootSimulator::solve(const Terrain& terrain, double load
     z[kPairRows + 2 * i + 1] = -f.y();
   }
   int iterations = free.newton_iterations;
+  // Pad friction: a pad sticks where it first touches; a pad pushed past the Coulomb limit slides,
+  // its anchor following to the limit (return mapping before every continuation step).
+  std::array<double, kPadCount> anchors;
+  anchors.fill(NAN);
+  if (params_.pad_friction_coefficient > 0) pb.anchors_x_m = &anchors;
+  std::array<double, kPinCount + kPairCount> joint_anchors;
+  joint_anchors.fill(NAN);
+  if (params_.joint_friction_torque_Nm > 0) pb.joint_anchors_rad = &joint_anchors;
+  const auto update_anchors = [&](const std::vector<double>& state) {
+    const Poses poses = poses_of(state.data());
+    if (pb.joint_anchors_rad != nullptr) {
+      const double slip_rad =
+          params_.joint_friction_torque_Nm / params_.joint_friction_stiffness_Nm_per_rad;
+      for (int j = 0; j < kPinCount + kPairCount; ++j) {
+        const double theta = joint_angle_rad(params_.model, poses, j);
+        joint_anchors[j] = std::isfinite(joint_anchors[j])
+                               ? std::clamp(joint_anchors[j], theta - slip_rad, theta + slip_rad)
+                               : theta;
+      }
+    }
+    if (pb.anchors_x_m == nullptr) return;
+    for (int k = 0; k < kPadCount; ++k) {
+      const PadState s = pad_state(params_, *pb.terrain, poses, k);
+      if (s.force_N <= 0) {
+        anchors[k] = NAN;  // lifted off: free again
+      } else if (!std::isfinite(anchors[k])) {
+        anchors[k] = s.centre_m.x();
+      } else {
+        const double slip_m =
+            params_.pad_friction_coefficient * s.force_N / params_.pad_tangential_stiffness_N_per_m;
+        anchors[k] = std::clamp(anchors[k], s.centre_m.x() - slip_m, s.centre_m.x() + slip_m);
+      }
+    }
+  };
   ramp(
       pb, z, load_N, params_.solver.load_steps, [](Problem& p, double w) { p.load_N = w; },
-      iterations);
+      iterations, update_anchors);
   ramp(
       pb, z, 1.0, params_.solver.load_steps, [&](Problem&, double s) { raise_posts(s); },
-      iterations);
+      iterations, update_anchors);
   pb.terrain = &terrain;
   return equilibrium_from(pb, z, iterations);
 }

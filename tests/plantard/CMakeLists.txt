@@ -30,3 +30,6 @@ if(TARGET test_plantard_locomotion_bridge)
   target_compile_definitions(test_plantard_locomotion_bridge PRIVATE
     PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
 endif()
+# Issue 26: the SoftFoot mounting calibration kept on disk across a restart.
+plantar_add_host_test(NAME plantard_foot_calibration_file SOURCES test_foot_calibration_file.cpp
+                      LIBS plantar::plantard plantar::sim LABELS unit)

@@ -16,3 +16,9 @@ plantar_add_host_test(NAME sim_pmsm_prescribed_motion SOURCES test_pmsm_prescrib
 plantar_add_host_test(NAME sim_twin_plantard_config SOURCES test_twin_plantard_config.cpp
                       LIBS plantar::twin plantar::plantard LABELS unit)
 target_compile_definitions(test_sim_twin_plantard_config PRIVATE PLANTAR_CONFIG_DIR="${PLANTAR_SOURCE_DIR}/config")
+# Issue 26: the joint plant's optional imperfections against closed forms, and their range checks.
+plantar_add_host_test(NAME sim_joint_imperfections SOURCES test_joint_imperfections.cpp
+                      LIBS plantar::sim LABELS unit)
+# Issue 26: the Panda contact plant's mismatch options (laws, object mass, sensor delay).
+plantar_add_host_test(NAME sim_panda_contact_mismatch SOURCES test_panda_contact_mismatch.cpp
+                      LIBS plantar::sim LABELS unit)

@@ -4,6 +4,7 @@
 // that holds them.
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "plantar/common/softfoot_model.hpp"
@@ -49,6 +50,17 @@ struct SoftFootParams {
   // The tendon's pretension in the zero-load posture; SoftFootSimulator derives the rest length
   // model.tendon_rest_length_m from it.
   double zero_load_tendon_tension_N = 0;
+  // Issue 26 (not in the TOML file; 0 = the model's H-3): each pad touches at its centre shifted
+  // by this along its body's x axis, |offset| <= 10 mm, checked by SoftFootSimulator.
+  std::array<double, softfoot::kPadCount> contact_offset_x_m{};
+  // Issue 26 (not in the TOML file; 0 = frictionless, H-1): Coulomb friction of the pads on the
+  // posts, 0..2, through a tangential stick stiffness 1e2..1e7 N/m (checked by the simulator).
+  double pad_friction_coefficient = 0;
+  double pad_tangential_stiffness_N_per_m = 2e4;
+  // Issue 26: dry friction in the pins and Rolamite pairs (hysteresis of the joints), a torque
+  // 0..1 N m reached through a stick stiffness 1e-2..1e4 N m/rad; 0 = frictionless joints.
+  double joint_friction_torque_Nm = 0;
+  double joint_friction_stiffness_Nm_per_rad = 50;
 };
 
 // Reads and validates every key (all are required). Throws ConfigError.
