@@ -159,9 +159,10 @@ NodeConfig parse_node(const Table& t, const PlantardConfig& cfg) {
 }
 
 SoftFootSchedule parse_softfoot(const Table& t, const std::filesystem::path& base) {
-  t.only({"model", "rate_hz", "settle_s", "calibration_s"});
+  t.only({"model", "rate_hz", "settle_s", "calibration_s", "calibration_dir"});
   SoftFootSchedule s;
   s.model = base / t.get<std::string>("model");
+  if (t.raw().get("calibration_dir") != nullptr) s.calibration_dir = base / t.get<std::string>("calibration_dir");
   s.rate_hz = t.number("rate_hz", 100, 1, 500);
   s.settle_s = t.number("settle_s", 0.5, 0, 60);
   s.calibration_s = t.number("calibration_s", 1.0, 0.01, 60);

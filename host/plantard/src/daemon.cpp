@@ -544,6 +544,14 @@ struct Daemon::Impl {
     Foot& foot = feet[{n.bus, n.id}];
     foot.frame = n.foot + "_foot";
     foot.tracker = std::make_unique<FootContactTracker>(*cfg.softfoot->foot, *cfg.softfoot);
+    if (!cfg.softfoot->calibration_dir.empty()) {
+      std::filesystem::create_directories(cfg.softfoot->calibration_dir);
+      const auto file = cfg.softfoot->calibration_dir / (foot.frame + "_calibration.toml");
+      const bool loaded = foot.tracker->use_calibration_file(file.string());
+      log.info("softfoot_calibration", {{"foot", n.foot}, {"file", file.string()},
+                                        {"loaded", loaded ? "yes" : "no"},
+                                        {"note", foot.tracker->calibration_note()}});
+    }
     foot.contact = std::make_unique<dds::Writer<Contact>>(dp, &plantar_msg_FootContact_desc,
                                                           "rt/plantar/" + foot.frame + "/contact",
                                                           dds::QosProfile::kStream);

@@ -70,6 +70,9 @@ struct SoftFootSchedule {
   double settle_s = 0.5;        // every IMU valid this long before the calibration starts
   double calibration_s = 1.0;   // frames averaged for the mounting offsets (foot unloaded)
   std::optional<softfoot::SoftFootConfig> foot;  // the model, read by load_config
+  // Where each foot's good calibration is kept (<foot>_foot_calibration.toml): a restart then
+  // needs no unloaded foot. Empty: calibrations are not stored.
+  std::filesystem::path calibration_dir{};
 };
 
 // [sole]: the sole deformation estimator for both feet (host/plantard foot_sole.hpp).
