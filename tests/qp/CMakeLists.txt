@@ -13,3 +13,10 @@ if(TARGET test_qp_no_alloc)
   target_compile_options(test_qp_no_alloc PRIVATE
                          -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_alloc_guard.hpp)
 endif()
+
+# The oracle-check regression cases (tests/qp/cases) and the interior-point reference.
+plantar_add_host_test(NAME qp_cases SOURCES test_qp_cases.cpp LIBS plantar::qp LABELS unit)
+if(TARGET test_qp_cases)
+  target_compile_definitions(test_qp_cases PRIVATE
+                             PLANTAR_QP_CASES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/cases")
+endif()

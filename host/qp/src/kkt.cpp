@@ -26,6 +26,17 @@ KktResiduals kkt_residuals(const Matrix& H, const Problem& p, const Vector& x, c
                            const Vector& y_ineq, const Vector& y_bound) {
   KktResiduals out;
   Vector gradient = H * x + p.g;
+  out.scale = std::max({1.0, gradient.cwiseAbs().maxCoeff(), p.g.cwiseAbs().maxCoeff()});
+  const auto row_terms = [&](const RowMatrix& a, const Vector& y) {
+    for (Index r = 0; r < a.rows(); ++r) {
+      out.scale = std::max(out.scale, std::abs(y[r]) * a.row(r).cwiseAbs().maxCoeff());
+    }
+  };
+  row_terms(p.A_eq, y_eq);
+  row_terms(p.A, y_ineq);
+  if (y_bound.size() > 0) {
+    out.scale = std::max(out.scale, y_bound.cwiseAbs().maxCoeff());
+  }
   if (p.A_eq.rows() > 0) {
     gradient += p.A_eq.transpose() * y_eq;
     out.primal = (p.A_eq * x - p.b_eq).cwiseAbs().maxCoeff();

@@ -43,8 +43,16 @@ struct Givens {
   double h = 0;
 };
 
+// Scaled by max(|a|, |b|) so that a^2 + b^2 neither underflows (rows of 1e-170: h = 0 and a
+// NaN in the factor) nor overflows; b = 0 is the identity.
 Givens make_givens(double a, double b) {
-  const double h = std::sqrt(a * a + b * b);
+  if (b == 0.0) {
+    return {1.0, 0.0, a};
+  }
+  const double scale = std::max(std::abs(a), std::abs(b));
+  const double as = a / scale;
+  const double bs = b / scale;
+  const double h = scale * std::sqrt(as * as + bs * bs);
   return {a / h, b / h, h};
 }
 
@@ -52,6 +60,18 @@ Givens make_givens(double a, double b) {
 // (Eigen's applyOnTheRight with JacobiRotation(c, -s) computes exactly this, vectorised.)
 void rotate_columns(Matrix& m, Index i, Index j, const Givens& g) {
   m.applyOnTheRight(i, j, Eigen::JacobiRotation<double>(g.c, -g.s));
+}
+
+// Row norms into `out`. The fast pass squares the entries; rows whose norm it leaves outside
+// [1e-150, 1e150] (squares near underflow or overflow: a row of 1e-160 loses all its digits)
+// are measured again with scaling.
+void row_norms(const RowMatrix& a, Vector& out) {
+  out = a.rowwise().norm();
+  for (Index r = 0; r < a.rows(); ++r) {
+    if (!(out[r] >= 1e-150 && out[r] <= 1e150)) {
+      out[r] = a.row(r).stableNorm();
+    }
+  }
 }
 
 // NaN and inf survive multiplication by zero, finite numbers do not: one vectorised pass.
@@ -84,6 +104,7 @@ Solver::Solver(const Dimensions& dims, const Settings& settings)
   z_.setZero(n);
   r_.setZero(n);
   tmp_.setZero(n);
+  row_.setZero(n);
   ax_.setZero(dims.inequalities);
   slack_lower_.setZero(dims.inequalities);
   slack_upper_.setZero(dims.inequalities);
@@ -194,13 +215,11 @@ void Solver::validate(const Problem& p, std::span<const ConstraintId> warm) {
   require(bounds || (p.x_lower.size() == 0 && p.x_upper.size() == 0),
           InputError::kDimensionMismatch,
           [&] { return "x_lower/x_upper must both have n entries or none"; });
-  // The row norms (needed anyway to normalise violations) are finite exactly when the rows are
-  // (entries beyond ~1e154, whose squares overflow, count as non-finite too).
-  if (mi > 0) {
-    inv_norm_ = p.A.rowwise().norm();
-  }
-  require(all_finite(p.g) && all_finite(p.A_eq) && all_finite(p.b_eq) && all_finite(inv_norm_),
+  require(all_finite(p.g) && all_finite(p.A_eq) && all_finite(p.b_eq) && all_finite(p.A),
           InputError::kNonFinite, [&] { return "g, A_eq, b_eq or A has a NaN or inf entry"; });
+  if (mi > 0) {
+    row_norms(p.A, inv_norm_);
+  }
   require(sides_valid(p.lower, p.upper), InputError::kBadSide,
           [&] { return "lower/upper: NaN, lower = +inf or upper = -inf"; });
   require(sides_valid(p.x_lower, p.x_upper), InputError::kBadSide,
@@ -232,10 +251,15 @@ void Solver::validate_warm_start(const Problem& p, std::span<const ConstraintId>
 }
 
 // Rows of A with zero norm constrain nothing, or make the problem infeasible. Turns the row
-// norms into their inverses.
+// norms into their inverses: the solver works on unit normals, so that rows of any scale
+// (1e-160 or 1e+100) are alike. A row whose inverse norm overflows (norm below ~1e-308)
+// counts as a zero row.
 bool Solver::zero_rows_feasible(const Problem& p) {
   for (Index r = 0; r < dims_.inequalities; ++r) {
-    const double norm = inv_norm_[r];  // validate() left the row norms here
+    double norm = inv_norm_[r];  // validate() left the row norms here
+    if (!std::isfinite(1.0 / norm)) {
+      norm = 0.0;
+    }
     inv_norm_[r] = norm > 0 ? 1.0 / norm : 0.0;
     if (norm == 0 &&
         (p.lower[r] > settings_.feasibility_tol || p.upper[r] < -settings_.feasibility_tol)) {
@@ -245,26 +269,28 @@ bool Solver::zero_rows_feasible(const Problem& p) {
     }
   }
   for (Index r = 0; r < dims_.equalities; ++r) {
-    const double norm = p.A_eq.row(r).norm();
-    inv_norm_eq_[r] = norm > 0 ? 1.0 / norm : 1.0;
+    const double norm = p.A_eq.row(r).stableNorm();
+    inv_norm_eq_[r] = norm > 0 && std::isfinite(1.0 / norm) ? 1.0 / norm : 1.0;
   }
   return true;
 }
 
-// ---- constraint geometry (internal form n^T x >= b) ---------------------------------------
+// ---- constraint geometry (internal form n^T x >= b, n of unit length for rows) -------------
 
 void Solver::compute_d(const Problem& p, ConstraintId id) {
   const Index i = id.index;
   switch (id.kind) {
     case ConstraintKind::kEquality:
-      d_.noalias() = J_.transpose() * p.A_eq.row(i).transpose();
+      row_ = p.A_eq.row(i).transpose() * inv_norm_eq_[i];
+      d_.noalias() = J_.transpose() * row_;
       return;
     case ConstraintKind::kLower:
-      d_.noalias() = J_.transpose() * p.A.row(i).transpose();
+      row_ = p.A.row(i).transpose() * inv_norm_[i];
+      d_.noalias() = J_.transpose() * row_;
       return;
     case ConstraintKind::kUpper:
-      d_.noalias() = J_.transpose() * p.A.row(i).transpose();
-      d_ = -d_;
+      row_ = p.A.row(i).transpose() * -inv_norm_[i];
+      d_.noalias() = J_.transpose() * row_;
       return;
     case ConstraintKind::kBoundLower:
       d_ = J_.row(i).transpose();
@@ -279,11 +305,11 @@ double Solver::normal_dot(const Problem& p, ConstraintId id, const Vector& v) co
   const Index i = id.index;
   switch (id.kind) {
     case ConstraintKind::kEquality:
-      return p.A_eq.row(i).dot(v);
+      return p.A_eq.row(i).dot(v) * inv_norm_eq_[i];
     case ConstraintKind::kLower:
-      return p.A.row(i).dot(v);
+      return p.A.row(i).dot(v) * inv_norm_[i];
     case ConstraintKind::kUpper:
-      return -p.A.row(i).dot(v);
+      return -p.A.row(i).dot(v) * inv_norm_[i];
     case ConstraintKind::kBoundLower:
       return v[i];
     case ConstraintKind::kBoundUpper:
@@ -296,11 +322,11 @@ double Solver::rhs(const Problem& p, ConstraintId id) const {
   const Index i = id.index;
   switch (id.kind) {
     case ConstraintKind::kEquality:
-      return p.b_eq[i];
+      return p.b_eq[i] * inv_norm_eq_[i];
     case ConstraintKind::kLower:
-      return p.lower[i];
+      return p.lower[i] * inv_norm_[i];
     case ConstraintKind::kUpper:
-      return -p.upper[i];
+      return -p.upper[i] * inv_norm_[i];
     case ConstraintKind::kBoundLower:
       return p.x_lower[i];
     case ConstraintKind::kBoundUpper:
@@ -433,7 +459,7 @@ bool Solver::add_equalities(const Problem& p) {
     const double res = residual(p, id);
     const double dep = settings_.dependency_tol;
     if (d2sq <= dep * dep * d_.squaredNorm()) {
-      if (std::abs(res) * inv_norm_eq_[i] <= settings_.feasibility_tol) {
+      if (std::abs(res) <= settings_.feasibility_tol) {
         continue;
       }
       report_.blocking = id;
@@ -498,6 +524,13 @@ void Solver::start_warm(const Problem& p, std::span<const ConstraintId> warm) {
     append_to_factor(id, 0.0);
     ++report_.warm_start_accepted;
   }
+  report_.warm_start_dropped = settle_active_set(p);
+}
+
+// Recomputes x and the multipliers from the active set, dropping the most negative inequality
+// multiplier until none is left. Returns the number dropped.
+int Solver::settle_active_set(const Problem& p) {
+  int dropped = 0;
   for (;;) {
     recompute_primal_dual(p);
     Index worst = -1;
@@ -509,10 +542,10 @@ void Solver::start_warm(const Problem& p, std::span<const ConstraintId> warm) {
       }
     }
     if (worst < 0) {
-      return;
+      return dropped;
     }
     drop_from_factor(worst);
-    ++report_.warm_start_dropped;
+    ++dropped;
     ++report_.iterations;
   }
 }
@@ -638,15 +671,29 @@ SolveReport Solver::solve(const Problem& p, std::span<const ConstraintId> warm_s
   if (!warm_start.empty()) {
     start_warm(p, warm_start);
   }
+  bool settled = false;
   for (;;) {
     if (dims_.inequalities > 0) {
       ax_.noalias() = p.A * x_;
     }
     ConstraintId id;
     if (!most_violated(p, id)) {
-      finish(p, Status::kOptimal);
-      return report_;
+      if (settled) {
+        finish(p, Status::kOptimal);
+        return report_;
+      }
+      // Hundreds of rank-one updates let x and u drift from the active set's exact minimiser
+      // (stationarity residuals of 1e2 were seen on walking-MPC problems): derive them afresh
+      // from the factor, and check again.
+      report_.settle_drops += settle_active_set(p);
+      settled = true;
+      if (report_.iterations >= iteration_limit()) {
+        finish(p, Status::kMaxIterations);
+        return report_;
+      }
+      continue;
     }
+    settled = false;
     switch (add_violated(p, id)) {
       case AddResult::kAdded:
         break;
@@ -693,7 +740,7 @@ void Solver::finish(const Problem& p, Status status) {
   y_bound_.setZero();
   for (Index k = 0; k < active_count_; ++k) {
     const ConstraintId id = active_[static_cast<std::size_t>(k)];
-    const double u = u_[k];
+    const double u = u_[k] * inverse_row_norm(id);  // back to the units of the rows as given
     switch (id.kind) {
       case ConstraintKind::kEquality:
         y_eq_[id.index] = -u;

@@ -113,6 +113,9 @@ struct Settings {
   int max_iterations = 0;
   // Symmetry check of H: |H - H^T| <= symmetry_tol * max |H|.
   double symmetry_tol = 1e-12;
+  // An optimal answer satisfies stationarity, dual feasibility and complementarity to
+  // kkt_tol * KktResiduals::scale (kkt.hpp); tests/qp holds every answer to it.
+  double kkt_tol = 1e-9;
 };
 
 // What one solve did.
@@ -124,6 +127,7 @@ struct SolveReport {
   int active_constraints = 0;   // size of the final active set (equalities included)
   int warm_start_accepted = 0;  // warm-start constraints taken into the initial active set
   int warm_start_dropped = 0;   // of those, dropped for a negative multiplier before iterating
+  int settle_drops = 0;         // dropped when x and u were derived afresh from the active set
   double objective = 0;         // 0.5 x^T H x + g^T x at the returned x
   double max_violation = 0;     // largest normalised constraint violation at the returned x
   ConstraintId blocking{};      // for kInfeasible: the constraint that could not be added
