@@ -20,3 +20,4 @@ if(TARGET test_qp_cases)
   target_compile_definitions(test_qp_cases PRIVATE
                              PLANTAR_QP_CASES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/cases")
 endif()
+plantar_add_host_test(NAME qp_reference SOURCES test_qp_reference.cpp LIBS plantar::qp LABELS unit)

@@ -138,6 +138,9 @@ inline IpmResult reference_ipm(const Matrix& H, const Problem& p_in, double tol 
     newton(r_comp, dx, dy, ds, dz);
     const double alpha =
         std::min(1.0, 0.995 * std::min(step_to_boundary(s, ds), step_to_boundary(z, dz)));
+    if (!(dx.allFinite() && dz.allFinite() && ds.allFinite() && std::isfinite(alpha))) {
+      break;  // the KKT matrix became singular: return the last finite iterate, unconverged
+    }
     x += alpha * dx;
     y += alpha * dy;
     s += alpha * ds;

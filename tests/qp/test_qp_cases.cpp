@@ -37,7 +37,9 @@ void expect_solved(const test::QpCase& c, Solver& solver, const SolveReport& rep
   EXPECT_LE(k.dual, tol * scale);
   EXPECT_LE(k.complementarity, tol * scale);
   // Primal feasibility in units of x (rows normalised): rows of any scale are judged alike.
-  EXPECT_LE(rep.max_violation, solver.settings().feasibility_tol);
+  EXPECT_LE(rep.max_violation, rep.ignored_degenerate > 0
+                                      ? solver.settings().degenerate_violation_tol
+                                      : solver.settings().feasibility_tol);
   // The interior-point reference: when its point is feasible to the solver's tolerance, ours
   // may not be worse; when it converged, the two optima agree.
   const test::IpmResult ref = test::reference_ipm(c.H, c.problem);
@@ -47,6 +49,13 @@ void expect_solved(const test::QpCase& c, Solver& solver, const SolveReport& rep
   }
   if (ref.converged) {
     EXPECT_NEAR(rep.objective, ref.objective, slack);
+  }
+  // Where ours took barely violated dependent rows as satisfied, the reference's point (which
+  // satisfies them no better) must have the same objective.
+  const double ref_violation = test::max_normalised_violation(c.problem, ref.x);
+  if (rep.ignored_degenerate > 0) {
+    ASSERT_LE(ref_violation, solver.settings().degenerate_violation_tol);
+    EXPECT_NEAR(rep.objective, ref.objective, 1e-9 * std::max(1.0, std::abs(ref.objective)));
   }
 }
 

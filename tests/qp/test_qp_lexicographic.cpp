@@ -265,7 +265,13 @@ TEST(QpLexicographic, FaceEmptiedByRoundingIsWidenedNotReportedInfeasible) {
   p.x_lower[2] = 0.0;
   Vector c(3);
   c << -0.028576584625749833, 0.0033834958594184598, 0.0050000000000000044;
-  LexicographicSolver lex({3, 0, 14});
+  // The QP's tolerances as they were when this case was found: since then a barely violated
+  // dependent row is taken as satisfied (Settings::degenerate_violation_tol), which keeps this
+  // face from coming out empty; the widening path is what this test exercises.
+  LexicographicSettings found_with;
+  found_with.qp.dependency_tol = 1e-10;
+  found_with.qp.degenerate_violation_tol = 1e-300;
+  LexicographicSolver lex({3, 0, 14}, found_with);
   lex.set_hessian(Eigen::Vector3d(1.0, 1.0, 0.01).asDiagonal().toDenseMatrix());
   // As ray shooting did: first the ray (0, 1) (maximum force), then this one, warm.
   ASSERT_EQ(lex.solve(p, Eigen::Vector3d(0, 0, -0.01)).status, Status::kOptimal);

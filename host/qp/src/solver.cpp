@@ -12,6 +12,9 @@ namespace {
 
 constexpr std::uint8_t kLowerFlag = 1;
 constexpr std::uint8_t kUpperFlag = 2;
+// A side taken as satisfied for the rest of the solve (dependent and barely violated).
+constexpr std::uint8_t kLowerIgnored = 4;
+constexpr std::uint8_t kUpperIgnored = 8;
 
 // lower may be -inf, upper may be +inf; neither may be NaN or the opposite infinity.
 bool sides_valid(const Vector& lower, const Vector& upper) {
@@ -114,6 +117,8 @@ Solver::Solver(const Dimensions& dims, const Settings& settings)
   y_ineq_.setZero(dims.inequalities);
   y_bound_.setZero(n);
   active_.resize(static_cast<std::size_t>(n));
+  conflict_.resize(static_cast<std::size_t>(n + 1));
+  conflict_weight_.setZero(n + 1);
   row_flags_.assign(static_cast<std::size_t>(dims.inequalities), 0);
   bound_flags_.assign(static_cast<std::size_t>(n), 0);
 }
@@ -265,6 +270,9 @@ bool Solver::zero_rows_feasible(const Problem& p) {
         (p.lower[r] > settings_.feasibility_tol || p.upper[r] < -settings_.feasibility_tol)) {
       report_.blocking = {p.lower[r] > 0 ? ConstraintKind::kLower : ConstraintKind::kUpper,
                           static_cast<std::int32_t>(r)};
+      conflict_[0] = report_.blocking;
+      conflict_weight_[0] = 1.0;
+      conflict_count_ = 1;
       return false;
     }
   }
@@ -369,6 +377,29 @@ void Solver::mark(ConstraintId id, bool active) {
   }
 }
 
+// A violated constraint numerically dependent on the active ones (its normal in their span to
+// dependency_tol) and violated by at most degenerate_violation_tol is taken as satisfied: two
+// nearly parallel rows whose sides disagree by 1e-9 would otherwise be met in an intersection
+// conditioned like 1/angle (multipliers of 1e10 and more), or be declared infeasible.
+void Solver::ignore(ConstraintId id) {
+  const auto i = static_cast<std::size_t>(id.index);
+  const bool lower = id.kind == ConstraintKind::kLower || id.kind == ConstraintKind::kBoundLower;
+  const std::uint8_t bit = lower ? kLowerIgnored : kUpperIgnored;
+  switch (id.kind) {
+    case ConstraintKind::kEquality:
+      return;
+    case ConstraintKind::kLower:
+    case ConstraintKind::kUpper:
+      row_flags_[i] = static_cast<std::uint8_t>(row_flags_[i] | bit);
+      break;
+    case ConstraintKind::kBoundLower:
+    case ConstraintKind::kBoundUpper:
+      bound_flags_[i] = static_cast<std::uint8_t>(bound_flags_[i] | bit);
+      break;
+  }
+  ++report_.ignored_degenerate;
+}
+
 // ---- factor updates -----------------------------------------------------------------------
 
 double Solver::step_directions() {
@@ -462,7 +493,11 @@ bool Solver::add_equalities(const Problem& p) {
       if (std::abs(res) <= settings_.feasibility_tol) {
         continue;
       }
-      report_.blocking = id;
+      if (std::abs(res) <= settings_.degenerate_violation_tol) {
+        ++report_.ignored_degenerate;
+        continue;
+      }
+      record_conflict(id);
       return false;
     }
     const double t = -res / d2sq;
@@ -550,6 +585,23 @@ int Solver::settle_active_set(const Problem& p) {
   }
 }
 
+// `id` cannot be added: its unit normal is sum_k r_k n_k over the active constraints, with
+// r_k <= 0 on every inequality, while the active ones hold with equality and `id` is violated.
+// Weights 1 and -r_k give the Farkas combination of infeasible_set().
+void Solver::record_conflict(ConstraintId id) {
+  report_.blocking = id;
+  conflict_[0] = id;
+  conflict_weight_[0] = 1.0;
+  conflict_count_ = 1;
+  for (Index k = 0; k < active_count_; ++k) {
+    if (r_[k] != 0.0) {
+      conflict_[static_cast<std::size_t>(conflict_count_)] = active_[static_cast<std::size_t>(k)];
+      conflict_weight_[conflict_count_] = -r_[k];
+      ++conflict_count_;
+    }
+  }
+}
+
 bool Solver::most_violated(const Problem& p, ConstraintId& id) {
   double best = -settings_.feasibility_tol;
   bool found = false;
@@ -569,20 +621,20 @@ bool Solver::most_violated(const Problem& p, ConstraintId& id) {
   for (Index r = 0; r < dims_.inequalities; ++r) {
     // The other side of an active one is checked too: it is violated when lower > upper.
     const std::uint8_t flags = row_flags_[static_cast<std::size_t>(r)];
-    if (slack_lower_[r] < best && !(flags & kLowerFlag)) {
+    if (slack_lower_[r] < best && !(flags & (kLowerFlag | kLowerIgnored))) {
       consider(slack_lower_[r], ConstraintKind::kLower, r);
     }
-    if (slack_upper_[r] < best && !(flags & kUpperFlag)) {
+    if (slack_upper_[r] < best && !(flags & (kUpperFlag | kUpperIgnored))) {
       consider(slack_upper_[r], ConstraintKind::kUpper, r);
     }
   }
   if (has_bounds_) {
     for (Index k = 0; k < dims_.variables; ++k) {
       const std::uint8_t flags = bound_flags_[static_cast<std::size_t>(k)];
-      if (!(flags & kLowerFlag)) {
+      if (!(flags & (kLowerFlag | kLowerIgnored))) {
         consider(x_[k] - p.x_lower[k], ConstraintKind::kBoundLower, k);
       }
-      if (!(flags & kUpperFlag)) {
+      if (!(flags & (kUpperFlag | kUpperIgnored))) {
         consider(p.x_upper[k] - x_[k], ConstraintKind::kBoundUpper, k);
       }
     }
@@ -606,6 +658,13 @@ Solver::AddResult Solver::add_violated(const Problem& p, ConstraintId id) {
     const double d2sq = step_directions();
     const bool primal_step = d2sq > dep * dep * d_.squaredNorm();
     const double t2 = primal_step ? -residual(p, id) / d2sq : kInf;
+    if (!primal_step && -residual(p, id) <= settings_.degenerate_violation_tol) {
+      ignore(id);
+      if (u_new > 0.0) {
+        report_.settle_drops += settle_active_set(p);  // undo the dual steps taken for `id`
+      }
+      return AddResult::kAdded;
+    }
 
     const Index q = active_count_;
     double r_max = 0.0;
@@ -626,7 +685,7 @@ Solver::AddResult Solver::add_violated(const Problem& p, ConstraintId id) {
     }
     const double t = std::min(t1, t2);
     if (t == kInf) {
-      report_.blocking = id;
+      record_conflict(id);
       return AddResult::kInfeasible;
     }
     if (primal_step) {
@@ -662,6 +721,7 @@ SolveReport Solver::solve(const Problem& problem) {
 SolveReport Solver::solve(const Problem& p, std::span<const ConstraintId> warm_start) {
   validate(p, warm_start);
   report_ = SolveReport{};
+  conflict_count_ = 0;
   has_bounds_ = p.x_lower.size() == dims_.variables;
   start_cold(p);
   if (!zero_rows_feasible(p) || !add_equalities(p)) {

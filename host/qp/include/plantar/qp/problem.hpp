@@ -108,7 +108,12 @@ struct Settings {
   double feasibility_tol = 1e-10;
   // A constraint normal n is taken as dependent on the active ones when the part of J^T n
   // outside their span is below dependency_tol * |J^T n| (J J^T = H^-1).
-  double dependency_tol = 1e-10;
+  // 1e-8: unit normals built from rows of scales 1e-2 .. 1e3 lose ~1e-11 to cancellation, and
+  // the H^-1 metric (cond 1e2 .. 1e7) amplifies it; 1e-10 admitted exactly dependent rows.
+  double dependency_tol = 1e-8;
+  // A violated constraint dependent on the active ones is taken as satisfied when violated by
+  // at most this (units of x); max_violation reports it. Larger violations: infeasible.
+  double degenerate_violation_tol = 1e-7;
   // Limit on active-set changes (additions + drops); 0: 50 + 5 (n + 2 m_ineq + 2 n_bounds).
   int max_iterations = 0;
   // Symmetry check of H: |H - H^T| <= symmetry_tol * max |H|.
@@ -128,6 +133,7 @@ struct SolveReport {
   int warm_start_accepted = 0;  // warm-start constraints taken into the initial active set
   int warm_start_dropped = 0;   // of those, dropped for a negative multiplier before iterating
   int settle_drops = 0;         // dropped when x and u were derived afresh from the active set
+  int ignored_degenerate = 0;   // dependent constraints violated by <= degenerate_violation_tol
   double objective = 0;         // 0.5 x^T H x + g^T x at the returned x
   double max_violation = 0;     // largest normalised constraint violation at the returned x
   ConstraintId blocking{};      // for kInfeasible: the constraint that could not be added

@@ -50,6 +50,17 @@ class Solver {
   }
   const SolveReport& report() const { return report_; }
 
+  // For Status::kInfeasible: the set of constraints that cannot hold together (the blocking
+  // one first) and Farkas weights w, >= 0 on every inequality side, such that with each
+  // constraint written n_i^T x >= b_i with a unit normal (row / |row|, upper sides and
+  // bound_upper negated), sum w_i n_i = 0 and sum w_i b_i > 0. Empty after other statuses.
+  std::span<const ConstraintId> infeasible_set() const {
+    return {conflict_.data(), static_cast<std::size_t>(conflict_count_)};
+  }
+  std::span<const double> infeasible_weights() const {
+    return {conflict_weight_.data(), static_cast<std::size_t>(conflict_count_)};
+  }
+
   // sqrt(v^T H^-1 v) from the stored factor (no allocation).
   double inverse_hessian_norm(const Vector& v);
 
@@ -69,6 +80,7 @@ class Solver {
   void recompute_primal_dual(const Problem& p);
   int settle_active_set(const Problem& p);
   AddResult add_violated(const Problem& p, ConstraintId id);
+  void record_conflict(ConstraintId id);
   bool most_violated(const Problem& p, ConstraintId& id);
 
   // Constraint geometry in the internal ">=" form n^T x >= b.
@@ -85,6 +97,7 @@ class Solver {
   void drop_from_factor(Index position);
   double step_directions();  // z_ = J2 d2, r_ = R^-1 d1; returns |d2|^2
   void mark(ConstraintId id, bool active);
+  void ignore(ConstraintId id);
   bool is_equality_position(Index position) const { return position < equality_count_; }
 
   void finish(const Problem& p, Status status);
@@ -105,6 +118,9 @@ class Solver {
   Vector y_eq_, y_ineq_, y_bound_;
   std::vector<ConstraintId> active_;
   std::vector<std::uint8_t> row_flags_, bound_flags_;  // bit 0: lower side active, bit 1: upper
+  std::vector<ConstraintId> conflict_;
+  Vector conflict_weight_;
+  Index conflict_count_ = 0;
   Index active_count_ = 0;
   Index equality_count_ = 0;  // active equalities: the first positions of active_
   bool has_bounds_ = false;
