@@ -108,6 +108,7 @@ Solver::Solver(const Dimensions& dims, const Settings& settings)
   r_.setZero(n);
   tmp_.setZero(n);
   row_.setZero(n);
+  x_before_.setZero(n);
   ax_.setZero(dims.inequalities);
   slack_lower_.setZero(dims.inequalities);
   slack_upper_.setZero(dims.inequalities);
@@ -220,11 +221,12 @@ void Solver::validate(const Problem& p, std::span<const ConstraintId> warm) {
   require(bounds || (p.x_lower.size() == 0 && p.x_upper.size() == 0),
           InputError::kDimensionMismatch,
           [&] { return "x_lower/x_upper must both have n entries or none"; });
-  require(all_finite(p.g) && all_finite(p.A_eq) && all_finite(p.b_eq) && all_finite(p.A),
-          InputError::kNonFinite, [&] { return "g, A_eq, b_eq or A has a NaN or inf entry"; });
+  // The row norms (needed anyway to normalise the rows) are finite exactly when the rows are.
   if (mi > 0) {
     row_norms(p.A, inv_norm_);
   }
+  require(all_finite(p.g) && all_finite(p.A_eq) && all_finite(p.b_eq) && all_finite(inv_norm_),
+          InputError::kNonFinite, [&] { return "g, A_eq, b_eq or A has a NaN or inf entry"; });
   require(sides_valid(p.lower, p.upper), InputError::kBadSide,
           [&] { return "lower/upper: NaN, lower = +inf or upper = -inf"; });
   require(sides_valid(p.x_lower, p.x_upper), InputError::kBadSide,
@@ -744,9 +746,16 @@ SolveReport Solver::solve(const Problem& p, std::span<const ConstraintId> warm_s
       }
       // Hundreds of rank-one updates let x and u drift from the active set's exact minimiser
       // (stationarity residuals of 1e2 were seen on walking-MPC problems): derive them afresh
-      // from the factor, and check again.
-      report_.settle_drops += settle_active_set(p);
+      // from the factor, and check again unless x moved by less than a tenth of the
+      // feasibility tolerance (unit normals: no slack moved by more than |dx|).
+      x_before_ = x_;
+      const int dropped = settle_active_set(p);
+      report_.settle_drops += dropped;
       settled = true;
+      if (dropped == 0 && (x_ - x_before_).norm() < 0.1 * settings_.feasibility_tol) {
+        finish(p, Status::kOptimal);
+        return report_;
+      }
       if (report_.iterations >= iteration_limit()) {
         finish(p, Status::kMaxIterations);
         return report_;

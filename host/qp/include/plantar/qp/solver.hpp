@@ -114,7 +114,7 @@ class Solver {
 
   // Per-solve workspace (sized in the constructor).
   Matrix J_, R_;
-  Vector x_, u_, d_, z_, r_, tmp_, row_, ax_, slack_lower_, slack_upper_, inv_norm_, inv_norm_eq_;
+  Vector x_, u_, d_, z_, r_, tmp_, row_, x_before_, ax_, slack_lower_, slack_upper_, inv_norm_, inv_norm_eq_;
   Vector y_eq_, y_ineq_, y_bound_;
   std::vector<ConstraintId> active_;
   std::vector<std::uint8_t> row_flags_, bound_flags_;  // bit 0: lower side active, bit 1: upper
