@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "plantar/gait/controller.hpp"
 
@@ -204,4 +206,50 @@ TEST(SrbMpc, BadParametersThrow) {
   p.fz_min_N = 100;
   p.fz_max_N = 50;
   EXPECT_THROW(SrbMpc(p, RobotParams{}), GaitError);
+}
+
+// The Riccati recursion (srb_riccati.hpp) against the condensed dense QP along a walk: states
+// on and off the plan (COM offsets and velocity errors growing to where contact constraints
+// bind), each solver warm-started along the sequence as in the controller. Same optimum to
+// 1e-8 of the forces, whichever path answered.
+TEST(SrbMpcRiccati, EqualsTheDenseQpAlongAWalk) {
+  MpcSetup s;
+  SrbMpc dense(s.params.mpc, s.robot, MpcSolver::kDense);
+  SrbMpc riccati(s.params.mpc, s.robot, MpcSolver::kRiccati);
+  int by_riccati = 0, by_qp = 0;
+  double worst = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double t = 0.02 * i;
+    RobotMeasurement m = on_reference(s.plan, t);
+    const double size = (i % 4) * 0.02;  // 0 .. 6 cm, 0 .. 0.3 m/s off the plan
+    m.com_m.y() += size * std::sin(0.7 * i);
+    m.com_m.x() += size * std::cos(1.3 * i);
+    m.com_velocity_mps.x() += 5 * size * std::sin(0.3 * i);
+    const auto knots = s.controller.mpc_knots(m, m.contact, kAxes);
+    const SrbState<double> x0 = state_of(m, s.robot.gravity_mps2);
+    const MpcSolution& d = dense.solve(x0, knots);
+    const MpcSolution& r = riccati.solve(x0, knots);
+    ASSERT_EQ(d.status, r.status) << t;
+    if (d.status != MpcStatus::kOptimal) {
+      continue;
+    }
+    (r.riccati ? by_riccati : by_qp) += 1;
+    ASSERT_EQ(d.inputs.size(), r.inputs.size());
+    for (std::size_t k = 0; k < d.inputs.size(); ++k) {
+      const double scale = std::max(1.0, d.inputs[k].cwiseAbs().maxCoeff());
+      const double diff = (d.inputs[k] - r.inputs[k]).cwiseAbs().maxCoeff() / scale;
+      worst = std::max(worst, diff);
+      EXPECT_LE(diff, 1e-8) << "t " << t << " knot " << k;
+    }
+    EXPECT_NEAR(d.report.objective, r.report.objective,
+                1e-8 * std::max(1.0, std::abs(d.report.objective)));
+  }
+  // Both paths were exercised.
+  EXPECT_GT(by_riccati, 50);
+  EXPECT_GT(by_qp, 20);
+  RecordProperty("by_riccati", by_riccati);
+  RecordProperty("by_qp", by_qp);
+  RecordProperty("worst_relative_difference", std::to_string(worst));
+  std::printf("riccati answered %d, the QP %d; worst relative difference %.2e\n", by_riccati,
+              by_qp, worst);
 }

@@ -10,7 +10,7 @@ namespace {
 constexpr int kRowsPerFoot = 6;  // friction pyramid (4), ZMP in the foot (2)
 constexpr double kPi = 3.14159265358979323846;
 
-using BlockB = Eigen::Matrix<double, kSrbStates, Eigen::Dynamic, Eigen::ColMajor, kSrbStates, 8>;
+using BlockB = SrbInputMatrix;
 
 bool knots_finite(std::span<const MpcKnot> knots) {
   for (const MpcKnot& k : knots) {
@@ -45,6 +45,10 @@ const char* to_string(MpcStatus status) {
   return "?";
 }
 
+const char* to_string(MpcSolver solver) {
+  return solver == MpcSolver::kRiccati ? "riccati" : "dense";
+}
+
 SrbState<double> srb_state(const Eigen::Vector3d& com_m, const Eigen::Matrix3d& rotation,
                            const Eigen::Vector3d& omega_world, const Eigen::Vector3d& velocity_mps,
                            double gravity_mps2) {
@@ -54,11 +58,13 @@ SrbState<double> srb_state(const Eigen::Vector3d& com_m, const Eigen::Matrix3d& 
   return x;
 }
 
-// Where each knot's stance inputs sit in the QP's variable vector.
+// Where each knot's stance inputs sit in the QP's variable vector, and each stance foot's
+// contact rows in A (blocks of kRowsPerFoot in knot order; the tilt rows, if any, after them).
 struct SrbMpc::Layout {
-  std::vector<int> offset;               // first variable of knot k
-  std::vector<int> count;                // variables of knot k (4 per stance foot)
-  std::vector<std::array<int, 2>> foot;  // variable of foot f's block at knot k, -1: swing
+  std::vector<int> offset;                // first variable of knot k
+  std::vector<int> count;                 // variables of knot k (4 per stance foot)
+  std::vector<std::array<int, 2>> foot;   // variable of foot f's block at knot k, -1: swing
+  std::vector<std::array<int, 2>> block;  // row block of foot f at knot k, -1: swing
   int n = 0;
   int stance_blocks = 0;
 
@@ -66,20 +72,84 @@ struct SrbMpc::Layout {
     for (const MpcKnot& k : knots) {
       offset.push_back(n);
       std::array<int, 2> f{-1, -1};
-      for (int s = 0; s < 2; ++s) {
-        if (k.feet[static_cast<std::size_t>(s)].stance) {
-          f[static_cast<std::size_t>(s)] = n;
+      std::array<int, 2> blk{-1, -1};
+      for (std::size_t s = 0; s < 2; ++s) {
+        if (k.feet[s].stance) {
+          f[s] = n;
+          blk[s] = stance_blocks;
           n += kSrbInputsPerFoot;
           ++stance_blocks;
         }
       }
       foot.push_back(f);
+      block.push_back(blk);
       count.push_back(n - offset.back());
     }
   }
 };
 
-SrbMpc::SrbMpc(const MpcParams& params, const RobotParams& robot) : params_(params), robot_(robot) {
+namespace {
+
+// The new index of a warm-start constraint of a stance block: foot f at knot k keeps its
+// meaning when the contact schedule over the horizon changes shape (a foot lands or lifts at
+// some knot). -1 when its block no longer exists.
+int renamed_block_constraint(const qp::ConstraintId& id,
+                             const std::vector<std::array<int, 2>>& old_start,
+                             const std::vector<std::array<int, 2>>& new_start, int width) {
+  const std::size_t knots = std::min(old_start.size(), new_start.size());
+  for (std::size_t k = 0; k < knots; ++k) {
+    for (std::size_t s = 0; s < 2; ++s) {
+      const int base = old_start[k][s];
+      if (base >= 0 && id.index >= base && id.index < base + width) {
+        return new_start[k][s] >= 0 ? new_start[k][s] + id.index - base : -1;
+      }
+    }
+  }
+  return -1;
+}
+
+std::vector<std::array<int, 2>> first_rows(const std::vector<std::array<int, 2>>& block) {
+  std::vector<std::array<int, 2>> rows = block;
+  for (auto& r : rows) {
+    for (int& v : r) {
+      v = v >= 0 ? v * kRowsPerFoot : -1;
+    }
+  }
+  return rows;
+}
+
+// The previous solve's active set renamed into the new problem's numbering (bounds by their
+// variable, contact rows by their block, tilt rows by their knot); constraints whose block
+// is gone are left out. Keeps the warm start across schedule changes (issue 30).
+void translate_warm_start(const std::vector<std::array<int, 2>>& old_foot,
+                          const std::vector<std::array<int, 2>>& old_block, int old_tilt_base,
+                          const std::vector<std::array<int, 2>>& new_foot,
+                          const std::vector<std::array<int, 2>>& new_block, int new_tilt_base,
+                          std::vector<qp::ConstraintId>& warm) {
+  const auto old_rows = first_rows(old_block);
+  const auto new_rows = first_rows(new_block);
+  const auto knots = static_cast<int>(std::min(old_foot.size(), new_foot.size()));
+  std::size_t kept = 0;
+  for (const qp::ConstraintId& id : warm) {
+    int index = -1;
+    if (id.kind == qp::ConstraintKind::kBoundLower || id.kind == qp::ConstraintKind::kBoundUpper) {
+      index = renamed_block_constraint(id, old_foot, new_foot, kSrbInputsPerFoot);
+    } else if (old_tilt_base < 0 || id.index < old_tilt_base) {
+      index = renamed_block_constraint(id, old_rows, new_rows, kRowsPerFoot);
+    } else if (new_tilt_base >= 0 && (id.index - old_tilt_base) / 2 < knots) {
+      index = new_tilt_base + id.index - old_tilt_base;  // 2 rows per knot
+    }
+    if (index >= 0) {
+      warm[kept++] = {id.kind, index};
+    }
+  }
+  warm.resize(kept);
+}
+
+}  // namespace
+
+SrbMpc::SrbMpc(const MpcParams& params, const RobotParams& robot, MpcSolver solver)
+    : params_(params), robot_(robot), solver_(solver) {
   if (!(params.horizon_s > 0) || params.knots < 1 || !(params.fz_min_N >= 0) ||
       !(params.fz_max_N > params.fz_min_N) || !(params.friction_coefficient > 0) ||
       !(params.force_weight_per_N2 > 0) || !(params.moment_weight_per_N2m2 > 0) ||
@@ -156,6 +226,11 @@ const MpcSolution& SrbMpc::solve(const SrbState<double>& x0, std::span<const Mpc
   }
   SrbState<double> q_diag;
   q_diag << params_.state_weights, 0.0;
+  solution_.inequalities = m;
+  solution_.riccati = false;
+  if (solver_ == MpcSolver::kRiccati && try_riccati(x0, knots, lay, a, b, q_diag, tilt)) {
+    return solution_;
+  }
 
   // Gradient: free response and the adjoint recursion.
   std::vector<SrbState<double>> err(knots.size());
@@ -267,7 +342,11 @@ const MpcSolution& SrbMpc::solve(const SrbState<double>& x0, std::span<const Mpc
   qp::SolveReport report;
   try {
     solver.set_hessian(h);
-    const bool warm = last_shape_ == std::make_pair(n, m) && !warm_.empty();
+    if (last_shape_ != std::make_pair(n, m) && !warm_.empty()) {
+      translate_warm_start(last_foot_, last_block_, last_tilt_base_, lay.foot, lay.block,
+                           tilt ? kRowsPerFoot * lay.stance_blocks : -1, warm_);
+    }
+    const bool warm = !warm_.empty();
     report = warm ? solver.solve(problem, warm_) : solver.solve(problem);
     solution_.warm_started = warm;
   } catch (const qp::InvalidInput&) {
@@ -285,20 +364,30 @@ const MpcSolution& SrbMpc::solve(const SrbState<double>& x0, std::span<const Mpc
              knots);
     return solution_;
   }
-  const qp::Vector& u = solver.x();
-  last_shape_ = {n, m};
-  warm_.assign(solver.active_set().begin(), solver.active_set().end());
+  publish(x0, knots, lay, a, b, solver.x(), solver.active_set(), tilt);
+  return solution_;
+}
+
+// The optimum u (stacked stance inputs) and its active set become the solution and the next
+// warm start.
+void SrbMpc::publish(const SrbState<double>& x0, std::span<const MpcKnot> knots, const Layout& lay,
+                     std::span<const SrbMatrix<double>> a, std::span<const SrbInputMatrix> b,
+                     const qp::Vector& u, std::span<const qp::ConstraintId> active, bool tilt) {
+  last_shape_ = {lay.n, solution_.inequalities};
+  warm_.assign(active.begin(), active.end());
+  last_foot_ = lay.foot;
+  last_block_ = lay.block;
+  last_tilt_base_ = tilt ? kRowsPerFoot * lay.stance_blocks : -1;
   SrbState<double> x = x0;
-  for (int k = 0; k < steps; ++k) {
-    const auto ks = static_cast<std::size_t>(k);
+  for (std::size_t k = 0; k < knots.size(); ++k) {
     Eigen::Matrix<double, 8, 1> all = Eigen::Matrix<double, 8, 1>::Zero();
     for (std::size_t s = 0; s < 2; ++s) {
-      if (lay.foot[ks][s] >= 0) {
-        all.segment<4>(4 * static_cast<Eigen::Index>(s)) = u.segment<4>(lay.foot[ks][s]);
+      if (lay.foot[k][s] >= 0) {
+        all.segment<4>(4 * static_cast<Eigen::Index>(s)) = u.segment<4>(lay.foot[k][s]);
       }
     }
     solution_.inputs.push_back(all);
-    x = a[ks] * x + b[ks] * u.segment(lay.offset[ks], lay.count[ks]);
+    x = a[k] * x + b[k] * u.segment(lay.offset[k], lay.count[k]);
     solution_.predicted.push_back(x);
   }
   solution_.status = MpcStatus::kOptimal;
@@ -312,7 +401,66 @@ const MpcSolution& SrbMpc::solve(const SrbState<double>& x0, std::span<const Mpc
     last_feasible_[s] = wr;
     last_feasible_stance_[s] = lay.foot[0][s] >= 0;
   }
-  return solution_;
+}
+
+// The Riccati recursion's unconstrained optimum, when it satisfies every constraint strictly:
+// then it is the QP's optimum too (zero multipliers satisfy KKT), and the dense solver would
+// return it after its first violation scan. Otherwise false and the dense QP decides.
+bool SrbMpc::try_riccati(const SrbState<double>& x0, std::span<const MpcKnot> knots,
+                         const Layout& lay, std::span<const SrbMatrix<double>> a,
+                         std::span<const SrbInputMatrix> b, const SrbState<double>& q_diag,
+                         bool tilt) {
+  targets_.resize(knots.size());
+  for (std::size_t k = 0; k < knots.size(); ++k) {
+    targets_[k] = knots[k].reference;
+  }
+  riccati_.solve(x0, {a, b, targets_, q_diag, params_.force_weight_per_N2,
+                      params_.moment_weight_per_N2m2});
+  const double mu = params_.friction_coefficient;
+  u_stacked_.resize(lay.n);
+  for (std::size_t k = 0; k < knots.size(); ++k) {
+    const SrbInputs& uk = riccati_.u()[k];
+    if (!uk.allFinite()) {
+      return false;
+    }
+    u_stacked_.segment(lay.offset[k], lay.count[k]) = uk;
+    for (Eigen::Index f = 0; f < uk.size(); f += kSrbInputsPerFoot) {
+      const double fz = uk(f + 2);
+      if (!(fz > params_.fz_min_N && fz < params_.fz_max_N &&
+            std::abs(uk(f)) < mu * fz && std::abs(uk(f + 1)) < mu * fz &&
+            uk(f + 3) > -robot_.foot_toe_m * fz && uk(f + 3) < robot_.foot_heel_m * fz)) {
+        return false;
+      }
+    }
+    if (tilt) {
+      const double lim = params_.tilt_limit_deg * kPi / 180.0;
+      const SrbState<double>& xk = riccati_.x()[k];
+      if (!(std::abs(xk(0)) < lim && std::abs(xk(1)) < lim)) {
+        return false;
+      }
+    }
+  }
+  // The QP's objective (cost minus the free response's cost), as the dense solver reports it.
+  double cost = 0;
+  SrbState<double> free = x0;
+  for (std::size_t k = 0; k < knots.size(); ++k) {
+    free = a[k] * free;
+    const SrbState<double> e = riccati_.x()[k] - targets_[k];
+    const SrbState<double> ef = free - targets_[k];
+    cost += e.dot(q_diag.cwiseProduct(e)) - ef.dot(q_diag.cwiseProduct(ef));
+    const SrbInputs& uk = riccati_.u()[k];
+    for (Eigen::Index f = 0; f < uk.size(); f += kSrbInputsPerFoot) {
+      cost += params_.force_weight_per_N2 * uk.segment<3>(f).squaredNorm() +
+              params_.moment_weight_per_N2m2 * uk(f + 3) * uk(f + 3);
+    }
+  }
+  solution_.report = qp::SolveReport{};
+  solution_.report.status = qp::Status::kOptimal;
+  solution_.report.objective = cost;
+  solution_.variables = lay.n;
+  publish(x0, knots, lay, a, b, u_stacked_, {}, tilt);
+  solution_.riccati = true;
+  return true;
 }
 
 }  // namespace plantar::gait

@@ -8,7 +8,8 @@
 //
 // Solver: the inputs of swing feet are eliminated, the states condensed away (dense QP in the
 // stance inputs only), and the QP solved by the project's Goldfarb-Idnani solver (host/qp),
-// warm-started from the previous active set when the problem has the same shape. The Hessian
+// warm-started from the previous active set, renamed per (knot, foot) when the contact
+// schedule over the horizon changed shape. The Hessian
 // blocks are built in O(N^2) by the backward recursion
 //   Lambda_{j,k} = Q Phi(j,k) B_k + A_{j+1}^T Lambda_{j+1,k},   H_{jk} = B_j^T Lambda_{j,k},
 // and the gradient by lambda_k = Q e_k + A_{k+1}^T lambda_{k+1}, g_k = B_k^T lambda_k (e: free
@@ -33,6 +34,7 @@
 #include "plantar/common/biped.hpp"
 #include "plantar/common/srb_dynamics.hpp"
 #include "plantar/gait/params.hpp"
+#include "plantar/gait/srb_riccati.hpp"
 #include "plantar/qp/solver.hpp"
 
 namespace plantar::gait {
@@ -49,6 +51,12 @@ inline bool is_fallback(MpcStatus s) {
   return s == MpcStatus::kInfeasible || s == MpcStatus::kIterationLimit ||
          s == MpcStatus::kBadInput;
 }
+
+// kDense: the condensed QP every solve. kRiccati: the stage-wise Riccati recursion (O(N) in the
+// knots, srb_riccati.hpp) first; when its unconstrained optimum violates a contact or tilt
+// constraint, the condensed QP (warm-started) solves. Both give the same optimum.
+enum class MpcSolver { kDense, kRiccati };
+const char* to_string(MpcSolver solver);
 
 struct MpcFoot {
   bool stance = false;
@@ -75,11 +83,14 @@ struct MpcSolution {
   int variables = 0;
   int inequalities = 0;
   bool warm_started = false;
+  bool riccati = false;  // answered by the Riccati recursion (no constraint active)
 };
 
 class SrbMpc {
  public:
-  SrbMpc(const MpcParams& params, const RobotParams& robot);
+  SrbMpc(const MpcParams& params, const RobotParams& robot,
+         MpcSolver solver = MpcSolver::kRiccati);
+  MpcSolver solver() const { return solver_; }
 
   // Solves for the knots (their count need not equal params.knots). Never throws for bad
   // numbers: see MpcStatus.
@@ -91,10 +102,20 @@ class SrbMpc {
  private:
   struct Layout;
   void fallback(MpcStatus status, std::span<const MpcKnot> knots);
+  bool try_riccati(const SrbState<double>& x0, std::span<const MpcKnot> knots, const Layout& lay,
+                   std::span<const SrbMatrix<double>> a, std::span<const SrbInputMatrix> b,
+                   const SrbState<double>& q_diag, bool tilt);
+  void publish(const SrbState<double>& x0, std::span<const MpcKnot> knots, const Layout& lay,
+               std::span<const SrbMatrix<double>> a, std::span<const SrbInputMatrix> b,
+               const qp::Vector& u, std::span<const qp::ConstraintId> active, bool tilt);
   qp::Solver& solver_for(int n, int m);
 
   MpcParams params_;
   RobotParams robot_;
+  MpcSolver solver_;
+  SrbRiccati riccati_;
+  std::vector<SrbState<double>> targets_;
+  qp::Vector u_stacked_;
   SrbBody<double> body_;
   MpcSolution solution_;
   std::array<AnkleWrench<double>, 2> last_feasible_;
@@ -102,6 +123,9 @@ class SrbMpc {
   std::map<std::pair<int, int>, std::unique_ptr<qp::Solver>> solvers_;
   std::pair<int, int> last_shape_{-1, -1};
   std::vector<qp::ConstraintId> warm_;
+  // The last optimal solve's layout, to rename its active set when the next shape differs.
+  std::vector<std::array<int, 2>> last_foot_, last_block_;
+  int last_tilt_base_ = -1;
 };
 
 // The SRB state of a measured robot: roll, pitch, yaw of R, COM, world angular velocity,
