@@ -216,7 +216,7 @@ TEST(SrbMpcRiccati, EqualsTheDenseQpAlongAWalk) {
   MpcSetup s;
   SrbMpc dense(s.params.mpc, s.robot, MpcSolver::kDense);
   SrbMpc riccati(s.params.mpc, s.robot, MpcSolver::kRiccati);
-  int by_riccati = 0, by_qp = 0;
+  int by_riccati = 0, by_qp = 0, by_guess = 0;
   double worst = 0;
   for (int i = 0; i < 400; ++i) {
     const double t = 0.02 * i;
@@ -243,13 +243,24 @@ TEST(SrbMpcRiccati, EqualsTheDenseQpAlongAWalk) {
     }
     EXPECT_NEAR(d.report.objective, r.report.objective,
                 1e-8 * std::max(1.0, std::abs(d.report.objective)));
+    // The same problem again: the previous active set is the right guess, so the recursion
+    // answers on that face, with the dense QP's optimum.
+    const MpcSolution& again = riccati.solve(x0, knots);
+    ASSERT_EQ(again.status, MpcStatus::kOptimal);
+    EXPECT_TRUE(again.riccati) << t;
+    by_guess += again.riccati && again.report.active_constraints > 0 ? 1 : 0;
+    for (std::size_t k = 0; k < d.inputs.size(); ++k) {
+      const double scale = std::max(1.0, d.inputs[k].cwiseAbs().maxCoeff());
+      EXPECT_LE((d.inputs[k] - again.inputs[k]).cwiseAbs().maxCoeff() / scale, 1e-8) << t;
+    }
   }
   // Both paths were exercised.
   EXPECT_GT(by_riccati, 50);
   EXPECT_GT(by_qp, 20);
+  EXPECT_GT(by_guess, 20);  // answered with constraints active
   RecordProperty("by_riccati", by_riccati);
   RecordProperty("by_qp", by_qp);
   RecordProperty("worst_relative_difference", std::to_string(worst));
-  std::printf("riccati answered %d, the QP %d; worst relative difference %.2e\n", by_riccati,
-              by_qp, worst);
+  std::printf("riccati answered %d, the QP %d; on a guessed face %d; worst difference %.2e\n",
+              by_riccati, by_qp, by_guess, worst);
 }

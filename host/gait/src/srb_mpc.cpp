@@ -3,12 +3,11 @@
 #include <cmath>
 
 #include "plantar/common/rotations.hpp"
+#include "srb_mpc_layout.hpp"
 
 namespace plantar::gait {
 namespace {
 
-constexpr int kRowsPerFoot = 6;  // friction pyramid (4), ZMP in the foot (2)
-constexpr double kPi = 3.14159265358979323846;
 
 using BlockB = SrbInputMatrix;
 
@@ -57,36 +56,6 @@ SrbState<double> srb_state(const Eigen::Vector3d& com_m, const Eigen::Matrix3d& 
   x << e.roll_rad, e.pitch_rad, e.yaw_rad, com_m, omega_world, velocity_mps, gravity_mps2;
   return x;
 }
-
-// Where each knot's stance inputs sit in the QP's variable vector, and each stance foot's
-// contact rows in A (blocks of kRowsPerFoot in knot order; the tilt rows, if any, after them).
-struct SrbMpc::Layout {
-  std::vector<int> offset;                // first variable of knot k
-  std::vector<int> count;                 // variables of knot k (4 per stance foot)
-  std::vector<std::array<int, 2>> foot;   // variable of foot f's block at knot k, -1: swing
-  std::vector<std::array<int, 2>> block;  // row block of foot f at knot k, -1: swing
-  int n = 0;
-  int stance_blocks = 0;
-
-  explicit Layout(std::span<const MpcKnot> knots) {
-    for (const MpcKnot& k : knots) {
-      offset.push_back(n);
-      std::array<int, 2> f{-1, -1};
-      std::array<int, 2> blk{-1, -1};
-      for (std::size_t s = 0; s < 2; ++s) {
-        if (k.feet[s].stance) {
-          f[s] = n;
-          blk[s] = stance_blocks;
-          n += kSrbInputsPerFoot;
-          ++stance_blocks;
-        }
-      }
-      foot.push_back(f);
-      block.push_back(blk);
-      count.push_back(n - offset.back());
-    }
-  }
-};
 
 namespace {
 
@@ -401,66 +370,6 @@ void SrbMpc::publish(const SrbState<double>& x0, std::span<const MpcKnot> knots,
     last_feasible_[s] = wr;
     last_feasible_stance_[s] = lay.foot[0][s] >= 0;
   }
-}
-
-// The Riccati recursion's unconstrained optimum, when it satisfies every constraint strictly:
-// then it is the QP's optimum too (zero multipliers satisfy KKT), and the dense solver would
-// return it after its first violation scan. Otherwise false and the dense QP decides.
-bool SrbMpc::try_riccati(const SrbState<double>& x0, std::span<const MpcKnot> knots,
-                         const Layout& lay, std::span<const SrbMatrix<double>> a,
-                         std::span<const SrbInputMatrix> b, const SrbState<double>& q_diag,
-                         bool tilt) {
-  targets_.resize(knots.size());
-  for (std::size_t k = 0; k < knots.size(); ++k) {
-    targets_[k] = knots[k].reference;
-  }
-  riccati_.solve(x0, {a, b, targets_, q_diag, params_.force_weight_per_N2,
-                      params_.moment_weight_per_N2m2});
-  const double mu = params_.friction_coefficient;
-  u_stacked_.resize(lay.n);
-  for (std::size_t k = 0; k < knots.size(); ++k) {
-    const SrbInputs& uk = riccati_.u()[k];
-    if (!uk.allFinite()) {
-      return false;
-    }
-    u_stacked_.segment(lay.offset[k], lay.count[k]) = uk;
-    for (Eigen::Index f = 0; f < uk.size(); f += kSrbInputsPerFoot) {
-      const double fz = uk(f + 2);
-      if (!(fz > params_.fz_min_N && fz < params_.fz_max_N &&
-            std::abs(uk(f)) < mu * fz && std::abs(uk(f + 1)) < mu * fz &&
-            uk(f + 3) > -robot_.foot_toe_m * fz && uk(f + 3) < robot_.foot_heel_m * fz)) {
-        return false;
-      }
-    }
-    if (tilt) {
-      const double lim = params_.tilt_limit_deg * kPi / 180.0;
-      const SrbState<double>& xk = riccati_.x()[k];
-      if (!(std::abs(xk(0)) < lim && std::abs(xk(1)) < lim)) {
-        return false;
-      }
-    }
-  }
-  // The QP's objective (cost minus the free response's cost), as the dense solver reports it.
-  double cost = 0;
-  SrbState<double> free = x0;
-  for (std::size_t k = 0; k < knots.size(); ++k) {
-    free = a[k] * free;
-    const SrbState<double> e = riccati_.x()[k] - targets_[k];
-    const SrbState<double> ef = free - targets_[k];
-    cost += e.dot(q_diag.cwiseProduct(e)) - ef.dot(q_diag.cwiseProduct(ef));
-    const SrbInputs& uk = riccati_.u()[k];
-    for (Eigen::Index f = 0; f < uk.size(); f += kSrbInputsPerFoot) {
-      cost += params_.force_weight_per_N2 * uk.segment<3>(f).squaredNorm() +
-              params_.moment_weight_per_N2m2 * uk(f + 3) * uk(f + 3);
-    }
-  }
-  solution_.report = qp::SolveReport{};
-  solution_.report.status = qp::Status::kOptimal;
-  solution_.report.objective = cost;
-  solution_.variables = lay.n;
-  publish(x0, knots, lay, a, b, u_stacked_, {}, tilt);
-  solution_.riccati = true;
-  return true;
 }
 
 }  // namespace plantar::gait

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <span>
@@ -99,12 +100,17 @@ class SrbMpc {
   const MpcParams& params() const { return params_; }
   const SrbBody<double>& body() const { return body_; }
 
+ public:
+  struct Layout;  // private to the implementation (src/srb_mpc_layout.hpp)
+
  private:
-  struct Layout;
   void fallback(MpcStatus status, std::span<const MpcKnot> knots);
   bool try_riccati(const SrbState<double>& x0, std::span<const MpcKnot> knots, const Layout& lay,
                    std::span<const SrbMatrix<double>> a, std::span<const SrbInputMatrix> b,
                    const SrbState<double>& q_diag, bool tilt);
+  bool try_riccati_guess(const SrbState<double>& x0, std::span<const MpcKnot> knots,
+                         const Layout& lay, const SrbHorizon& horizon, bool tilt,
+                         std::span<const qp::ConstraintId> guess);
   void publish(const SrbState<double>& x0, std::span<const MpcKnot> knots, const Layout& lay,
                std::span<const SrbMatrix<double>> a, std::span<const SrbInputMatrix> b,
                const qp::Vector& u, std::span<const qp::ConstraintId> active, bool tilt);
@@ -116,6 +122,9 @@ class SrbMpc {
   SrbRiccati riccati_;
   std::vector<SrbState<double>> targets_;
   qp::Vector u_stacked_;
+  std::vector<qp::ConstraintId> guess_;
+  std::vector<std::uint8_t> active_mask_;
+  std::vector<StageActive> stage_active_;
   SrbBody<double> body_;
   MpcSolution solution_;
   std::array<AnkleWrench<double>, 2> last_feasible_;

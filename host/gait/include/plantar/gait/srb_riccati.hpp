@@ -5,9 +5,9 @@
 //   G = R + B^T S B, F = B^T S A, h = B^T s,  u_i = G^-1 (h - F x_i),
 //   P_i = A^T S A - F^T G^-1 F,  p_i = A^T s - F^T G^-1 h,
 // then forwards from x_0. Cost O(N) in the knots (13^3 per knot), against O(N^3) for the
-// condensed dense QP. Without active constraints this is the QP's exact minimiser; whether the
-// contact constraints hold at it is checked by `feasible` (the same normalised measure and
-// tolerance as the dense QP solver, so both accept exactly the same points).
+// condensed dense QP. With a guessed active set (held as equalities) it gives the minimiser
+// on that face and the multipliers; srb_mpc.cpp accepts it when KKT holds (primal feasible,
+// multipliers of the right sign), which makes it the QP's unique optimum.
 #pragma once
 
 #include <span>
@@ -34,23 +34,44 @@ struct SrbHorizon {
   double moment_weight = 0;
 };
 
+// Active constraints of one stage held as equalities n^T u = b (n: a column of normals over
+// the stage's stacked stance inputs).
+struct StageActive {
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 16> normals;  // nu x na
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1> rhs;
+};
+
 class SrbRiccati {
  public:
-  // Fills u() (knot i: B_i.cols() inputs) and x() (x_1 .. x_N). Allocation only when the
-  // horizon grows.
-  void solve(const SrbState<double>& x0, const SrbHorizon& horizon);
+  // Fills u() (knot i: B_i.cols() inputs) and x() (x_1 .. x_N): the minimiser with the given
+  // active constraints held as equalities (none: `active` empty), by the recursion above on
+  // u_i = u_p + Z v_i (N^T u_p = b, N^T Z = 0; affine dynamics x_{i+1} = A x + B u_p + B Z v).
+  // multipliers()[i]: lambda with (stage i's input gradient) = N lambda; for one-sided
+  // constraints n^T u >= b held active, lambda >= 0 is the optimality condition. False when
+  // a stage's active normals are dependent or more than its inputs.
+  bool solve(const SrbState<double>& x0, const SrbHorizon& horizon,
+             std::span<const StageActive> active = {});
   const std::vector<SrbInputs>& u() const { return u_; }
   const std::vector<SrbState<double>>& x() const { return x_; }
+  const std::vector<Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>>& multipliers() const {
+    return multipliers_;
+  }
 
  private:
   struct Stage {
+    SrbMatrix<double> s_mat;
+    SrbState<double> s_vec, c;
+    Eigen::Index nv = 0;
+    SrbInputs u_p, r_diag, h;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8> z;
+    SrbInputMatrix bz;
     Eigen::LLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>> g;
-    Eigen::Matrix<double, Eigen::Dynamic, kSrbStates, 0, 8, kSrbStates> f;  // F
-    SrbInputs h;
+    Eigen::Matrix<double, Eigen::Dynamic, kSrbStates, 0, 8, kSrbStates> f;
   };
   std::vector<Stage> stages_;
   std::vector<SrbInputs> u_;
   std::vector<SrbState<double>> x_;
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>> multipliers_;
 };
 
 }  // namespace plantar::gait
