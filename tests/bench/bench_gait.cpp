@@ -97,7 +97,8 @@ double thread_cpu_us() {
 // sequence; every solve is timed (wall: median_us, p99_us, max_us; the thread's CPU time:
 // cpu_median_us, cpu_p99_us, which on this shared 2-core VM leaves out preemption).
 // riccati_share: solves answered by the Riccati recursion; max_rel_diff_vs_dense: largest
-// difference of any knot's inputs from the dense QP's, relative to max(1, |u|), over the walk.
+// difference of any knot's inputs from the dense QP's, relative to max(1, |u|), over the walk
+// (every problem up to 40 knots, every 25th at 80).
 void BM_SrbMpcWalk(benchmark::State& state) {
   const int knots = static_cast<int>(state.range(0));
   const auto solver = state.range(1) == 1 ? gait::MpcSolver::kRiccati : gait::MpcSolver::kDense;
@@ -122,7 +123,8 @@ void BM_SrbMpcWalk(benchmark::State& state) {
       benchmark::DoNotOptimize(sol.wrench[0].force_N.z());
       riccati += sol.riccati ? 1 : 0;
       solves += 1;
-      if (first && solver == gait::MpcSolver::kRiccati) {  // the check, outside the timing
+      // The check, outside the timing (every 25th problem at 80 knots: 6 ms per dense solve).
+      if (first && solver == gait::MpcSolver::kRiccati && (knots <= 40 || k % 25 == 0)) {
         state.PauseTiming();
         const gait::MpcSolution& d = dense.solve(problems[k].x0, problems[k].knots);
         for (std::size_t i = 0; i < d.inputs.size() && i < sol.inputs.size(); ++i) {

@@ -1,5 +1,6 @@
 #include <plantar/qp/solver.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Jacobi>
 
 #include <algorithm>
@@ -97,6 +98,7 @@ Solver::Solver(const Dimensions& dims, const Settings& settings)
           InputError::kNonFinite, [&] { return "settings: tolerances must be positive"; });
   const Index n = dims.variables;
   H_.setZero(n, n);
+  llt_.compute(Matrix::Identity(n, n));  // sizes its storage
   L_.setZero(n, n);
   J0_.setZero(n, n);
   J_.setZero(n, n);
@@ -144,24 +146,16 @@ void Solver::set_hessian(const Matrix& H) {
            " against max |H| = " + std::to_string(scale);
   });
 
-  // Cholesky (lower, from the lower triangle) into R_ as scratch, so that a failure leaves the
-  // previous factor untouched.
-  Matrix& L = R_;
-  L.setZero();
-  double min_pivot = kInf;
-  double max_pivot = 0;
-  for (Index j = 0; j < n; ++j) {
-    double diag = H(j, j) - L.row(j).head(j).squaredNorm();
-    require(diag > 0 && std::isfinite(diag), InputError::kNotPositiveDefinite,
-            [&] { return "Cholesky pivot " + std::to_string(j) + " is " + std::to_string(diag); });
-    const double ljj = std::sqrt(diag);
-    L(j, j) = ljj;
-    min_pivot = std::min(min_pivot, ljj);
-    max_pivot = std::max(max_pivot, ljj);
-    for (Index i = j + 1; i < n; ++i) {
-      L(i, j) = (H(i, j) - L.row(i).head(j).dot(L.row(j).head(j))) / ljj;
-    }
-  }
+  // Cholesky (Eigen's blocked LLT, from the lower triangle) into llt_, so that a failure
+  // leaves the previous factor (L_, J0_) untouched.
+  llt_.compute(H);
+  require(llt_.info() == Eigen::Success, InputError::kNotPositiveDefinite,
+          [&] { return "Cholesky factorisation failed: H is not positive definite"; });
+  const auto pivots = llt_.matrixLLT().diagonal();
+  const double min_pivot = pivots.minCoeff();
+  const double max_pivot = pivots.maxCoeff();
+  require(min_pivot > 0 && std::isfinite(max_pivot), InputError::kNotPositiveDefinite,
+          [&] { return "Cholesky pivot " + std::to_string(min_pivot); });
   // cond(H) >= (max pivot / min pivot)^2: past 1/(1000 eps) the factor is noise.
   const double pivot_ratio_sq = (min_pivot / max_pivot) * (min_pivot / max_pivot);
   require(pivot_ratio_sq >= 1000 * std::numeric_limits<double>::epsilon(),
@@ -169,20 +163,12 @@ void Solver::set_hessian(const Matrix& H) {
             return "Cholesky pivots span a factor " + std::to_string(max_pivot / min_pivot) +
                    ": H is numerically singular";
           });
-
-  // J0 = L^-T: columns of the inverse of L, transposed. Solve L X = I column by column into
-  // J_ (scratch), then transpose.
-  Matrix& Linv = J_;
-  Linv.setZero();
-  for (Index c = 0; c < n; ++c) {
-    Linv(c, c) = 1.0 / L(c, c);
-    for (Index i = c + 1; i < n; ++i) {
-      Linv(i, c) = -L.row(i).segment(c, i - c).dot(Linv.col(c).segment(c, i - c)) / L(i, i);
-    }
-  }
+  // J0 = L^-T: L X = I by a blocked triangular solve into J_ (scratch), then transposed.
+  J_.setIdentity();
+  llt_.matrixL().solveInPlace(J_);
   H_ = H;
-  L_ = L;
-  J0_ = Linv.transpose();
+  L_ = llt_.matrixL();
+  J0_ = J_.transpose();
   has_hessian_ = true;
 }
 

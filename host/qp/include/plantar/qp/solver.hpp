@@ -21,6 +21,8 @@
 #include <span>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include <plantar/qp/problem.hpp>
 
 namespace plantar::qp {
@@ -109,6 +111,7 @@ class Solver {
   Settings settings_;
   bool has_hessian_ = false;
   Matrix H_;   // the Hessian (objective value, KKT checks)
+  Eigen::LLT<Matrix> llt_;
   Matrix L_;   // Cholesky factor, H = L L^T
   Matrix J0_;  // L^-T, the factor of H^-1 = J0 J0^T
 
