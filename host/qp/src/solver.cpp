@@ -53,11 +53,18 @@ Givens make_givens(double a, double b) {
   if (b == 0.0) {
     return {1.0, 0.0, a};
   }
-  const double scale = std::max(std::abs(a), std::abs(b));
-  const double as = a / scale;
-  const double bs = b / scale;
-  const double h = scale * std::sqrt(as * as + bs * bs);
-  return {a / h, b / h, h};
+  const double sum = a * a + b * b;
+  double h = 0;
+  if (sum > 1e-280 && sum < 1e280) {  // the common case: no scaling needed
+    h = std::sqrt(sum);
+  } else {
+    const double scale = std::max(std::abs(a), std::abs(b));
+    const double as = a / scale;
+    const double bs = b / scale;
+    h = scale * std::sqrt(as * as + bs * bs);
+  }
+  const double inv = 1.0 / h;
+  return {a * inv, b * inv, h};
 }
 
 // Columns (i, j) of m become (c m_i + s m_j, c m_j - s m_i): m <- m G with G = [c -s; s c].
