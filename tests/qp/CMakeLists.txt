@@ -7,6 +7,7 @@ plantar_add_host_test(NAME qp_lexicographic SOURCES test_qp_lexicographic.cpp LI
 plantar_add_host_test(NAME qp_no_alloc SOURCES test_qp_no_alloc.cpp
                       ${PLANTAR_SOURCE_DIR}/host/qp/src/problem.cpp
                       ${PLANTAR_SOURCE_DIR}/host/qp/src/solver.cpp
+                      ${PLANTAR_SOURCE_DIR}/host/qp/src/solver_setup.cpp
                       ${PLANTAR_SOURCE_DIR}/host/qp/src/lexicographic.cpp LIBS Eigen3::Eigen LABELS unit)
 if(TARGET test_qp_no_alloc)
   target_include_directories(test_qp_no_alloc PRIVATE ${PLANTAR_SOURCE_DIR}/host/qp/include)
