@@ -6,16 +6,23 @@
 //        -toe f_z <= m_a <= heel f_z (ZMP inside the foot), optionally |roll|, |pitch| <= limit,
 // and apply the first knot's inputs (re-solved every control period, 1 ms).
 //
-// Solver: the inputs of swing feet are eliminated, the states condensed away (dense QP in the
-// stance inputs only), and the QP solved by the project's Goldfarb-Idnani solver (host/qp),
-// warm-started from the previous active set, renamed per (knot, foot) when the contact
-// schedule over the horizon changed shape. The Hessian
-// blocks are built in O(N^2) by the backward recursion
-//   Lambda_{j,k} = Q Phi(j,k) B_k + A_{j+1}^T Lambda_{j+1,k},   H_{jk} = B_j^T Lambda_{j,k},
-// and the gradient by lambda_k = Q e_k + A_{k+1}^T lambda_{k+1}, g_k = B_k^T lambda_k (e: free
-// response minus reference). A 1 ms discretisation of the 1.0 s horizon (1000 knots, up to 8000
-// variables) is far beyond 1 ms of dense QP; knots of 50 ms are what MIT's controller uses
-// (30-40 ms) and keep the solve below the bar (bench_gait).
+// Two solvers, one optimum (MpcSolver; default kRiccati):
+//  * kDense: the inputs of swing feet are eliminated, the states condensed away (dense QP in
+//    the stance inputs only, O(N^2) to build, O(N^3) to factorise), and the QP solved by the
+//    project's Goldfarb-Idnani solver (host/qp), warm-started from the previous active set,
+//    renamed per (knot, foot) when the contact schedule over the horizon changed shape. The
+//    Hessian blocks come from the backward recursion
+//      Lambda_{j,k} = Q Phi(j,k) B_k + A_{j+1}^T Lambda_{j+1,k},   H_{jk} = B_j^T Lambda_{j,k},
+//    the gradient from lambda_k = Q e_k + A_{k+1}^T lambda_{k+1}, g_k = B_k^T lambda_k (e: free
+//    response minus reference).
+//  * kRiccati: the stage-wise form by a Riccati recursion (srb_riccati.hpp, O(N)) on a guessed
+//    active set, the previous solve's (renamed the same way: the shift across schedule
+//    changes) and then none, held as equalities; accepted only with a KKT certificate (every
+//    other constraint holds, every multiplier >= 0), which makes it the QP's unique optimum.
+//    Otherwise the dense QP solves and its active set is the next guess. On the recorded walk
+//    the recursion answers 96-99.8 % of the solves (bench_gait BM_SrbMpcWalk).
+// A 1 ms discretisation of the 1.0 s horizon (1000 knots) is beyond both; knots of 50 ms are
+// what MIT's controller uses (30-40 ms).
 //
 // Failure is a typed status, never NaN: an infeasible QP (only possible with the tilt bound), an
 // iteration limit, or non-finite input hold the last feasible forces of the feet still in
