@@ -65,6 +65,16 @@ int block_constraint(const qp::ConstraintId& id, const SrbMpc::Layout& lay, int 
   return id.index / kRowsPerFoot * kConstraintsPerFoot + row;
 }
 
+// Constraint c of the stance block (first variable `foot_var`) as the dense QP names it.
+qp::ConstraintId dense_id(int c, int block, int foot_var) {
+  using K = qp::ConstraintKind;
+  if (c >= 6) {
+    return {c == 6 ? K::kBoundLower : K::kBoundUpper, foot_var + 2};
+  }
+  const bool upper_row = c == 0 || c == 2 || c == 5;
+  return {upper_row ? K::kUpper : K::kLower, block * kRowsPerFoot + c};
+}
+
 }  // namespace
 
 bool SrbMpc::try_riccati_guess(const SrbState<double>& x0, std::span<const MpcKnot> knots,
@@ -76,6 +86,7 @@ bool SrbMpc::try_riccati_guess(const SrbState<double>& x0, std::span<const MpcKn
   for (const qp::ConstraintId& id : guess) {
     const int bc = block_constraint(id, lay, tilt_base);
     if (bc < 0) {
+      next_guess_.clear();
       return false;
     }
     active_mask_[static_cast<std::size_t>(bc)] = 1;
@@ -103,13 +114,19 @@ bool SrbMpc::try_riccati_guess(const SrbState<double>& x0, std::span<const MpcKn
     }
   }
   if (!riccati_.solve(x0, horizon, stage_active_)) {
+    next_guess_.clear();
     return false;
   }
   // KKT: the others hold, the active ones' multipliers are >= 0 (rounding: -1e-12 relative).
+  // Meanwhile next_guess_ collects a repaired guess: the violated constraints added, those
+  // with negative multipliers dropped.
+  next_guess_.clear();
+  bool kkt = true;
   u_stacked_.resize(lay.n);
   for (std::size_t k = 0; k < steps; ++k) {
     const SrbInputs& uk = riccati_.u()[k];
     if (!uk.allFinite()) {
+      next_guess_.clear();
       return false;
     }
     u_stacked_.segment(lay.offset[k], lay.count[k]) = uk;
@@ -117,16 +134,20 @@ bool SrbMpc::try_riccati_guess(const SrbState<double>& x0, std::span<const MpcKn
     for (std::size_t s = 0; s < 2; ++s) {
       for (int c = 0; lay.block[k][s] >= 0 && c < kConstraintsPerFoot; ++c) {
         const FootConstraint fc = foot_constraint(c, params_, robot_);
+        const qp::ConstraintId id = dense_id(c, lay.block[k][s], lay.foot[k][s]);
         if (active_mask_[static_cast<std::size_t>(lay.block[k][s] * kConstraintsPerFoot + c)]) {
           const auto& lambda = riccati_.multipliers()[k];
-          if (!(lambda(col++) >= -1e-12 * std::max(1.0, lambda.cwiseAbs().maxCoeff()))) {
-            return false;
+          if (lambda(col++) >= -1e-12 * std::max(1.0, lambda.cwiseAbs().maxCoeff())) {
+            next_guess_.push_back(id);
+          } else {
+            kkt = false;
           }
           continue;
         }
         const double value = fc.n.dot(uk.segment<4>(lay.foot[k][s] - lay.offset[k])) - fc.b;
         if (!(value >= -kFeasibilityTol * fc.n.norm())) {
-          return false;
+          next_guess_.push_back(id);
+          kkt = false;
         }
       }
     }
@@ -134,11 +155,12 @@ bool SrbMpc::try_riccati_guess(const SrbState<double>& x0, std::span<const MpcKn
       const double lim = params_.tilt_limit_deg * kPi / 180.0;
       const SrbState<double>& xk = riccati_.x()[k];
       if (!(std::abs(xk(0)) <= lim && std::abs(xk(1)) <= lim)) {
+        next_guess_.clear();  // a tilt row would be needed: the dense QP's case
         return false;
       }
     }
   }
-  return true;
+  return kkt;
 }
 
 bool SrbMpc::try_riccati(const SrbState<double>& x0, std::span<const MpcKnot> knots,
@@ -151,11 +173,19 @@ bool SrbMpc::try_riccati(const SrbState<double>& x0, std::span<const MpcKnot> kn
   }
   const SrbHorizon horizon{a, b, targets_, q_diag, params_.force_weight_per_N2,
                            params_.moment_weight_per_N2m2};
+  // The previous face, then up to kRepairs repaired guesses (violated constraints in,
+  // negative multipliers out), each accepted only with its KKT certificate.
+  constexpr int kRepairs = 2;
   guess_ = warm_;
-  bool solved = !guess_.empty() && try_riccati_guess(x0, knots, lay, horizon, tilt, guess_);
-  if (!solved) {
-    guess_.clear();
+  bool solved = false;
+  for (int attempt = 0; attempt <= kRepairs && !solved; ++attempt) {
     solved = try_riccati_guess(x0, knots, lay, horizon, tilt, guess_);
+    if (!solved) {
+      if (next_guess_.empty() || next_guess_ == guess_) {
+        break;
+      }
+      guess_ = next_guess_;
+    }
   }
   if (!solved) {
     return false;

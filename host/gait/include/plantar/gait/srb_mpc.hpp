@@ -129,7 +129,7 @@ class SrbMpc {
   SrbRiccati riccati_;
   std::vector<SrbState<double>> targets_;
   qp::Vector u_stacked_;
-  std::vector<qp::ConstraintId> guess_;
+  std::vector<qp::ConstraintId> guess_, next_guess_;
   std::vector<std::uint8_t> active_mask_;
   std::vector<StageActive> stage_active_;
   SrbBody<double> body_;
