@@ -1,347 +1,14 @@
 #include <plantar/qp/solver.hpp>
 
-#include <Eigen/Jacobi>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "solver_detail.hpp"
+
 namespace plantar::qp {
 
-namespace {
-
-constexpr std::uint8_t kLowerFlag = 1;
-constexpr std::uint8_t kUpperFlag = 2;
-
-// lower may be -inf, upper may be +inf; neither may be NaN or the opposite infinity.
-bool sides_valid(const Vector& lower, const Vector& upper) {
-  for (Index i = 0; i < lower.size(); ++i) {
-    if (std::isnan(lower[i]) || std::isnan(upper[i]) || lower[i] == kInf || upper[i] == -kInf) {
-      return false;
-    }
-  }
-  return true;
-}
-
-// The message is built only on failure: validation runs in every solve, which must not
-// allocate.
-template <typename MakeMessage>
-void require(bool condition, InputError error, MakeMessage&& make_message) {
-  if (!condition) {
-    throw InvalidInput(error, make_message());
-  }
-}
-
-std::string size_text(Index rows, Index cols) {
-  return std::to_string(rows) + "x" + std::to_string(cols);
-}
-
-// Plane rotation that maps (a, b) to (h, 0): [c s; -s c] [a; b] = [h; 0].
-struct Givens {
-  double c = 1;
-  double s = 0;
-  double h = 0;
-};
-
-Givens make_givens(double a, double b) {
-  const double h = std::sqrt(a * a + b * b);
-  return {a / h, b / h, h};
-}
-
-// Columns (i, j) of m become (c m_i + s m_j, c m_j - s m_i): m <- m G with G = [c -s; s c].
-// (Eigen's applyOnTheRight with JacobiRotation(c, -s) computes exactly this, vectorised.)
-void rotate_columns(Matrix& m, Index i, Index j, const Givens& g) {
-  m.applyOnTheRight(i, j, Eigen::JacobiRotation<double>(g.c, -g.s));
-}
-
-// NaN and inf survive multiplication by zero, finite numbers do not: one vectorised pass.
-template <typename Derived>
-bool all_finite(const Eigen::DenseBase<Derived>& m) {
-  return (m.derived().array() * 0.0).sum() == 0.0;
-}
-
-}  // namespace
-
-Solver::Solver(const Dimensions& dims, const Settings& settings)
-    : dims_(dims), settings_(settings) {
-  require(dims.variables > 0 && dims.equalities >= 0 && dims.inequalities >= 0,
-          InputError::kDimensionMismatch, [&] {
-            return "need n > 0 and non-negative constraint counts, got n = " +
-                   std::to_string(dims.variables);
-          });
-  require(settings.feasibility_tol > 0 && settings.dependency_tol > 0 &&
-              settings.max_iterations >= 0 && settings.symmetry_tol >= 0,
-          InputError::kNonFinite, [&] { return "settings: tolerances must be positive"; });
-  const Index n = dims.variables;
-  H_.setZero(n, n);
-  L_.setZero(n, n);
-  J0_.setZero(n, n);
-  J_.setZero(n, n);
-  R_.setZero(n, n);
-  x_.setZero(n);
-  u_.setZero(n);
-  d_.setZero(n);
-  z_.setZero(n);
-  r_.setZero(n);
-  tmp_.setZero(n);
-  ax_.setZero(dims.inequalities);
-  slack_lower_.setZero(dims.inequalities);
-  slack_upper_.setZero(dims.inequalities);
-  inv_norm_.setZero(dims.inequalities);
-  inv_norm_eq_.setZero(dims.equalities);
-  y_eq_.setZero(dims.equalities);
-  y_ineq_.setZero(dims.inequalities);
-  y_bound_.setZero(n);
-  active_.resize(static_cast<std::size_t>(n));
-  row_flags_.assign(static_cast<std::size_t>(dims.inequalities), 0);
-  bound_flags_.assign(static_cast<std::size_t>(n), 0);
-}
-
-// ---- Hessian ------------------------------------------------------------------------------
-
-void Solver::set_hessian(const Matrix& H) {
-  const Index n = dims_.variables;
-  require(H.rows() == n && H.cols() == n, InputError::kDimensionMismatch, [&] {
-    return "H is " + size_text(H.rows(), H.cols()) + ", expected " + size_text(n, n);
-  });
-  require(all_finite(H), InputError::kNonFinite, [&] { return "H has a NaN or inf entry"; });
-  const double scale = H.cwiseAbs().maxCoeff();
-  double asymmetry = 0;
-  for (Index j = 0; j < n; ++j) {
-    for (Index i = j + 1; i < n; ++i) {
-      asymmetry = std::max(asymmetry, std::abs(H(i, j) - H(j, i)));
-    }
-  }
-  require(asymmetry <= settings_.symmetry_tol * scale, InputError::kNotSymmetric, [&] {
-    return "max |H - H^T| = " + std::to_string(asymmetry) +
-           " against max |H| = " + std::to_string(scale);
-  });
-
-  // Cholesky (lower, from the lower triangle) into R_ as scratch, so that a failure leaves the
-  // previous factor untouched.
-  Matrix& L = R_;
-  L.setZero();
-  double min_pivot = kInf;
-  double max_pivot = 0;
-  for (Index j = 0; j < n; ++j) {
-    double diag = H(j, j) - L.row(j).head(j).squaredNorm();
-    require(diag > 0 && std::isfinite(diag), InputError::kNotPositiveDefinite,
-            [&] { return "Cholesky pivot " + std::to_string(j) + " is " + std::to_string(diag); });
-    const double ljj = std::sqrt(diag);
-    L(j, j) = ljj;
-    min_pivot = std::min(min_pivot, ljj);
-    max_pivot = std::max(max_pivot, ljj);
-    for (Index i = j + 1; i < n; ++i) {
-      L(i, j) = (H(i, j) - L.row(i).head(j).dot(L.row(j).head(j))) / ljj;
-    }
-  }
-  // cond(H) >= (max pivot / min pivot)^2: past 1/(1000 eps) the factor is noise.
-  const double pivot_ratio_sq = (min_pivot / max_pivot) * (min_pivot / max_pivot);
-  require(pivot_ratio_sq >= 1000 * std::numeric_limits<double>::epsilon(),
-          InputError::kNotPositiveDefinite, [&] {
-            return "Cholesky pivots span a factor " + std::to_string(max_pivot / min_pivot) +
-                   ": H is numerically singular";
-          });
-
-  // J0 = L^-T: columns of the inverse of L, transposed. Solve L X = I column by column into
-  // J_ (scratch), then transpose.
-  Matrix& Linv = J_;
-  Linv.setZero();
-  for (Index c = 0; c < n; ++c) {
-    Linv(c, c) = 1.0 / L(c, c);
-    for (Index i = c + 1; i < n; ++i) {
-      Linv(i, c) = -L.row(i).segment(c, i - c).dot(Linv.col(c).segment(c, i - c)) / L(i, i);
-    }
-  }
-  H_ = H;
-  L_ = L;
-  J0_ = Linv.transpose();
-  has_hessian_ = true;
-}
-
-double Solver::inverse_hessian_norm(const Vector& v) {
-  require(has_hessian_, InputError::kNoHessian, [] { return "no Hessian factor yet"; });
-  require(v.size() == dims_.variables, InputError::kDimensionMismatch,
-          [&] { return "vector of " + std::to_string(v.size()) + " entries"; });
-  tmp_.noalias() = J0_.transpose() * v;
-  return tmp_.norm();
-}
-
-// ---- validation ---------------------------------------------------------------------------
-
-void Solver::validate(const Problem& p, std::span<const ConstraintId> warm) {
-  require(has_hessian_, InputError::kNoHessian,
-          [&] { return "call set_hessian() before solve()"; });
-  const Index n = dims_.variables;
-  const Index me = dims_.equalities;
-  const Index mi = dims_.inequalities;
-  require(p.g.size() == n, InputError::kDimensionMismatch, [&] {
-    return "g has " + std::to_string(p.g.size()) + " entries, expected " + std::to_string(n);
-  });
-  require(p.A_eq.rows() == me && (p.A_eq.cols() == n || me == 0) && p.b_eq.size() == me,
-          InputError::kDimensionMismatch, [&] {
-            return "A_eq is " + size_text(p.A_eq.rows(), p.A_eq.cols()) + " with b_eq of " +
-                   std::to_string(p.b_eq.size()) + ", expected " + size_text(me, n);
-          });
-  require(p.A.rows() == mi && (p.A.cols() == n || mi == 0) && p.lower.size() == mi &&
-              p.upper.size() == mi,
-          InputError::kDimensionMismatch, [&] {
-            return "A is " + size_text(p.A.rows(), p.A.cols()) + " with lower/upper of " +
-                   std::to_string(p.lower.size()) + "/" + std::to_string(p.upper.size()) +
-                   ", expected " + size_text(mi, n);
-          });
-  const bool bounds = p.x_lower.size() == n && p.x_upper.size() == n;
-  require(bounds || (p.x_lower.size() == 0 && p.x_upper.size() == 0),
-          InputError::kDimensionMismatch,
-          [&] { return "x_lower/x_upper must both have n entries or none"; });
-  // The row norms (needed anyway to normalise violations) are finite exactly when the rows are
-  // (entries beyond ~1e154, whose squares overflow, count as non-finite too).
-  if (mi > 0) {
-    inv_norm_ = p.A.rowwise().norm();
-  }
-  require(all_finite(p.g) && all_finite(p.A_eq) && all_finite(p.b_eq) && all_finite(inv_norm_),
-          InputError::kNonFinite, [&] { return "g, A_eq, b_eq or A has a NaN or inf entry"; });
-  require(sides_valid(p.lower, p.upper), InputError::kBadSide,
-          [&] { return "lower/upper: NaN, lower = +inf or upper = -inf"; });
-  require(sides_valid(p.x_lower, p.x_upper), InputError::kBadSide,
-          [&] { return "x_lower/x_upper: NaN, lower = +inf or upper = -inf"; });
-  validate_warm_start(p, warm);
-}
-
-void Solver::validate_warm_start(const Problem& p, std::span<const ConstraintId> warm) const {
-  for (const ConstraintId& id : warm) {
-    Index limit = 0;
-    switch (id.kind) {
-      case ConstraintKind::kEquality:
-        limit = dims_.equalities;
-        break;
-      case ConstraintKind::kLower:
-      case ConstraintKind::kUpper:
-        limit = dims_.inequalities;
-        break;
-      case ConstraintKind::kBoundLower:
-      case ConstraintKind::kBoundUpper:
-        limit = p.x_lower.size();
-        break;
-    }
-    require(id.index >= 0 && id.index < limit, InputError::kBadWarmStart, [&] {
-      return std::string(to_string(id.kind)) + " constraint " + std::to_string(id.index) +
-             " does not exist";
-    });
-  }
-}
-
-// Rows of A with zero norm constrain nothing, or make the problem infeasible. Turns the row
-// norms into their inverses.
-bool Solver::zero_rows_feasible(const Problem& p) {
-  for (Index r = 0; r < dims_.inequalities; ++r) {
-    const double norm = inv_norm_[r];  // validate() left the row norms here
-    inv_norm_[r] = norm > 0 ? 1.0 / norm : 0.0;
-    if (norm == 0 &&
-        (p.lower[r] > settings_.feasibility_tol || p.upper[r] < -settings_.feasibility_tol)) {
-      report_.blocking = {p.lower[r] > 0 ? ConstraintKind::kLower : ConstraintKind::kUpper,
-                          static_cast<std::int32_t>(r)};
-      return false;
-    }
-  }
-  for (Index r = 0; r < dims_.equalities; ++r) {
-    const double norm = p.A_eq.row(r).norm();
-    inv_norm_eq_[r] = norm > 0 ? 1.0 / norm : 1.0;
-  }
-  return true;
-}
-
-// ---- constraint geometry (internal form n^T x >= b) ---------------------------------------
-
-void Solver::compute_d(const Problem& p, ConstraintId id) {
-  const Index i = id.index;
-  switch (id.kind) {
-    case ConstraintKind::kEquality:
-      d_.noalias() = J_.transpose() * p.A_eq.row(i).transpose();
-      return;
-    case ConstraintKind::kLower:
-      d_.noalias() = J_.transpose() * p.A.row(i).transpose();
-      return;
-    case ConstraintKind::kUpper:
-      d_.noalias() = J_.transpose() * p.A.row(i).transpose();
-      d_ = -d_;
-      return;
-    case ConstraintKind::kBoundLower:
-      d_ = J_.row(i).transpose();
-      return;
-    case ConstraintKind::kBoundUpper:
-      d_ = -J_.row(i).transpose();
-      return;
-  }
-}
-
-double Solver::normal_dot(const Problem& p, ConstraintId id, const Vector& v) const {
-  const Index i = id.index;
-  switch (id.kind) {
-    case ConstraintKind::kEquality:
-      return p.A_eq.row(i).dot(v);
-    case ConstraintKind::kLower:
-      return p.A.row(i).dot(v);
-    case ConstraintKind::kUpper:
-      return -p.A.row(i).dot(v);
-    case ConstraintKind::kBoundLower:
-      return v[i];
-    case ConstraintKind::kBoundUpper:
-      return -v[i];
-  }
-  return 0;
-}
-
-double Solver::rhs(const Problem& p, ConstraintId id) const {
-  const Index i = id.index;
-  switch (id.kind) {
-    case ConstraintKind::kEquality:
-      return p.b_eq[i];
-    case ConstraintKind::kLower:
-      return p.lower[i];
-    case ConstraintKind::kUpper:
-      return -p.upper[i];
-    case ConstraintKind::kBoundLower:
-      return p.x_lower[i];
-    case ConstraintKind::kBoundUpper:
-      return -p.x_upper[i];
-  }
-  return 0;
-}
-
-double Solver::inverse_row_norm(ConstraintId id) const {
-  switch (id.kind) {
-    case ConstraintKind::kEquality:
-      return inv_norm_eq_[id.index];
-    case ConstraintKind::kLower:
-    case ConstraintKind::kUpper:
-      return inv_norm_[id.index];
-    case ConstraintKind::kBoundLower:
-    case ConstraintKind::kBoundUpper:
-      return 1.0;
-  }
-  return 1.0;
-}
-
-void Solver::mark(ConstraintId id, bool active) {
-  const auto i = static_cast<std::size_t>(id.index);
-  auto set = [active](std::uint8_t& flags, std::uint8_t bit) {
-    flags =
-        active ? static_cast<std::uint8_t>(flags | bit) : static_cast<std::uint8_t>(flags & ~bit);
-  };
-  switch (id.kind) {
-    case ConstraintKind::kEquality:
-      return;
-    case ConstraintKind::kLower:
-      return set(row_flags_[i], kLowerFlag);
-    case ConstraintKind::kUpper:
-      return set(row_flags_[i], kUpperFlag);
-    case ConstraintKind::kBoundLower:
-      return set(bound_flags_[i], kLowerFlag);
-    case ConstraintKind::kBoundUpper:
-      return set(bound_flags_[i], kUpperFlag);
-  }
-}
+using namespace detail;
 
 // ---- factor updates -----------------------------------------------------------------------
 
@@ -433,10 +100,14 @@ bool Solver::add_equalities(const Problem& p) {
     const double res = residual(p, id);
     const double dep = settings_.dependency_tol;
     if (d2sq <= dep * dep * d_.squaredNorm()) {
-      if (std::abs(res) * inv_norm_eq_[i] <= settings_.feasibility_tol) {
+      if (std::abs(res) <= settings_.feasibility_tol) {
         continue;
       }
-      report_.blocking = id;
+      if (std::abs(res) <= settings_.degenerate_violation_tol) {
+        ++report_.ignored_degenerate;
+        continue;
+      }
+      record_conflict(id);
       return false;
     }
     const double t = -res / d2sq;
@@ -498,6 +169,13 @@ void Solver::start_warm(const Problem& p, std::span<const ConstraintId> warm) {
     append_to_factor(id, 0.0);
     ++report_.warm_start_accepted;
   }
+  report_.warm_start_dropped = settle_active_set(p);
+}
+
+// Recomputes x and the multipliers from the active set, dropping the most negative inequality
+// multiplier until none is left. Returns the number dropped.
+int Solver::settle_active_set(const Problem& p) {
+  int dropped = 0;
   for (;;) {
     recompute_primal_dual(p);
     Index worst = -1;
@@ -509,11 +187,28 @@ void Solver::start_warm(const Problem& p, std::span<const ConstraintId> warm) {
       }
     }
     if (worst < 0) {
-      return;
+      return dropped;
     }
     drop_from_factor(worst);
-    ++report_.warm_start_dropped;
+    ++dropped;
     ++report_.iterations;
+  }
+}
+
+// `id` cannot be added: its unit normal is sum_k r_k n_k over the active constraints, with
+// r_k <= 0 on every inequality, while the active ones hold with equality and `id` is violated.
+// Weights 1 and -r_k give the Farkas combination of infeasible_set().
+void Solver::record_conflict(ConstraintId id) {
+  report_.blocking = id;
+  conflict_[0] = id;
+  conflict_weight_[0] = 1.0;
+  conflict_count_ = 1;
+  for (Index k = 0; k < active_count_; ++k) {
+    if (r_[k] != 0.0) {
+      conflict_[static_cast<std::size_t>(conflict_count_)] = active_[static_cast<std::size_t>(k)];
+      conflict_weight_[conflict_count_] = -r_[k];
+      ++conflict_count_;
+    }
   }
 }
 
@@ -536,20 +231,20 @@ bool Solver::most_violated(const Problem& p, ConstraintId& id) {
   for (Index r = 0; r < dims_.inequalities; ++r) {
     // The other side of an active one is checked too: it is violated when lower > upper.
     const std::uint8_t flags = row_flags_[static_cast<std::size_t>(r)];
-    if (slack_lower_[r] < best && !(flags & kLowerFlag)) {
+    if (slack_lower_[r] < best && !(flags & (kLowerFlag | kLowerIgnored))) {
       consider(slack_lower_[r], ConstraintKind::kLower, r);
     }
-    if (slack_upper_[r] < best && !(flags & kUpperFlag)) {
+    if (slack_upper_[r] < best && !(flags & (kUpperFlag | kUpperIgnored))) {
       consider(slack_upper_[r], ConstraintKind::kUpper, r);
     }
   }
   if (has_bounds_) {
     for (Index k = 0; k < dims_.variables; ++k) {
       const std::uint8_t flags = bound_flags_[static_cast<std::size_t>(k)];
-      if (!(flags & kLowerFlag)) {
+      if (!(flags & (kLowerFlag | kLowerIgnored))) {
         consider(x_[k] - p.x_lower[k], ConstraintKind::kBoundLower, k);
       }
-      if (!(flags & kUpperFlag)) {
+      if (!(flags & (kUpperFlag | kUpperIgnored))) {
         consider(p.x_upper[k] - x_[k], ConstraintKind::kBoundUpper, k);
       }
     }
@@ -573,6 +268,13 @@ Solver::AddResult Solver::add_violated(const Problem& p, ConstraintId id) {
     const double d2sq = step_directions();
     const bool primal_step = d2sq > dep * dep * d_.squaredNorm();
     const double t2 = primal_step ? -residual(p, id) / d2sq : kInf;
+    if (!primal_step && -residual(p, id) <= settings_.degenerate_violation_tol) {
+      ignore(id);
+      if (u_new > 0.0) {
+        report_.settle_drops += settle_active_set(p);  // undo the dual steps taken for `id`
+      }
+      return AddResult::kAdded;
+    }
 
     const Index q = active_count_;
     double r_max = 0.0;
@@ -593,7 +295,7 @@ Solver::AddResult Solver::add_violated(const Problem& p, ConstraintId id) {
     }
     const double t = std::min(t1, t2);
     if (t == kInf) {
-      report_.blocking = id;
+      record_conflict(id);
       return AddResult::kInfeasible;
     }
     if (primal_step) {
@@ -629,6 +331,7 @@ SolveReport Solver::solve(const Problem& problem) {
 SolveReport Solver::solve(const Problem& p, std::span<const ConstraintId> warm_start) {
   validate(p, warm_start);
   report_ = SolveReport{};
+  conflict_count_ = 0;
   has_bounds_ = p.x_lower.size() == dims_.variables;
   start_cold(p);
   if (!zero_rows_feasible(p) || !add_equalities(p)) {
@@ -638,15 +341,36 @@ SolveReport Solver::solve(const Problem& p, std::span<const ConstraintId> warm_s
   if (!warm_start.empty()) {
     start_warm(p, warm_start);
   }
+  bool settled = false;
   for (;;) {
     if (dims_.inequalities > 0) {
       ax_.noalias() = p.A * x_;
     }
     ConstraintId id;
     if (!most_violated(p, id)) {
-      finish(p, Status::kOptimal);
-      return report_;
+      if (settled) {
+        finish(p, Status::kOptimal);
+        return report_;
+      }
+      // Hundreds of rank-one updates let x and u drift from the active set's exact minimiser
+      // (stationarity residuals of 1e2 were seen on walking-MPC problems): derive them afresh
+      // from the factor, and check again unless x moved by less than a tenth of the
+      // feasibility tolerance (unit normals: no slack moved by more than |dx|).
+      x_before_ = x_;
+      const int dropped = settle_active_set(p);
+      report_.settle_drops += dropped;
+      settled = true;
+      if (dropped == 0 && (x_ - x_before_).norm() < 0.1 * settings_.feasibility_tol) {
+        finish(p, Status::kOptimal);
+        return report_;
+      }
+      if (report_.iterations >= iteration_limit()) {
+        finish(p, Status::kMaxIterations);
+        return report_;
+      }
+      continue;
     }
+    settled = false;
     switch (add_violated(p, id)) {
       case AddResult::kAdded:
         break;
@@ -693,7 +417,7 @@ void Solver::finish(const Problem& p, Status status) {
   y_bound_.setZero();
   for (Index k = 0; k < active_count_; ++k) {
     const ConstraintId id = active_[static_cast<std::size_t>(k)];
-    const double u = u_[k];
+    const double u = u_[k] * inverse_row_norm(id);  // back to the units of the rows as given
     switch (id.kind) {
       case ConstraintKind::kEquality:
         y_eq_[id.index] = -u;
