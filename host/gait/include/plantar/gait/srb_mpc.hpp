@@ -17,10 +17,11 @@
 //    response minus reference).
 //  * kRiccati: the stage-wise form by a Riccati recursion (srb_riccati.hpp, O(N)) on a guessed
 //    active set, the previous solve's (renamed the same way: the shift across schedule
-//    changes) and then none, held as equalities; accepted only with a KKT certificate (every
-//    other constraint holds, every multiplier >= 0), which makes it the QP's unique optimum.
+//    changes) and up to two repairs of it, held as equalities; accepted only with a KKT
+//    certificate (every other constraint holds, every multiplier >= 0), which makes it the
+//    QP's unique optimum.
 //    Otherwise the dense QP solves and its active set is the next guess. On the recorded walk
-//    the recursion answers 96-99.8 % of the solves (bench_gait BM_SrbMpcWalk).
+//    the recursion answers 98.8-99.7 % of the solves (bench_gait BM_SrbMpcWalk).
 // A 1 ms discretisation of the 1.0 s horizon (1000 knots) is beyond both; knots of 50 ms are
 // what MIT's controller uses (30-40 ms).
 //
