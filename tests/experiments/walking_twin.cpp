@@ -23,6 +23,7 @@ struct Case {
   const char* name;
   gait::StanceMode mode;
   bool truth_state;
+  double roll_kp = 0, roll_kd = 0;  // LocomotionParams::stance_roll_* (off by default)
 };
 
 int steps_landed(const gait::GaitPlan& plan, const test::TwinWalkRun& run) {
@@ -55,7 +56,10 @@ int main(int argc, char** argv) {
   const Case cases[] = {{"mpc_estimate", gait::StanceMode::kMpc, false},
                         {"mpc_truth", gait::StanceMode::kMpc, true},
                         {"vmc_estimate", gait::StanceMode::kVmc, false},
-                        {"vmc_truth", gait::StanceMode::kVmc, true}};
+                        {"vmc_truth", gait::StanceMode::kVmc, true},
+                        // The stance-hip roll PD (walking_stack.hpp): within +-3 deg here, but it
+                        // tripped a knee drive's overcurrent through the firmware (docs/walking_twin.md).
+                        {"mpc_estimate_roll_pd", gait::StanceMode::kMpc, false, 800, 60}};
   nlohmann::json summary;
   summary["plan"] = {{"steps", cfg.gait.steps},
                      {"speed_mps", cfg.gait.step_length_m / (cfg.gait.single_support_s + cfg.gait.double_support_s)}};
@@ -72,6 +76,8 @@ int main(int argc, char** argv) {
     kf.leg = cfg.robot.leg;
     locomotion::LocomotionParams lp;
     lp.mode = c.mode;
+    lp.stance_roll_kp_Nm_per_rad = c.roll_kp;
+    lp.stance_roll_kd_Nms_per_rad = c.roll_kd;
     locomotion::WalkingStack stack(plan, cfg.controller, kf, lp);
     test::TwinWalkOptions o;
     o.truth_state = c.truth_state;
@@ -86,7 +92,7 @@ int main(int argc, char** argv) {
     const int steps = steps_landed(plan, run);
     const bool ok = !run.fallen && steps >= 20 && run.cruise_speed_mps >= 0.3 - 0.03 && run.roll_max_deg <= 3 && run.pitch_max_deg <= 3 &&
                     (c.truth_state || run.velocity_rmse_mps <= 0.05);
-    if (!c.truth_state) all_ok = all_ok && ok;  // the bar is on the real path, the estimate
+    if (!c.truth_state && c.roll_kp == 0) all_ok = all_ok && ok;  // the bar: the default real path
     summary["cases"][c.name] = {
         {"fallen", run.fallen},
         {"fall_time_s", run.fall_time_s},

@@ -154,12 +154,25 @@ void WalkingStack::walk(const LocomotionInput& in) {
   out_.control = controller_.step(m);
   const gait::ControlCommand& c = out_.control;
   const double dt = std::max(in.t_s - last_t_s_, 1e-4);
+  const int n_stance = static_cast<int>(c.stance[0]) + static_cast<int>(c.stance[1]);
+  const Eigen::Vector3d omega_body = e.rotation.transpose() * e.omega_world_rad_s;
+  const double roll = std::atan2(e.rotation(2, 1), e.rotation(2, 2));
+  const Eigen::Vector3d roll_moment_body =
+      n_stance == 0 ? Eigen::Vector3d::Zero()
+                    : Eigen::Vector3d(-(params_.stance_roll_kp_Nm_per_rad * roll +
+                                        params_.stance_roll_kd_Nms_per_rad * omega_body.x()) /
+                                          n_stance,
+                                      0, 0);
   for (int leg = 0; leg < 2; ++leg) {
     const auto s = static_cast<std::size_t>(leg);
     if (c.stance[s] || !c.tau_Nm[s].allFinite()) {
       swing_prev_valid_[s] = false;
+      const Eigen::Vector4d roll_tau =
+          c.stance[s] ? Eigen::Vector4d(-legs_.jacobian(kSides[leg], m.q_rad[s]).bottomRows<3>().transpose() *
+                                        roll_moment_body)
+                      : Eigen::Vector4d::Zero();
       for (int j = 0; j < 4; ++j) {
-        out_.joints[4 * leg + j] = JointImpedance{m.q_rad[s](j), 0, c.tau_Nm[s](j), 0,
+        out_.joints[4 * leg + j] = JointImpedance{m.q_rad[s](j), 0, c.tau_Nm[s](j) + roll_tau(j), 0,
                                                   params_.stance_kd_Nms_per_rad};
       }
       continue;

@@ -56,6 +56,14 @@ struct LocomotionParams {
   double swing_kd_Nms_per_rad = 10;
   bool swing_cartesian_feedforward = true;  // the controller's swing torques (J^T F) in tau_ff
   double safe_kd_Nms_per_rad = 20;
+  // Trunk roll held through the stance legs: the moment -(kp roll + kd omega_x) about the trunk's
+  // x axis, shared by the stance feet, as joint torques -J_ang^T M (the SRB MPC's line feet give
+  // no roll moment; the real sole is 0.1 m wide). Off (0) by default: on the twin with ideal
+  // drives kp 800, kd 60 (the best of kp {100, 300, 600, 800, 1000} x kd {10, 30, 60, 100}) kept
+  // the trunk within +-3.1 deg over 20 steps, but through the firmware drives in lock-step the
+  // right knee's drive tripped its overcurrent fault at 12 s (docs/walking_twin.md).
+  double stance_roll_kp_Nm_per_rad = 0;
+  double stance_roll_kd_Nms_per_rad = 0;
   double contact_force_N = 40;        // a foot carrying more is in contact (when forces are known)
   double fall_tilt_rad = 0.5;         // trunk roll or pitch beyond this: a fall
   double stand_s = 1.0;               // posture held (gyro calibration) before the plan starts
