@@ -133,6 +133,12 @@ const LocomotionOutput& WalkingStack::step(const LocomotionInput& in,
     out_.phase = LocomotionPhase::kWalk;
     walk(in);
   }
+  for (const JointImpedance& j : out_.joints) {  // nothing non-finite reaches a drive
+    if (!std::isfinite(j.q_ref_rad) || !std::isfinite(j.qd_ref_rad_s) || !std::isfinite(j.tau_ff_Nm)) {
+      go_safe("non-finite controller output");
+      break;
+    }
+  }
   last_t_s_ = in.t_s;
   return out_;
 }
