@@ -67,8 +67,9 @@ inline locomotion::LocomotionInput twin_input(sim::twin::TwinPlant& plant) {
 }
 
 inline void roll_pitch(const Eigen::Matrix3d& r, double& roll, double& pitch) {
-  roll = std::atan2(r(2, 1), r(2, 2));
-  pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  const RollPitchYaw<double> rpy = rpy_from_rotation(r);
+  roll = rpy.roll_rad;
+  pitch = rpy.pitch_rad;
 }
 
 inline TwinWalkRun run_twin_walk(sim::twin::TwinPlant& plant, locomotion::WalkingStack& stack,
@@ -78,7 +79,7 @@ inline TwinWalkRun run_twin_walk(sim::twin::TwinPlant& plant, locomotion::Walkin
   plant.reset_standing(o.knee_bend_rad);
   const locomotion::LocomotionInput first = twin_input(plant);
   stack.start(first, first.q_rad);
-  const double stand_s = 1.0;  // LocomotionParams::stand_s
+  const double stand_s = stack.params().stand_s;
   const double end_s = stand_s + plan.duration_s() + o.extra_time_s;
   const int substeps = std::max(1, static_cast<int>(std::lround(o.control_period_s / plant.timestep_s())));
   bool pushed = false;

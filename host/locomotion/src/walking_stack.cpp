@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plantar/common/rotations.hpp"
+
 namespace plantar::locomotion {
 namespace {
 
@@ -162,7 +164,7 @@ void WalkingStack::walk(const LocomotionInput& in) {
   const double dt = std::max(in.t_s - last_t_s_, 1e-4);
   const int n_stance = static_cast<int>(c.stance[0]) + static_cast<int>(c.stance[1]);
   const Eigen::Vector3d omega_body = e.rotation.transpose() * e.omega_world_rad_s;
-  const double roll = std::atan2(e.rotation(2, 1), e.rotation(2, 2));
+  const double roll = rpy_from_rotation(e.rotation).roll_rad;
   const Eigen::Vector3d roll_moment_body =
       n_stance == 0 ? Eigen::Vector3d::Zero()
                     : Eigen::Vector3d(-(params_.stance_roll_kp_Nm_per_rad * roll +
@@ -193,16 +195,11 @@ void WalkingStack::walk(const LocomotionInput& in) {
     swing_q_prev_[s] = q_ref;
     swing_prev_valid_[s] = true;
     for (int j = 0; j < 4; ++j) {
-      out_.joints[4 * leg + j] =
-          swing_joint(leg, j, q_ref, qd_ref, params_.swing_cartesian_feedforward ? c.tau_Nm[s](j) : 0.0);
+      out_.joints[4 * leg + j] = JointImpedance{
+          q_ref(j), qd_ref(j), params_.swing_cartesian_feedforward ? c.tau_Nm[s](j) : 0.0,
+          params_.swing_kp_Nm_per_rad, params_.swing_kd_Nms_per_rad};
     }
   }
-}
-
-JointImpedance WalkingStack::swing_joint(int, int j, const Eigen::Vector4d& q_ref,
-                                         const Eigen::Vector4d& qd_ref, double tau_ff) const {
-  return JointImpedance{q_ref(j), qd_ref(j), tau_ff, params_.swing_kp_Nm_per_rad,
-                        params_.swing_kd_Nms_per_rad};
 }
 
 }  // namespace plantar::locomotion

@@ -20,6 +20,7 @@
 #include "plantar/can/e2e.hpp"
 #include "plantar/can/messages.hpp"
 #include "plantar/can/socketcan.hpp"
+#include "plantar/common/rotations.hpp"
 #include "plantar/dds/dds.hpp"
 #include "plantar/plantard/command_gate.hpp"
 #include "plantar/plantard/enable_policy.hpp"
@@ -879,12 +880,11 @@ struct Daemon::Impl {
   void write_locomotion_row(std::int64_t now_ns) {
     const locomotion::LocomotionOutput& o = locomotion->output();
     const estimation::FloatingBaseEstimate& e = o.estimate;
-    const double roll = std::atan2(e.rotation(2, 1), e.rotation(2, 2));
-    const double pitch = std::asin(std::clamp(-e.rotation(2, 0), -1.0, 1.0));
+    const RollPitchYaw<double> rpy = rpy_from_rotation(e.rotation);
     *locomotion_log << static_cast<double>(now_ns) * 1e-9 << ',' << o.plan_time_s << ','
                     << locomotion::to_string(o.phase) << ',' << e.position_m.x() << ',' << e.position_m.y()
                     << ',' << e.position_m.z() << ',' << e.velocity_mps.x() << ',' << e.velocity_mps.y() << ','
-                    << e.velocity_mps.z() << ',' << roll << ',' << pitch << ',' << o.contact[0] << ','
+                    << e.velocity_mps.z() << ',' << rpy.roll_rad << ',' << rpy.pitch_rad << ',' << o.contact[0] << ','
                     << o.contact[1] << ',' << o.control.reference.position_m.x() << ','
                     << o.control.reference.position_m.y() << ',' << o.control.reference.zmp_m.x() << ','
                     << o.control.reference.zmp_m.y() << ',' << static_cast<int>(o.control.mpc_status) << '\n';

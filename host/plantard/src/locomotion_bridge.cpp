@@ -70,10 +70,8 @@ bool LocomotionBridge::tick(std::int64_t now_ns,
       std::all_of(joints.begin(), joints.end(), [](const LocomotionJointSample& s) { return s.enabled; });
   if (!started_) {
     if (!imu_fresh || !all_enabled) return false;
-    std::array<double, locomotion::kJoints> q_stand{};
     const locomotion::LocomotionInput in = input(now_ns, joints);
-    q_stand = in.q_rad;
-    started_ = stack_->start(in, q_stand);
+    started_ = stack_->start(in, in.q_rad);  // stand where the drives hold the robot
     if (!started_) return false;
   } else {
     const auto t0 = std::chrono::steady_clock::now();

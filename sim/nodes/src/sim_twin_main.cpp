@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "plantar/can/socketcan_controller.hpp"
+#include "plantar/common/rotations.hpp"
 #include "plantar/plantard/config.hpp"
 #include "plantar/sim/twin/twin_robot.hpp"
 #include "plantar/simnode/node_filters.hpp"
@@ -144,10 +145,9 @@ void write_truth_header(std::ofstream& out) {
 
 void write_truth(std::ofstream& out, tw::TwinRobot& robot, bool gantry, const Eigen::Vector2d& push) {
   const tw::TwinTruth& t = robot.truth();
-  const Eigen::Matrix3d r = t.base_quat_world.toRotationMatrix();
+  const auto rpy = plantar::rpy_from_rotation(Eigen::Matrix3d(t.base_quat_world.toRotationMatrix()));
   out << t.t_s << ',' << t.base_pos_world_m.x() << ',' << t.base_pos_world_m.y() << ',' << t.base_pos_world_m.z()
-      << ',' << std::atan2(r(2, 1), r(2, 2)) << ',' << std::asin(std::clamp(-r(2, 0), -1.0, 1.0)) << ','
-      << std::atan2(r(1, 0), r(0, 0)) << ',' << t.base_vel_world_mps.x() << ',' << t.base_vel_world_mps.y() << ','
+      << ',' << rpy.roll_rad << ',' << rpy.pitch_rad << ',' << rpy.yaw_rad << ',' << t.base_vel_world_mps.x() << ',' << t.base_vel_world_mps.y() << ','
       << t.base_vel_world_mps.z() << ',' << t.com_world_m.x() << ',' << t.com_world_m.y() << ','
       << t.feet[0].force_world_N.z() << ',' << t.feet[1].force_world_N.z() << ',' << t.feet[0].cop_world_m.x()
       << ',' << t.feet[1].cop_world_m.x() << ',' << t.feet[0].cop_world_m.y() << ',' << t.feet[1].cop_world_m.y()

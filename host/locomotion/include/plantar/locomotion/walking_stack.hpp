@@ -110,6 +110,7 @@ class WalkingStack {
 
   const LocomotionOutput& output() const { return out_; }
   const estimation::FloatingBaseKf& estimator() const { return kf_; }
+  const LocomotionParams& params() const { return params_; }
   const gait::WalkingController& controller() const { return controller_; }
 
   // Into the safe mode (every joint damped) with this reason; it stays there.
@@ -118,8 +119,6 @@ class WalkingStack {
  private:
   void hold_posture();
   void walk(const LocomotionInput& in);
-  JointImpedance swing_joint(int leg, int j, const Eigen::Vector4d& q_ref, const Eigen::Vector4d& qd_ref,
-                             double tau_ff) const;
   std::array<bool, 2> contact(const LocomotionInput& in, double plan_t_s, std::array<bool, 2>& loaded) const;
 
   const gait::GaitPlan& plan_;
